@@ -1,0 +1,3 @@
+//! One module per `sph` subcommand.
+
+pub mod kernels;

@@ -1,0 +1,90 @@
+//! [`SmoothingKernel`]: a kernel bound to a smoothing length `h`, for the hot loops.
+
+use crate::{Kernel, Real, SphVector};
+use num_traits::Zero as _;
+
+/// A [`Kernel`] bound to one smoothing length `h` in `V::DIM` dimensions, with its constant
+/// factors precomputed, so that each evaluation is one shape polynomial and a multiply:
+///
+/// `W(r) = σ_d h^(−d) f(r/h)`, `dW/dr = σ_d h^(−d−1) f'(r/h)`,
+/// `∇_a W_ab = dW/dr(|r_ab|) · r_ab / |r_ab|` with `r_ab = r_a − r_b` (zero at `r_ab = 0`).
+///
+/// Kernels are values that own `h` and their normalisation (no global state, unlike
+/// SPlisHSPlasH's static kernel radius).
+///
+/// ```
+/// use sph_kernels::{SmoothingKernel, CubicSpline};
+/// use glam::DVec2;
+/// let k = SmoothingKernel::<DVec2, _>::new(CubicSpline, 0.1);
+/// assert!((k.support_radius() - 0.2).abs() < 1e-15);
+/// assert_eq!(k.w(0.25), 0.0);                       // outside the support
+/// assert_eq!(k.grad_w(DVec2::ZERO, 0.0), DVec2::ZERO); // never NaN at r = 0
+/// let r_ab = DVec2::new(0.05, 0.0);
+/// assert!(k.grad_w(r_ab, 0.05).x < 0.0);            // points from b towards a, W decreasing
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct SmoothingKernel<V: SphVector, K: Kernel> {
+    kernel: K,
+    h: V::Real,
+    inv_h: V::Real,
+    support: V::Real,
+    w_factor: V::Real,
+    dw_factor: V::Real,
+}
+
+impl<V: SphVector, K: Kernel> SmoothingKernel<V, K> {
+    /// Binds `kernel` to the smoothing length `h`.
+    ///
+    /// # Panics
+    /// If `h` is not finite and positive: a scene is validated before a kernel is built, so
+    /// this is a programming error, not a user error.
+    pub fn new(kernel: K, h: V::Real) -> Self {
+        let hf = h.as_f64();
+        assert!(hf.is_finite() && hf > 0.0, "smoothing length h must be finite and > 0, got {hf}");
+        let d = V::DIM as i32;
+        let sigma = kernel.sigma(V::DIM);
+        Self {
+            kernel,
+            h,
+            inv_h: V::Real::of(1.0 / hf),
+            support: V::Real::of(kernel.kappa() * hf),
+            w_factor: V::Real::of(sigma / hf.powi(d)),
+            dw_factor: V::Real::of(sigma / hf.powi(d + 1)),
+        }
+    }
+    /// The underlying kernel.
+    #[inline(always)]
+    pub fn kernel(&self) -> K {
+        self.kernel
+    }
+    /// The smoothing length `h`.
+    #[inline(always)]
+    pub fn h(&self) -> V::Real {
+        self.h
+    }
+    /// The support radius `κ h`: `W = 0` for `r ≥ κ h`.
+    #[inline(always)]
+    pub fn support_radius(&self) -> V::Real {
+        self.support
+    }
+    /// `W(r, h)` for a distance `r ≥ 0`.
+    #[inline(always)]
+    pub fn w(&self, r: V::Real) -> V::Real {
+        self.w_factor * self.kernel.f(r * self.inv_h, V::DIM)
+    }
+    /// `dW/dr (r, h)` for a distance `r ≥ 0` (≤ 0 for the kernels of this crate).
+    #[inline(always)]
+    pub fn dw_dr(&self, r: V::Real) -> V::Real {
+        self.dw_factor * self.kernel.df(r * self.inv_h, V::DIM)
+    }
+    /// `∇_a W_ab = dW/dr · r_ab/|r_ab|` for `r_ab = r_a − r_b` and `r = |r_ab|`; zero at `r = 0`.
+    #[inline(always)]
+    pub fn grad_w(&self, r_ab: V, r: V::Real) -> V {
+        if r > V::Real::zero() { r_ab * (self.dw_dr(r) / r) } else { V::ZERO }
+    }
+    /// `W_ab` and `∇_a W_ab` together (one shape evaluation of `q`).
+    #[inline(always)]
+    pub fn w_and_grad(&self, r_ab: V, r: V::Real) -> (V::Real, V) {
+        (self.w(r), self.grad_w(r_ab, r))
+    }
+}
