@@ -11,7 +11,8 @@ use std::ops::{AddAssign, DivAssign, MulAssign, SubAssign};
 /// conversions to and from `f64`, in which all constants of this workspace are written.
 ///
 /// Implemented for `f32` and `f64`; precision is one of the knobs whose cost and error we
-/// measure, so everything from the kernels up is generic over it.
+/// measure, so everything from the kernels up is generic over it. A scalar is also a 1D
+/// [`crate::SphVector`] over itself, so generic code can treat scalar and vector fields alike.
 ///
 /// ```
 /// use sph_kernels::Real;
@@ -33,6 +34,7 @@ pub trait Real:
     + Send
     + Sync
     + 'static
+    + crate::SphVector<Real = Self>
 {
     /// `"f32"` or `"f64"`, for logs and benchmark names.
     const NAME: &'static str;

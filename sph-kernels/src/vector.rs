@@ -1,7 +1,7 @@
 //! The one abstraction tying dimension, scalar and vector together: [`SphVector`].
 
 use crate::Real;
-use glam::{DVec2, DVec3, Vec2, Vec3};
+use glam::{DMat2, DMat3, DVec2, DVec3, Mat2, Mat3, Vec2, Vec3};
 use num_traits::Float as _;
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -52,6 +52,10 @@ pub trait SphVector:
     type Real: Real;
     /// The components as a fixed-size array `[Real; DIM]` (e.g. for an rstar point).
     type Array: Copy + Debug + Default + PartialEq + Send + Sync + AsRef<[Self::Real]> + AsMut<[Self::Real]>;
+    /// A `DIM × DIM` matrix (second-order tensor) over `Real`: glam's `Mat2`/`Mat3`/`DMat2`/
+    /// `DMat3`, or the scalar itself in 1D. Used for kernel-gradient correction (Bonet & Lok
+    /// 1999) and velocity gradients.
+    type Tensor: Copy + Debug + PartialEq + Send + Sync + 'static + Add<Output = Self::Tensor> + AddAssign;
     /// The number of spatial dimensions, 1, 2 or 3.
     const DIM: usize;
     /// The zero vector.
@@ -97,9 +101,23 @@ pub trait SphVector:
     }
     /// Whether every component is finite (neither NaN nor ±∞).
     #[inline]
-    fn is_finite(self) -> bool {
+    fn all_finite(self) -> bool {
         self.to_array().as_ref().iter().all(|c| c.is_finite())
     }
+    /// The zero tensor.
+    fn tensor_zero() -> Self::Tensor;
+    /// The identity tensor.
+    fn tensor_identity() -> Self::Tensor;
+    /// The outer product `a ⊗ b = a bᵀ`, so that `(a ⊗ b)·c = a (b·c)`.
+    fn outer(self, other: Self) -> Self::Tensor;
+    /// The tensor applied to a vector, `T·v`.
+    fn apply(t: Self::Tensor, v: Self) -> Self;
+    /// The tensor times a scalar.
+    fn tensor_scale(t: Self::Tensor, s: Self::Real) -> Self::Tensor;
+    /// The determinant of `t`.
+    fn determinant(t: Self::Tensor) -> Self::Real;
+    /// The inverse of `t`, or `None` if `|det t| ≤ min_det` (singular or nearly so).
+    fn try_inverse(t: Self::Tensor, min_det: Self::Real) -> Option<Self::Tensor>;
 }
 
 macro_rules! impl_scalar_as_1d {
@@ -107,6 +125,7 @@ macro_rules! impl_scalar_as_1d {
         impl SphVector for $t {
             type Real = $t;
             type Array = [$t; 1];
+            type Tensor = $t;
             const DIM: usize = 1;
             const ZERO: Self = 0.0;
             #[inline(always)]
@@ -129,6 +148,30 @@ macro_rules! impl_scalar_as_1d {
             fn from_array(a: [$t; 1]) -> Self {
                 a[0]
             }
+            fn tensor_zero() -> $t {
+                0.0
+            }
+            fn tensor_identity() -> $t {
+                1.0
+            }
+            #[inline(always)]
+            fn outer(self, other: Self) -> $t {
+                self * other
+            }
+            #[inline(always)]
+            fn apply(t: $t, v: Self) -> Self {
+                t * v
+            }
+            #[inline(always)]
+            fn tensor_scale(t: $t, s: $t) -> $t {
+                t * s
+            }
+            fn determinant(t: $t) -> $t {
+                t
+            }
+            fn try_inverse(t: $t, min_det: $t) -> Option<$t> {
+                (t.abs() > min_det).then(|| 1.0 / t)
+            }
         }
     };
 }
@@ -136,10 +179,11 @@ impl_scalar_as_1d!(f32);
 impl_scalar_as_1d!(f64);
 
 macro_rules! impl_glam {
-    ($t:ty, $r:ty, $d:expr) => {
+    ($t:ty, $r:ty, $d:expr, $m:ty) => {
         impl SphVector for $t {
             type Real = $r;
             type Array = [$r; $d];
+            type Tensor = $m;
             const DIM: usize = $d;
             const ZERO: Self = <$t>::ZERO;
             #[inline(always)]
@@ -171,13 +215,38 @@ macro_rules! impl_glam {
                 self * other
             }
             #[inline(always)]
-            fn is_finite(self) -> bool {
+            fn all_finite(self) -> bool {
                 <$t>::is_finite(self)
+            }
+            fn tensor_zero() -> $m {
+                <$m>::ZERO
+            }
+            fn tensor_identity() -> $m {
+                <$m>::IDENTITY
+            }
+            #[inline(always)]
+            fn outer(self, other: Self) -> $m {
+                let b = other.to_array();
+                <$m>::from_cols_array_2d(&std::array::from_fn(|j| (self * b[j]).to_array()))
+            }
+            #[inline(always)]
+            fn apply(t: $m, v: Self) -> Self {
+                t * v
+            }
+            #[inline(always)]
+            fn tensor_scale(t: $m, s: $r) -> $m {
+                t * s
+            }
+            fn determinant(t: $m) -> $r {
+                t.determinant()
+            }
+            fn try_inverse(t: $m, min_det: $r) -> Option<$m> {
+                (t.determinant().abs() > min_det).then(|| t.inverse())
             }
         }
     };
 }
-impl_glam!(Vec2, f32, 2);
-impl_glam!(Vec3, f32, 3);
-impl_glam!(DVec2, f64, 2);
-impl_glam!(DVec3, f64, 3);
+impl_glam!(Vec2, f32, 2, Mat2);
+impl_glam!(Vec3, f32, 3, Mat3);
+impl_glam!(DVec2, f64, 2, DMat2);
+impl_glam!(DVec3, f64, 3, DMat3);

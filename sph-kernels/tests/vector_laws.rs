@@ -18,9 +18,9 @@ fn laws<V: SphVector>(a: V, b: V, s: V::Real) {
         assert_eq!(a.mul_elementwise(b).component(i), a.component(i) * b.component(i));
     }
     assert_eq!(V::splat(s).component(V::DIM - 1), s);
-    assert!(a.is_finite());
+    assert!(a.all_finite());
     let nan = V::from_fn(|i| if i == 0 { V::Real::nan() } else { V::Real::zero() });
-    assert!(!nan.is_finite());
+    assert!(!nan.all_finite());
 }
 
 proptest! {
@@ -41,4 +41,27 @@ fn dimensions() {
     assert_eq!(<f64 as SphVector>::DIM, 1);
     assert_eq!(<Vec2 as SphVector>::DIM, 2);
     assert_eq!(<DVec3 as SphVector>::DIM, 3);
+}
+
+fn tensor_laws<V: SphVector<Real = f64>>(a: V, b: V, c: V) {
+    // (a ⊗ b)·c = a (b·c)
+    let lhs = V::apply(a.outer(b), c);
+    let rhs = a * b.dot(c);
+    assert!((lhs - rhs).length() <= 1e-9 * (1.0 + rhs.length()));
+    assert_eq!(V::apply(V::tensor_identity(), c), c);
+    assert_eq!(V::apply(V::tensor_zero(), c), V::ZERO);
+    // T = I + a ⊗ b/(1 + |a||b|) is invertible; T⁻¹(T c) = c
+    let t = V::tensor_identity() + V::tensor_scale(a.outer(b), 0.5 / (1.0 + a.length() * b.length()));
+    let inv = V::try_inverse(t, 1e-12).expect("invertible");
+    assert!((V::apply(inv, V::apply(t, c)) - c).length() <= 1e-9 * (1.0 + c.length()));
+    assert!(V::try_inverse(V::tensor_zero(), 1e-12).is_none());
+}
+
+proptest! {
+    #[test]
+    fn tensor_laws_hold(c in proptest::collection::vec(-10.0f64..10.0, 9)) {
+        tensor_laws::<f64>(c[0], c[1], c[2]);
+        tensor_laws::<DVec2>(DVec2::new(c[0], c[1]), DVec2::new(c[2], c[3]), DVec2::new(c[4], c[5]));
+        tensor_laws::<DVec3>(DVec3::new(c[0], c[1], c[2]), DVec3::new(c[3], c[4], c[5]), DVec3::new(c[6], c[7], c[8]));
+    }
 }

@@ -1,0 +1,52 @@
+//! Quick timing of one strategy (not a benchmark; use `cargo bench` for figures):
+//! `cargo run --release -p sph-neighbors --example timing -- N STRATEGY THREADS`
+//! with STRATEGY one of grid, kdtree, stored. Random 3D f32 points at ≈ 33 neighbours.
+use glam::Vec3;
+use sph_neighbors::{NeighborKind, par_map_particles};
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
+    let kind = match args.get(2).map(String::as_str).unwrap_or("grid") {
+        "kdtree" => NeighborKind::KdTree,
+        "stored" => NeighborKind::StoredList { skin: 0.1, rebuild_every: 1 },
+        _ => NeighborKind::Grid,
+    };
+    let threads: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().unwrap();
+    let side = (n as f64).cbrt();
+    let radius = (33.0 * 3.0 / (4.0 * std::f64::consts::PI)).cbrt();
+    let mut s = 0x2545_f491_4f6c_dd1du64;
+    let mut rnd = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut x: Vec<Vec3> = (0..n).map(|_| Vec3::new(rnd() as f32, rnd() as f32, rnd() as f32) * side as f32).collect();
+    let cells = (side / radius).ceil() as usize + 1;
+    x.sort_by_key(|p| {
+        ((p.z as f64 / radius) as usize * cells + (p.y as f64 / radius) as usize) * cells
+            + (p.x as f64 / radius) as usize
+    });
+    let ids: Vec<u64> = (0..n as u64).collect();
+    let mut search = kind.build::<Vec3>(radius, None).unwrap();
+    let mut counts = vec![0u32; n];
+    for rep in 0..3 {
+        let t0 = Instant::now();
+        search.update(&x, &ids).unwrap();
+        let t1 = Instant::now();
+        par_map_particles(search.as_ref(), &x, &mut counts, |_, nb| nb.len() as u32);
+        let t2 = Instant::now();
+        let total: u64 = counts.iter().map(|&c| c as u64).sum();
+        println!(
+            "rep {rep}: {} n={n} threads={threads}: rebuild {:.1} ms, query {:.1} ms ({:.0} ns/particle), mean neighbours {:.1}",
+            search.name(),
+            (t1 - t0).as_secs_f64() * 1e3,
+            (t2 - t1).as_secs_f64() * 1e3,
+            (t2 - t1).as_secs_f64() * 1e9 / n as f64,
+            total as f64 / n as f64
+        );
+    }
+}

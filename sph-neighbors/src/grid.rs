@@ -1,0 +1,336 @@
+//! [`CellGrid`]: a uniform cell list built by a counting sort each update.
+
+use crate::search::{sort_by_key, within};
+use crate::{Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
+use rayon::prelude::*;
+use sph_kernels::prelude::*;
+
+/// The cell-linked list of Hockney & Eastwood 1988 (§8-4) as used by SPH codes (Monaghan
+/// 1992 §8; DualSPHysics' `JCellDiv`): uniform cells of edge ≥ the search radius, so the
+/// neighbours of a point lie in its own and the 3^d adjacent cells.
+///
+/// Particles are binned by a counting sort into flat arrays (no `Vec` per cell, no hashing):
+/// `cell_start[c]..cell_start[c+1]` are the slots of cell `c`, and each slot holds the
+/// particle's original index and a copy of its position, so a query streams contiguous
+/// memory. Cells are numbered with x fastest, so the three cells of a stencil row are one
+/// contiguous slot range. Rebuilt on every [`NeighborSearch::update`]; memory is O(N) plus one
+/// `u32` per cell, and the number of cells is capped at `2N + 64` (cells grow beyond the radius
+/// for very sparse or clustered sets, which stays correct; the kd-tree serves those better).
+///
+/// ```
+/// use sph_neighbors::{CellGrid, NeighborSearch};
+/// use glam::DVec2;
+/// let x = [DVec2::new(0.0, 0.0), DVec2::new(0.5, 0.0), DVec2::new(2.0, 0.0)];
+/// let mut grid = CellGrid::new(1.0, None).unwrap();
+/// grid.update(&x, &[0, 1, 2]).unwrap();
+/// let mut out = Vec::new();
+/// grid.neighbors(0, &x, &mut out);
+/// let js: Vec<u32> = out.iter().map(|n| n.j).collect();
+/// assert_eq!(js, vec![0, 1]); // itself and particle 1, sorted by id
+/// ```
+#[derive(Clone, Debug)]
+pub struct CellGrid<V: SphVector> {
+    radius: V::Real,
+    domain: Option<Domain<V>>,
+    origin: [f64; 3],
+    inv_edge: [f64; 3],
+    dims: [usize; 3],
+    cell_start: Vec<u32>,
+    order: Vec<u32>,
+    pos: Vec<V>,
+    ids: Vec<u64>,
+    cell_of: Vec<u32>,
+    cursor: Vec<u32>,
+}
+
+/// Up to three distinct cell indices along one axis.
+#[derive(Clone, Copy)]
+struct AxisCells {
+    cells: [usize; 3],
+    len: usize,
+}
+
+impl<V: SphVector> CellGrid<V> {
+    /// A grid for search radius `radius` over an optional (periodic) domain. Without a domain
+    /// the grid spans the particles' bounding box at each update.
+    pub fn new(radius: V::Real, domain: Option<Domain<V>>) -> Result<Self, NeighborError> {
+        let r = radius.as_f64();
+        match &domain {
+            Some(d) => d.check_radius(r)?,
+            None if !(r.is_finite() && r > 0.0) => return Err(NeighborError::BadRadius { radius: r }),
+            None => {}
+        }
+        Ok(Self {
+            radius,
+            domain,
+            origin: [0.0; 3],
+            inv_edge: [0.0; 3],
+            dims: [1; 3],
+            cell_start: Vec::new(),
+            order: Vec::new(),
+            pos: Vec::new(),
+            ids: Vec::new(),
+            cell_of: Vec::new(),
+            cursor: Vec::new(),
+        })
+    }
+
+    /// The number of cells along each axis (1 for axes beyond `V::DIM`).
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+
+    fn periodic(&self, axis: usize) -> bool {
+        self.domain.is_some_and(|d| d.is_periodic(axis))
+    }
+
+    /// Chooses origin, cell edges and cell counts for positions `x`.
+    fn layout(&mut self, x: &[V]) {
+        // Cells are a little wider than the radius, so that rounding in the cell coordinate
+        // (done in f64) and in the distance test (done in V::Real, ~1e-7 relative in f32) can
+        // never put a pair closer than the radius two cells apart.
+        let r = self.radius.as_f64() * (1.0 + 1e-5);
+        // bounding box (parallel min/max)
+        let (lo, hi) = x
+            .par_iter()
+            .with_min_len(4096)
+            .fold(
+                || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+                |(mut lo, mut hi), p| {
+                    for i in 0..V::DIM {
+                        let c = p.component(i).as_f64();
+                        lo[i] = lo[i].min(c);
+                        hi[i] = hi[i].max(c);
+                    }
+                    (lo, hi)
+                },
+            )
+            .reduce(
+                || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+                |(l1, h1), (l2, h2)| {
+                    (std::array::from_fn(|i| l1[i].min(l2[i])), std::array::from_fn(|i| h1[i].max(h2[i])))
+                },
+            );
+        let mut origin = [0.0f64; 3];
+        let mut edge = [r; 3];
+        let mut dims = [1usize; 3];
+        for i in 0..V::DIM {
+            if self.periodic(i) {
+                let d = self.domain.expect("periodic implies a domain");
+                let l = d.period().component(i).as_f64();
+                origin[i] = d.lo().component(i).as_f64();
+                dims[i] = ((l / r).floor() as usize).max(1);
+                edge[i] = l / dims[i] as f64;
+            } else if x.is_empty() {
+                dims[i] = 1;
+            } else {
+                origin[i] = lo[i];
+                dims[i] = ((hi[i] - lo[i]) / r).floor() as usize + 1;
+            }
+        }
+        // cap the number of cells for sparse or clustered sets by growing the cells
+        let cap = 2 * x.len() + 64;
+        while dims.iter().map(|&n| n as f64).product::<f64>() > cap as f64 {
+            for i in 0..V::DIM {
+                if self.periodic(i) {
+                    dims[i] = (dims[i] / 2).max(1);
+                    let l = self.domain.expect("periodic implies a domain").period().component(i).as_f64();
+                    edge[i] = l / dims[i] as f64;
+                } else {
+                    edge[i] *= 2.0;
+                    dims[i] = ((hi[i] - lo[i]) / edge[i]).floor() as usize + 1;
+                }
+            }
+        }
+        self.origin = origin;
+        self.inv_edge = std::array::from_fn(|i| 1.0 / edge[i]);
+        self.dims = dims;
+    }
+
+    /// The raw (unclamped) cell coordinate of `p` along `axis`: −1 below the grid, `dims`
+    /// above it.
+    #[inline(always)]
+    fn raw_coord(&self, p: V, axis: usize) -> i64 {
+        if axis >= V::DIM {
+            return 0;
+        }
+        let t = (p.component(axis).as_f64() - self.origin[axis]) * self.inv_edge[axis];
+        let n = self.dims[axis] as i64;
+        if t < 0.0 { -1 } else { (t as i64).min(n) }
+    }
+
+    /// The cell of a particle inside the grid (clamped onto the edge cells).
+    #[inline(always)]
+    fn cell_of_point(&self, p: V) -> usize {
+        let c = |axis: usize| self.raw_coord(p, axis).clamp(0, self.dims[axis] as i64 - 1) as usize;
+        (c(2) * self.dims[1] + c(1)) * self.dims[0] + c(0)
+    }
+
+    /// The distinct cells along `axis` within one cell of raw coordinate `c`, ascending.
+    #[inline(always)]
+    fn axis_cells(&self, axis: usize, c: i64) -> AxisCells {
+        let n = self.dims[axis] as i64;
+        let mut out = AxisCells { cells: [0; 3], len: 0 };
+        if axis >= V::DIM {
+            out.len = 1;
+        } else if self.periodic(axis) {
+            if n <= 3 {
+                for k in 0..n as usize {
+                    out.cells[k] = k;
+                }
+                out.len = n as usize;
+            } else {
+                let c = c.clamp(0, n - 1);
+                let mut v = [(c - 1).rem_euclid(n) as usize, c as usize, (c + 1).rem_euclid(n) as usize];
+                v.sort_unstable();
+                out.cells = v;
+                out.len = 3;
+            }
+        } else {
+            let (lo, hi) = ((c - 1).max(0), (c + 1).min(n - 1));
+            let mut k = lo;
+            while k <= hi {
+                out.cells[out.len] = k as usize;
+                out.len += 1;
+                k += 1;
+            }
+        }
+        out
+    }
+
+    /// Calls `f(slot_range)` for every run of slots in the 3^d stencil around `p`.
+    #[inline(always)]
+    fn for_each_run(&self, p: V, mut f: impl FnMut(std::ops::Range<usize>)) {
+        if self.pos.is_empty() {
+            return;
+        }
+        let xs = self.axis_cells(0, self.raw_coord(p, 0));
+        let ys = self.axis_cells(1, self.raw_coord(p, 1));
+        let zs = self.axis_cells(2, self.raw_coord(p, 2));
+        for &z in &zs.cells[..zs.len] {
+            for &y in &ys.cells[..ys.len] {
+                let base = (z * self.dims[1] + y) * self.dims[0];
+                // merge consecutive x cells into one contiguous slot range
+                let mut k = 0;
+                while k < xs.len {
+                    let first = xs.cells[k];
+                    let mut last = first;
+                    while k + 1 < xs.len && xs.cells[k + 1] == last + 1 {
+                        k += 1;
+                        last += 1;
+                    }
+                    k += 1;
+                    let (s, e) = (self.cell_start[base + first] as usize, self.cell_start[base + last + 1] as usize);
+                    if s < e {
+                        f(s..e);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Calls `f(j, stored position of j)` for every particle in the stencil cells around `p`
+    /// (a superset of the neighbours within the grid radius of `p`), in slot order.
+    #[inline(always)]
+    pub(crate) fn for_each_candidate(&self, p: V, mut f: impl FnMut(u32, V)) {
+        self.for_each_run(p, |range| {
+            for k in range {
+                f(self.order[k], self.pos[k]);
+            }
+        });
+    }
+
+    #[inline(always)]
+    pub(crate) fn min_image(&self, d: V) -> V {
+        match &self.domain {
+            Some(dom) => dom.min_image(d),
+            None => d,
+        }
+    }
+
+    /// The domain, if any.
+    pub fn domain(&self) -> Option<Domain<V>> {
+        self.domain
+    }
+
+    /// The ordering keys given to the last update, by particle index.
+    pub(crate) fn ids(&self) -> &[u64] {
+        &self.ids
+    }
+
+    /// Rebuilds from positions already checked by the caller.
+    pub(crate) fn rebuild_checked(&mut self, x: &[V], ids: &[u64]) {
+        self.layout(x);
+        let n_cells = self.dims.iter().product::<usize>();
+        let mut cell_of = std::mem::take(&mut self.cell_of);
+        cell_of.resize(x.len(), 0);
+        let this = &*self;
+        cell_of
+            .par_iter_mut()
+            .zip(x.par_iter())
+            .with_min_len(4096)
+            .for_each(|(c, p)| *c = this.cell_of_point(*p) as u32);
+        // counting sort: histogram, exclusive prefix sum, stable scatter
+        self.cell_start.clear();
+        self.cell_start.resize(n_cells + 1, 0);
+        for &c in &cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..n_cells {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.cell_start[..n_cells]);
+        self.order.resize(x.len(), 0);
+        self.pos.resize(x.len(), V::ZERO);
+        for (i, &c) in cell_of.iter().enumerate() {
+            let slot = self.cursor[c as usize] as usize;
+            self.cursor[c as usize] += 1;
+            self.order[slot] = i as u32;
+            self.pos[slot] = x[i];
+        }
+        self.cell_of = cell_of;
+        self.ids.clear();
+        self.ids.extend_from_slice(ids);
+    }
+}
+
+impl<V: SphVector> NeighborSearch<V> for CellGrid<V> {
+    fn name(&self) -> &'static str {
+        "grid"
+    }
+    fn radius(&self) -> V::Real {
+        self.radius
+    }
+    fn update(&mut self, x: &[V], ids: &[u64]) -> Result<UpdateInfo, NeighborError> {
+        check_positions(x, ids, self.domain.as_ref())?;
+        self.rebuild_checked(x, ids);
+        Ok(UpdateInfo { rebuilt: true })
+    }
+    fn neighbors(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>) {
+        self.neighbors_of_point(x[a], x, out);
+    }
+    fn neighbors_of_point(&self, p: V, _x: &[V], out: &mut Vec<Neighbor<V>>) {
+        out.clear();
+        let p = self.domain.map_or(p, |d| d.wrap(p));
+        let r2 = self.radius * self.radius;
+        let periodic = self.domain.is_some_and(|d| d.any_periodic());
+        self.for_each_run(p, |range| {
+            let (pos, order) = (&self.pos[range.clone()], &self.order[range]);
+            if periodic {
+                out.extend(pos.iter().zip(order).filter_map(|(&xb, &j)| within(j, self.min_image(p - xb), r2)));
+            } else {
+                out.extend(pos.iter().zip(order).filter_map(|(&xb, &j)| within(j, p - xb, r2)));
+            }
+        });
+        sort_by_key(out, &self.ids);
+    }
+    fn memory_bytes(&self) -> usize {
+        self.cell_start.capacity() * 4
+            + self.order.capacity() * 4
+            + self.pos.capacity() * std::mem::size_of::<V>()
+            + self.ids.capacity() * 8
+            + self.cell_of.capacity() * 4
+            + self.cursor.capacity() * 4
+    }
+}

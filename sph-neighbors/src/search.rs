@@ -1,0 +1,143 @@
+//! The [`NeighborSearch`] trait every strategy implements, and the helpers around it.
+
+use crate::NeighborError;
+use rayon::prelude::*;
+use sph_kernels::prelude::*;
+
+/// One neighbour `b` of a particle (or point) `a`: its index, the minimum-image displacement
+/// `r_ab = r_a − r_b` and the distance `r = |r_ab|` (`r <` the search radius).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Neighbor<V: SphVector> {
+    /// The neighbour's index `b` in the position array.
+    pub j: u32,
+    /// `r_ab = r_a − r_b`, minimum image on periodic axes.
+    pub r_ab: V,
+    /// `|r_ab|`.
+    pub r: V::Real,
+}
+
+/// What an [`NeighborSearch::update`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct UpdateInfo {
+    /// Whether the structure was rebuilt (always for the grid and the kd-tree; for the stored
+    /// list only when due or when a particle moved more than half the skin).
+    pub rebuilt: bool,
+}
+
+/// A neighbour-search strategy: which particles lie within the search radius of particle `a`?
+///
+/// Strategies are interchangeable behind this trait (a scene picks one by name through
+/// [`crate::NeighborKind`]); the dispatch happens once per particle, never per neighbour:
+/// [`NeighborSearch::neighbors`] fills a caller-owned buffer with all neighbours of one
+/// particle, which the physics loop then iterates without further virtual calls.
+///
+/// Contract:
+/// - call [`NeighborSearch::update`] whenever positions (or their order) change, then query
+///   with the same positions;
+/// - a particle's list contains every `b` with `|r_a − r_b| < radius` (minimum image on
+///   periodic axes), **including `a` itself** (`r = 0`), and nothing else;
+/// - lists are **sorted by the ordering key `ids[b]`** given to `update` (global particle ids),
+///   so neighbour sums run in a fixed order whatever the strategy, the thread count, the
+///   internal particle order or (later) the MPI decomposition;
+/// - the buffer is cleared first and reused: no allocation per query in steady state.
+pub trait NeighborSearch<V: SphVector>: Send + Sync {
+    /// The strategy's name (`"grid"`, `"kdtree"`, `"stored_list"`, `"brute_force"`).
+    fn name(&self) -> &'static str;
+    /// The search radius (usually the kernel support `κh`).
+    fn radius(&self) -> V::Real;
+    /// Prepares for queries with positions `x`; `ids[b]` is the ordering key of particle `b`
+    /// (unique; the global particle id). Fails on non-finite or out-of-domain positions.
+    fn update(&mut self, x: &[V], ids: &[u64]) -> Result<UpdateInfo, NeighborError>;
+    /// Writes the neighbours of particle `a` (itself included), sorted by id, into `out`.
+    fn neighbors(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>);
+    /// Writes the particles within the radius of an arbitrary point `p` (probes, other
+    /// particle sets), sorted by id, into `out`; `r_ab = p − r_b`.
+    fn neighbors_of_point(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>);
+    /// Heap memory held by the structure, in bytes.
+    fn memory_bytes(&self) -> usize;
+}
+
+/// Mean and maximum neighbour count (self included) over all particles.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NeighborStats {
+    /// The number of particles.
+    pub particles: usize,
+    /// Total neighbour entries, `Σ_a |N(a)|`.
+    pub total: usize,
+    /// Mean neighbours per particle.
+    pub mean: f64,
+    /// Maximum neighbours of any particle.
+    pub max: usize,
+}
+
+/// Runs `f(a, neighbours of a)` for every particle `a` in parallel (rayon), with one reused
+/// buffer per worker; `f` must write only state that belongs to `a` (gather, no scatter).
+///
+/// ```
+/// use sph_neighbors::{par_for_each_particle, CellGrid, NeighborSearch};
+/// let x = vec![0.0f64, 0.5, 3.0];
+/// let mut grid = CellGrid::new(1.0, None).unwrap();
+/// grid.update(&x, &[0, 1, 2]).unwrap();
+/// let counts = std::sync::Mutex::new(vec![0; 3]);
+/// par_for_each_particle(&grid, &x, |a, nbrs| counts.lock().unwrap()[a] = nbrs.len());
+/// assert_eq!(*counts.lock().unwrap(), vec![2, 2, 1]);
+/// ```
+pub fn par_for_each_particle<V, S, F>(search: &S, x: &[V], f: F)
+where
+    V: SphVector,
+    S: NeighborSearch<V> + ?Sized,
+    F: Fn(usize, &[Neighbor<V>]) + Sync + Send,
+{
+    (0..x.len()).into_par_iter().with_min_len(64).for_each_init(
+        || Vec::with_capacity(64),
+        |buf, a| {
+            search.neighbors(a, x, buf);
+            f(a, buf);
+        },
+    );
+}
+
+/// Like [`par_for_each_particle`], writing one value per particle into `out` (gather:
+/// `out[a] = f(a, neighbours of a)`).
+pub fn par_map_particles<V, S, T, F>(search: &S, x: &[V], out: &mut [T], f: F)
+where
+    V: SphVector,
+    S: NeighborSearch<V> + ?Sized,
+    T: Send,
+    F: Fn(usize, &[Neighbor<V>]) -> T + Sync + Send,
+{
+    assert_eq!(out.len(), x.len(), "one output per particle");
+    out.par_iter_mut().enumerate().with_min_len(64).for_each_init(
+        || Vec::with_capacity(64),
+        |buf, (a, o)| {
+            search.neighbors(a, x, buf);
+            *o = f(a, buf);
+        },
+    );
+}
+
+/// Counts neighbours of every particle (a full query) and returns their mean and maximum.
+pub fn neighbor_stats<V: SphVector, S: NeighborSearch<V> + ?Sized>(search: &S, x: &[V]) -> NeighborStats {
+    let mut counts = vec![0usize; x.len()];
+    par_map_particles(search, x, &mut counts, |_, n| n.len());
+    let total: usize = counts.iter().sum();
+    NeighborStats {
+        particles: x.len(),
+        total,
+        mean: if x.is_empty() { 0.0 } else { total as f64 / x.len() as f64 },
+        max: counts.into_iter().max().unwrap_or(0),
+    }
+}
+
+/// Sorts a neighbour buffer by the ordering keys (`ids[j]`, unique, so the order is total).
+#[inline]
+pub(crate) fn sort_by_key<V: SphVector>(out: &mut [Neighbor<V>], ids: &[u64]) {
+    out.sort_unstable_by_key(|n| ids[n.j as usize]);
+}
+
+/// Returns the neighbour record for `b` at displacement `d` if `|d|² < radius²`.
+#[inline(always)]
+pub(crate) fn within<V: SphVector>(j: u32, d: V, radius2: V::Real) -> Option<Neighbor<V>> {
+    let r2 = d.length_squared();
+    (r2 < radius2).then(|| Neighbor { j, r_ab: d, r: r2.sqrt() })
+}

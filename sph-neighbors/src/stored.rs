@@ -1,0 +1,184 @@
+//! [`StoredList`]: explicit per-particle neighbour lists (CSR) with a skin, reused for k steps.
+
+use crate::search::{sort_by_key, within};
+use crate::{CellGrid, Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
+use rayon::prelude::*;
+use sph_kernels::prelude::*;
+
+/// Particles per CSR block.
+const BLOCK: usize = 2048;
+
+/// The lists of `BLOCK` consecutive particles: particle `k` of the block has the neighbours
+/// `list[offsets[k]..offsets[k + 1]]`.
+#[derive(Clone, Debug, Default)]
+struct CsrBlock {
+    offsets: Vec<u32>,
+    list: Vec<u32>,
+}
+
+/// The stored neighbour list ("Neighbors List" of Rocky; the Verlet list of Verlet 1967 with a
+/// skin, as in GPUSPH): for each particle the indices of all particles within the enlarged
+/// radius `(1 + skin)·r`, built with the [`CellGrid`] and sorted by id, stored compactly in
+/// CSR form (`u32` offsets and one flat `u32` index array) per block of 2048 consecutive
+/// particles. Blocks let the build run in parallel straight into the storage, with no
+/// concatenation, and keep their capacity between rebuilds (no allocation in steady state).
+///
+/// [`NeighborSearch::update`] rebuilds it when `rebuild_every` updates have passed since the
+/// last build, or earlier, as soon as any particle has moved more than `skin·r/2` from where
+/// it was at the build (then no pair can have come from beyond `(1+skin)·r` to within `r`:
+/// each of the two moved at most `skin·r/2`), or when the particle count or order changed.
+/// Queries walk the stored candidates and keep those within `r` at the current positions:
+/// every SPH loop of a step reuses the list instead of searching again. Memory: one `u32`
+/// per stored pair plus the grid.
+///
+/// ```
+/// use sph_neighbors::{StoredList, NeighborSearch};
+/// let mut x = vec![0.0f64, 0.9, 2.0];
+/// let ids = [0, 1, 2];
+/// let mut list = StoredList::new(1.0, 0.2, 10, None).unwrap();
+/// assert!(list.update(&x, &ids).unwrap().rebuilt);
+/// x[1] = 0.95; // moved 0.05 < skin·r/2 = 0.1: the list is reused
+/// assert!(!list.update(&x, &ids).unwrap().rebuilt);
+/// let mut out = Vec::new();
+/// list.neighbors(1, &x, &mut out);
+/// assert_eq!(out.iter().map(|n| n.j).collect::<Vec<_>>(), vec![0, 1]); // 2 is 1.05 away
+/// ```
+pub struct StoredList<V: SphVector> {
+    radius: V::Real,
+    skin: f64,
+    rebuild_every: usize,
+    grid: CellGrid<V>,
+    blocks: Vec<CsrBlock>,
+    x_built: Vec<V>,
+    updates_since_build: usize,
+    built: bool,
+    rebuilds: usize,
+}
+
+impl<V: SphVector> StoredList<V> {
+    /// A stored list for search radius `radius`, built at `(1 + skin)·radius` and rebuilt at
+    /// least every `rebuild_every` updates (`skin ≥ 0`, `rebuild_every ≥ 1`).
+    pub fn new(
+        radius: V::Real,
+        skin: f64,
+        rebuild_every: usize,
+        domain: Option<Domain<V>>,
+    ) -> Result<Self, NeighborError> {
+        if !(skin.is_finite() && skin >= 0.0) {
+            return Err(NeighborError::BadParameter(format!("stored list skin = {skin} must be a finite number ≥ 0")));
+        }
+        if rebuild_every == 0 {
+            return Err(NeighborError::BadParameter("stored list rebuild_every must be ≥ 1".into()));
+        }
+        let outer = V::Real::of(radius.as_f64() * (1.0 + skin));
+        Ok(Self {
+            radius,
+            skin,
+            rebuild_every,
+            grid: CellGrid::new(outer, domain)?,
+            blocks: Vec::new(),
+            x_built: Vec::new(),
+            updates_since_build: 0,
+            built: false,
+            rebuilds: 0,
+        })
+    }
+
+    /// How many times the list has been rebuilt.
+    pub fn rebuilds(&self) -> usize {
+        self.rebuilds
+    }
+
+    /// Stored pairs (the total length of the CSR index arrays).
+    pub fn stored_pairs(&self) -> usize {
+        self.blocks.iter().map(|b| b.list.len()).sum()
+    }
+
+    fn needs_rebuild(&self, x: &[V], ids: &[u64]) -> bool {
+        if !self.built || self.updates_since_build >= self.rebuild_every || x.len() != self.x_built.len() {
+            return true;
+        }
+        if ids != self.grid.ids() {
+            return true; // reordered or relabelled: indices mean other particles now
+        }
+        // half the skin, less a margin for rounding in the distance tests
+        let limit = V::Real::of(0.5 * self.skin * self.radius.as_f64() * (1.0 - 1e-5));
+        let limit2 = limit * limit;
+        let grid = &self.grid;
+        x.par_iter()
+            .zip(self.x_built.par_iter())
+            .with_min_len(4096)
+            .any(|(&p, &q)| grid.min_image(p - q).length_squared() > limit2)
+    }
+
+    fn rebuild(&mut self, x: &[V], ids: &[u64]) {
+        self.grid.rebuild_checked(x, ids);
+        let outer2 = self.grid.radius() * self.grid.radius();
+        let grid = &self.grid;
+        self.blocks.resize_with(x.len().div_ceil(BLOCK), CsrBlock::default);
+        self.blocks.par_iter_mut().enumerate().for_each_init(
+            || Vec::with_capacity(64),
+            |buf: &mut Vec<Neighbor<V>>, (c, block)| {
+                block.offsets.clear();
+                block.list.clear();
+                block.offsets.push(0);
+                for p in &x[c * BLOCK..((c + 1) * BLOCK).min(x.len())] {
+                    buf.clear();
+                    grid.for_each_candidate(*p, |j, xb| buf.extend(within(j, grid.min_image(*p - xb), outer2)));
+                    sort_by_key(buf, ids);
+                    block.list.extend(buf.iter().map(|n| n.j));
+                    block.offsets.push(block.list.len() as u32);
+                }
+            },
+        );
+        self.x_built.clear();
+        self.x_built.extend_from_slice(x);
+        self.updates_since_build = 0;
+        self.built = true;
+        self.rebuilds += 1;
+    }
+}
+
+impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
+    fn name(&self) -> &'static str {
+        "stored_list"
+    }
+    fn radius(&self) -> V::Real {
+        self.radius
+    }
+    fn update(&mut self, x: &[V], ids: &[u64]) -> Result<UpdateInfo, NeighborError> {
+        check_positions(x, ids, self.grid.domain().as_ref())?;
+        self.updates_since_build += 1;
+        if self.needs_rebuild(x, ids) {
+            self.rebuild(x, ids);
+            Ok(UpdateInfo { rebuilt: true })
+        } else {
+            Ok(UpdateInfo { rebuilt: false })
+        }
+    }
+    fn neighbors(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>) {
+        out.clear();
+        let r2 = self.radius * self.radius;
+        let p = x[a];
+        let block = &self.blocks[a / BLOCK];
+        let k = a % BLOCK;
+        for &j in &block.list[block.offsets[k] as usize..block.offsets[k + 1] as usize] {
+            out.extend(within(j, self.grid.min_image(p - x[j as usize]), r2));
+        }
+    }
+    fn neighbors_of_point(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>) {
+        // Candidates come from the grid of the last build at the enlarged radius: a particle
+        // now within r of p was within r + skin·r/2 < (1+skin)·r of it at the build.
+        out.clear();
+        let r2 = self.radius * self.radius;
+        let p = self.grid.domain().map_or(p, |d| d.wrap(p));
+        self.grid.for_each_candidate(p, |j, _| out.extend(within(j, self.grid.min_image(p - x[j as usize]), r2)));
+        sort_by_key(out, self.grid.ids());
+    }
+    fn memory_bytes(&self) -> usize {
+        self.grid.memory_bytes()
+            + self.blocks.iter().map(|b| (b.offsets.capacity() + b.list.capacity()) * 4).sum::<usize>()
+            + self.blocks.capacity() * std::mem::size_of::<CsrBlock>()
+            + self.x_built.capacity() * std::mem::size_of::<V>()
+    }
+}

@@ -1,0 +1,287 @@
+//! Every strategy returns exactly the brute-force neighbour lists (same particles, same order,
+//! same displacements), in 2D and 3D, periodic and not, on hostile point sets.
+
+use glam::{DVec2, DVec3};
+use proptest::prelude::*;
+use sph_kernels::prelude::*;
+use sph_neighbors::{BruteForce, Domain, Neighbor, NeighborError, NeighborKind, NeighborSearch, StoredList};
+
+const KINDS: [NeighborKind; 4] = [
+    NeighborKind::Grid,
+    NeighborKind::KdTree,
+    NeighborKind::StoredList { skin: 0.0, rebuild_every: 1 },
+    NeighborKind::StoredList { skin: 0.3, rebuild_every: 1 },
+];
+
+/// Compares every strategy's list of every particle, and of a few arbitrary points, with the
+/// brute-force oracle.
+fn check_all<V: SphVector<Real = f64>>(x: &[V], ids: &[u64], radius: f64, domain: Option<Domain<V>>, probes: &[V]) {
+    let mut brute = BruteForce::new(radius, domain).unwrap();
+    brute.update(x, ids).unwrap();
+    let (mut want, mut got): (Vec<Neighbor<V>>, Vec<Neighbor<V>>) = (Vec::new(), Vec::new());
+    for kind in KINDS {
+        let mut s = kind.build::<V>(radius, domain).unwrap();
+        s.update(x, ids).unwrap();
+        for a in 0..x.len() {
+            brute.neighbors(a, x, &mut want);
+            s.neighbors(a, x, &mut got);
+            assert_eq!(got, want, "{} particle {a} of {}", s.name(), x.len());
+            assert!(want.iter().any(|n| n.j as usize == a), "a particle is its own neighbour");
+        }
+        for &p in probes {
+            brute.neighbors_of_point(p, x, &mut want);
+            s.neighbors_of_point(p, x, &mut got);
+            assert_eq!(got, want, "{} probe {p:?}", s.name());
+        }
+    }
+}
+
+fn points<V: SphVector<Real = f64>>(n: std::ops::Range<usize>, extent: f64) -> impl Strategy<Value = Vec<V>> {
+    proptest::collection::vec(proptest::collection::vec(0.0..extent, V::DIM), n)
+        .prop_map(|v| v.into_iter().map(|c| V::from_fn(|i| c[i])).collect())
+}
+
+/// Points clustered around up to 4 centres (a dense core, far outliers).
+fn clustered<V: SphVector<Real = f64>>() -> impl Strategy<Value = Vec<V>> {
+    (
+        points::<V>(1..5, 10.0),
+        proptest::collection::vec((0usize..4, proptest::collection::vec(-0.05f64..0.05, 3)), 0..200),
+    )
+        .prop_map(|(centres, offs)| {
+            offs.into_iter().map(|(c, o)| centres[c % centres.len()] + V::from_fn(|i| o[i])).collect()
+        })
+}
+
+/// Points on the multiples of the radius (exactly on cell faces), with duplicates.
+fn on_faces() -> impl Strategy<Value = Vec<[i32; 3]>> {
+    proptest::collection::vec(proptest::array::uniform3(0i32..6), 0..150)
+}
+
+fn shuffled_ids(n: usize) -> impl Strategy<Value = Vec<u64>> {
+    Just((0..n as u64).map(|i| i * 7 + 3).collect::<Vec<_>>()).prop_shuffle()
+}
+
+fn with_ids<V: SphVector<Real = f64>>(s: impl Strategy<Value = Vec<V>>) -> impl Strategy<Value = (Vec<V>, Vec<u64>)> {
+    s.prop_flat_map(|x| {
+        let n = x.len();
+        (Just(x), shuffled_ids(n))
+    })
+}
+
+macro_rules! brute_force_props {
+    ($m:ident, $v:ty) => {
+        mod $m {
+            use super::*;
+            type V = $v;
+
+            proptest! {
+                #![proptest_config(ProptestConfig::with_cases(48))]
+
+                #[test]
+                fn uniform((x, ids) in with_ids(points::<V>(0..300, 1.0)), radius in 0.02f64..0.4, p in points::<V>(3..4, 1.2)) {
+                    check_all(&x, &ids, radius, None, &p);
+                }
+
+                #[test]
+                fn clustered_and_duplicated((x, ids) in with_ids(clustered::<V>()), radius in 0.01f64..1.0, p in points::<V>(3..4, 10.0)) {
+                    let mut x = x;
+                    let n = x.len();
+                    x.extend_from_within(..n / 3); // exact duplicates
+                    let ids: Vec<u64> = ids.iter().copied().chain((0..(n / 3) as u64).map(|i| 1_000_000 + i)).collect();
+                    check_all(&x, &ids, radius, None, &p);
+                }
+
+                #[test]
+                fn points_on_cell_faces(radius in 0.05f64..1.0, cells in on_faces()) {
+                    let x: Vec<V> = cells.iter().map(|c| V::from_fn(|i| c[i] as f64 * radius)).collect();
+                    let ids: Vec<u64> = (0..x.len() as u64).rev().collect();
+                    let probes: Vec<V> = x.iter().take(3).copied().collect();
+                    check_all(&x, &ids, radius, None, &probes);
+                }
+
+                #[test]
+                fn radius_larger_than_the_domain((x, ids) in with_ids(points::<V>(0..60, 1.0)), radius in 1.5f64..5.0) {
+                    check_all(&x, &ids, radius, None, &[V::splat(0.5), V::splat(-3.0)]);
+                }
+
+                #[test]
+                // radius · (1 + skin 0.3) must stay below half the period for the stored list
+                fn periodic((x, ids) in with_ids(points::<V>(0..250, 1.0)), radius in 0.02f64..0.38,
+                            flags in proptest::array::uniform3(any::<bool>()), p in points::<V>(3..4, 1.0)) {
+                    let domain = Domain::new(V::ZERO, V::splat(1.0), flags).unwrap();
+                    check_all(&x, &ids, radius, Some(domain), &p);
+                }
+
+                #[test]
+                fn periodic_long_box((x, ids) in with_ids(points::<V>(0..200, 1.0)), radius in 0.02f64..0.45) {
+                    // a box 3 long in x, periodic in x only; radius up to 0.45 leaves few cells
+                    let stretch = V::from_fn(|i| if i == 0 { 3.0 } else { 1.0 });
+                    let x: Vec<V> = x.into_iter().map(|p| p.mul_elementwise(stretch)).collect();
+                    let domain = Domain::new(V::ZERO, stretch, [true, false, false]).unwrap();
+                    check_all(&x, &ids, radius, Some(domain), &[]);
+                }
+
+                /// The stored list with a skin and k > 1 never misses a neighbour: particles move
+                /// randomly (sometimes beyond skin/2, which forces an early rebuild) and after every
+                /// update the lists equal the brute-force lists at the current positions.
+                #[test]
+                fn stored_list_never_misses_under_motion(
+                    (x0, ids) in with_ids(points::<V>(1..150, 1.0)),
+                    radius in 0.05f64..0.3,
+                    skin in 0.0f64..0.5,
+                    k in 2usize..12,
+                    periodic in any::<bool>(),
+                    moves in proptest::collection::vec((proptest::array::uniform3(-1.0f64..1.0), 0.0f64..0.08), 12),
+                ) {
+                    let domain = periodic.then(|| Domain::new(V::ZERO, V::splat(1.0), [true; 3]).unwrap());
+                    let mut list = StoredList::new(radius, skin, k, domain).unwrap();
+                    let mut brute = BruteForce::new(radius, domain).unwrap();
+                    let mut x = x0;
+                    let (mut want, mut got) = (Vec::new(), Vec::new());
+                    for (step, (dir, amp)) in moves.iter().enumerate() {
+                        for (a, p) in x.iter_mut().enumerate() {
+                            let phase = (a as f64 + 1.0) * 0.618;
+                            let d = V::from_fn(|i| (dir[i] + phase).sin() * amp * radius);
+                            *p = match &domain { Some(dom) => dom.wrap(*p + d), None => *p + d };
+                        }
+                        list.update(&x, &ids).unwrap();
+                        brute.update(&x, &ids).unwrap();
+                        for a in 0..x.len() {
+                            brute.neighbors(a, &x, &mut want);
+                            list.neighbors(a, &x, &mut got);
+                            prop_assert_eq!(&got, &want, "step {} particle {}", step, a);
+                        }
+                        let probe = x[step % x.len()] + V::splat(0.01);
+                        brute.neighbors_of_point(probe, &x, &mut want);
+                        list.neighbors_of_point(probe, &x, &mut got);
+                        prop_assert_eq!(&got, &want);
+                    }
+                }
+            }
+        }
+    };
+}
+
+brute_force_props!(d2, DVec2);
+brute_force_props!(d3, DVec3);
+
+#[test]
+fn stored_list_reuses_when_nothing_moves_and_rebuilds_every_k() {
+    let x: Vec<DVec3> =
+        (0..64).map(|i| DVec3::new((i % 4) as f64, ((i / 4) % 4) as f64, (i / 16) as f64) * 0.1).collect();
+    let ids: Vec<u64> = (0..64).collect();
+    let mut list = StoredList::new(0.15, 0.2, 4, None).unwrap();
+    let rebuilt: Vec<bool> = (0..9).map(|_| list.update(&x, &ids).unwrap().rebuilt).collect();
+    assert_eq!(rebuilt, [true, false, false, false, true, false, false, false, true]);
+    // a reorder (new id order) forces a rebuild
+    let ids2: Vec<u64> = (0..64).rev().collect();
+    assert!(list.update(&x, &ids2).unwrap().rebuilt);
+    // a move beyond skin·r/2 = 0.015 forces one too
+    let mut x2 = x.clone();
+    x2[5].x += 0.016;
+    assert!(!list.update(&x, &ids2).unwrap().rebuilt);
+    assert!(list.update(&x2, &ids2).unwrap().rebuilt);
+}
+
+#[test]
+fn bad_positions_give_clear_errors() {
+    for kind in KINDS.into_iter().chain([NeighborKind::BruteForce]) {
+        let mut s = kind.build::<DVec2>(0.1, None).unwrap();
+        let x = vec![DVec2::ZERO, DVec2::new(f64::NAN, 0.0)];
+        let e = s.update(&x, &[0, 1]).unwrap_err();
+        assert!(matches!(e, NeighborError::NonFinitePosition { index: 1, .. }), "{e}");
+        assert!(e.to_string().contains("particle 1"));
+        let e = s.update(&x[..1], &[0, 1]).unwrap_err();
+        assert!(matches!(e, NeighborError::IdsLength { .. }));
+
+        let dom = Domain::new(DVec2::ZERO, DVec2::ONE, [false; 3]).unwrap();
+        let mut s = kind.build::<DVec2>(0.1, Some(dom)).unwrap();
+        let e = s.update(&[DVec2::new(0.5, 1.5)], &[0]).unwrap_err();
+        assert!(matches!(e, NeighborError::OutsideDomain { index: 0, .. }), "{e}");
+        // the empty set is fine
+        s.update(&[], &[]).unwrap();
+        let mut out = vec![];
+        s.neighbors_of_point(DVec2::splat(0.5), &[], &mut out);
+        assert!(out.is_empty());
+    }
+    let dom = Domain::new(DVec2::ZERO, DVec2::ONE, [true, false, false]).unwrap();
+    assert!(matches!(
+        NeighborKind::Grid.build::<DVec2>(0.6, Some(dom)),
+        Err(NeighborError::PeriodTooShort { axis: 0, .. })
+    ));
+    assert!(matches!(NeighborKind::Grid.build::<DVec2>(f64::NAN, None), Err(NeighborError::BadRadius { .. })));
+    assert!(Domain::new(DVec2::ONE, DVec2::ZERO, [false; 3]).is_err());
+    assert!(NeighborKind::StoredList { skin: -1.0, rebuild_every: 1 }.build::<DVec2>(0.1, None).is_err());
+    assert!(NeighborKind::StoredList { skin: 0.1, rebuild_every: 0 }.build::<DVec2>(0.1, None).is_err());
+}
+
+#[test]
+fn single_particle_and_f32() {
+    use glam::Vec3;
+    for kind in KINDS {
+        let mut s = kind.build::<Vec3>(0.5, None).unwrap();
+        s.update(&[Vec3::ONE], &[42]).unwrap();
+        let mut out = vec![];
+        s.neighbors(0, &[Vec3::ONE], &mut out);
+        assert_eq!(out, vec![Neighbor { j: 0, r_ab: Vec3::ZERO, r: 0.0 }]);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+    /// In f32 the strategies agree with the f32 brute force too (the cell margin covers f32
+    /// rounding in the distance test), periodic or not, including points on cell faces.
+    #[test]
+    fn f32_strategies_agree(c in proptest::collection::vec(proptest::array::uniform3(0u32..1000), 0..300),
+                            radius in 0.02f32..0.3, periodic in any::<bool>(), lattice in any::<bool>()) {
+        use glam::Vec3;
+        let x: Vec<Vec3> = c.iter().map(|c| {
+            let v = Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32) * 1e-3;
+            if lattice { (v * 10.0).floor() * radius * 0.5 } else { v }
+        }).filter(|p| p.max_element() < 1.0).collect();
+        let ids: Vec<u64> = (0..x.len() as u64).map(|i| (i * 2654435761) % 1_000_003).collect();
+        let domain = periodic.then(|| Domain::new(Vec3::ZERO, Vec3::ONE, [true; 3]).unwrap());
+        let mut brute = BruteForce::new(radius, domain).unwrap();
+        brute.update(&x, &ids).unwrap();
+        let (mut want, mut got) = (Vec::new(), Vec::new());
+        for kind in KINDS {
+            let mut s = kind.build::<Vec3>(radius as f64, domain).unwrap();
+            s.update(&x, &ids).unwrap();
+            for a in 0..x.len() {
+                brute.neighbors(a, &x, &mut want);
+                s.neighbors(a, &x, &mut got);
+                prop_assert_eq!(&got, &want, "{} particle {}", s.name(), a);
+            }
+        }
+    }
+}
+
+/// Lists are identical whatever the rayon thread count (the build is gather-only and the
+/// counting sort is serial and stable).
+#[test]
+fn lists_do_not_depend_on_thread_count() {
+    let x: Vec<DVec3> = (0..3000)
+        .map(|i| {
+            let f = i as f64;
+            DVec3::new((f * 0.618).fract(), (f * 0.414).fract(), (f * 0.732).fract())
+        })
+        .collect();
+    let ids: Vec<u64> = (0..3000).rev().collect();
+    let lists = |threads: usize, kind: NeighborKind| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut s = kind.build::<DVec3>(0.08, None).unwrap();
+            s.update(&x, &ids).unwrap();
+            let mut all = Vec::new();
+            let mut buf = Vec::new();
+            for a in 0..x.len() {
+                s.neighbors(a, &x, &mut buf);
+                all.extend_from_slice(&buf);
+            }
+            all
+        })
+    };
+    for kind in KINDS {
+        assert_eq!(lists(1, kind), lists(2, kind), "{kind:?}");
+    }
+}
