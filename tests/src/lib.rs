@@ -1,1 +1,25 @@
-//! Shared helpers for the cross-crate tests in `tests/tests/`.
+//! Shared helpers for the cross-crate tests in `tests/tests/`: particle set-ups.
+
+use glam::DVec2;
+use sph_core::{ParticleInit, Particles};
+
+/// A 2D `nx × ny` lattice of spacing `dx` starting at `origin + dx/2`, density `rho0`, mass
+/// `rho0 dx²`, every particle displaced by `jitter · dx` times a fixed pseudo-random vector in
+/// `[-1, 1]²` (0 for a perfect lattice).
+pub fn lattice_2d(nx: usize, ny: usize, dx: f64, rho0: f64, jitter: f64) -> Particles<DVec2> {
+    let mut p = Particles::new();
+    let mut s = 0x9e37_79b9_7f4a_7c15u64;
+    let mut rnd = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for j in 0..ny {
+        for i in 0..nx {
+            let x = DVec2::new(i as f64 + 0.5, j as f64 + 0.5) * dx + DVec2::new(rnd(), rnd()) * (jitter * dx);
+            p.add_fluid(ParticleInit { x, v: DVec2::ZERO, m: rho0 * dx * dx, rho: rho0 });
+        }
+    }
+    p
+}

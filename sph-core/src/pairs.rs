@@ -1,0 +1,170 @@
+//! The pairwise-loop extension point: for each particle a, for each neighbour b, with
+//! `r_ab`, `|r_ab|`, `W_ab` and `∇W_ab` at hand — in parallel, gather-only, over any strategy.
+
+use rayon::prelude::*;
+use sph_kernels::SmoothingKernel;
+use sph_kernels::prelude::*;
+use sph_neighbors::{Neighbor, NeighborSearch};
+
+/// Which neighbours a loop visits. Neighbour lists are sorted by id and boundary ids sort
+/// after fluid ids ([`crate::BOUNDARY_ID_BIT`]), so each subset is one contiguous part of the
+/// list: choosing a subset costs one binary search per particle, not a test per neighbour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sources {
+    /// Fluid and boundary neighbours.
+    All,
+    /// Fluid neighbours only (indices `< n_fluid`).
+    Fluid,
+    /// Boundary neighbours only (indices `≥ n_fluid`).
+    Boundary,
+}
+
+/// One interacting pair `(a, b)` as a loop body sees it. `W_ab` and `∇_a W_ab` are evaluated
+/// on demand ([`Pair::w`], [`Pair::grad_w`]); a body that needs both calls both once.
+#[derive(Clone, Copy, Debug)]
+pub struct Pair<'k, V: SphVector, K: Kernel> {
+    /// The target particle `a`.
+    pub a: usize,
+    /// The neighbour `b` (`b = a` for the self term).
+    pub b: usize,
+    /// `r_ab = r_a − r_b` (minimum image on periodic axes).
+    pub r_ab: V,
+    /// `|r_ab|`.
+    pub r: V::Real,
+    kernel: &'k SmoothingKernel<V, K>,
+}
+
+impl<V: SphVector, K: Kernel> Pair<'_, V, K> {
+    /// `W_ab = W(|r_ab|, h)`.
+    #[inline(always)]
+    pub fn w(&self) -> V::Real {
+        self.kernel.w(self.r)
+    }
+    /// `∇_a W_ab` (zero for `a = b`).
+    #[inline(always)]
+    pub fn grad_w(&self) -> V {
+        self.kernel.grad_w(self.r_ab, self.r)
+    }
+    /// `dW/dr` at `|r_ab|`.
+    #[inline(always)]
+    pub fn dw_dr(&self) -> V::Real {
+        self.kernel.dw_dr(self.r)
+    }
+    /// The smoothing kernel (for `h`).
+    #[inline(always)]
+    pub fn kernel(&self) -> &SmoothingKernel<V, K> {
+        self.kernel
+    }
+}
+
+/// What a pairwise loop needs: the neighbour search (already updated for the positions
+/// `x`), the positions, the kernel bound to `h`, and the number of fluid particles.
+///
+/// This is the extension point that the operators of this crate and the physics plugins use:
+/// a downstream crate writes its own SPH sum in a few lines with [`Neighborhood::for_each_pair`].
+///
+/// ```
+/// use sph_core::{Neighborhood, Sources};
+/// use sph_kernels::{SmoothingKernel, CubicSpline};
+/// use sph_neighbors::{CellGrid, NeighborSearch};
+/// use glam::DVec2;
+/// // a 2D lattice of spacing 0.1 with m/ρ = dx²: the summation density Σ_b m_b W_ab ≈ ρ0
+/// let dx = 0.1;
+/// let x: Vec<DVec2> = (0..400).map(|i| DVec2::new((i % 20) as f64, (i / 20) as f64) * dx).collect();
+/// let ids: Vec<u64> = (0..400).collect();
+/// let kernel = SmoothingKernel::new(CubicSpline, 1.3 * dx);
+/// let mut grid = CellGrid::new(kernel.support_radius(), None).unwrap();
+/// grid.update(&x, &ids).unwrap();
+/// let nh = Neighborhood::new(&grid, &x, kernel, x.len());
+/// let (m, mut rho) = (1000.0 * dx * dx, vec![0.0; 400]);
+/// nh.for_each_pair(0..400, Sources::All, &mut rho, |_| 0.0, |rho_a, pair| *rho_a += m * pair.w());
+/// assert!((rho[210] - 1000.0).abs() < 5.0); // an interior particle
+/// ```
+pub struct Neighborhood<'a, V: SphVector, K: Kernel> {
+    search: &'a dyn NeighborSearch<V>,
+    x: &'a [V],
+    kernel: SmoothingKernel<V, K>,
+    n_fluid: usize,
+}
+
+impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
+    /// Bundles an updated search, its positions, the kernel and the fluid count. The search
+    /// radius must cover the kernel support.
+    ///
+    /// # Panics
+    /// If the search radius is smaller than the kernel's support radius (a wiring error).
+    pub fn new(search: &'a dyn NeighborSearch<V>, x: &'a [V], kernel: SmoothingKernel<V, K>, n_fluid: usize) -> Self {
+        assert!(
+            search.radius() >= kernel.support_radius(),
+            "neighbour search radius {:?} is below the kernel support {:?}",
+            search.radius(),
+            kernel.support_radius()
+        );
+        Self { search, x, kernel, n_fluid }
+    }
+    /// The kernel.
+    pub fn kernel(&self) -> &SmoothingKernel<V, K> {
+        &self.kernel
+    }
+    /// The positions.
+    pub fn x(&self) -> &'a [V] {
+        self.x
+    }
+    /// The number of fluid particles.
+    pub fn n_fluid(&self) -> usize {
+        self.n_fluid
+    }
+    /// The neighbour search.
+    pub fn search(&self) -> &'a dyn NeighborSearch<V> {
+        self.search
+    }
+
+    /// The part of a sorted neighbour list that `sources` selects.
+    #[inline(always)]
+    fn select<'n>(&self, nbrs: &'n [Neighbor<V>], sources: Sources) -> &'n [Neighbor<V>] {
+        match sources {
+            Sources::All => nbrs,
+            Sources::Fluid | Sources::Boundary => {
+                let split = nbrs.partition_point(|n| (n.j as usize) < self.n_fluid);
+                if sources == Sources::Fluid { &nbrs[..split] } else { &nbrs[split..] }
+            }
+        }
+    }
+
+    /// For every target particle `a` in `targets`, in parallel: `acc = init(a)`, then
+    /// `body(&mut acc, pair)` for each neighbour `b` in `sources` (in id order), and
+    /// `out[a − targets.start] = acc`. Gather-only: each particle writes only its own entry,
+    /// so the result is bit-identical whatever the thread count.
+    ///
+    /// # Panics
+    /// If `out.len() != targets.len()` or `targets` exceeds the positions.
+    pub fn for_each_pair<T, I, F>(
+        &self,
+        targets: std::ops::Range<usize>,
+        sources: Sources,
+        out: &mut [T],
+        init: I,
+        body: F,
+    ) where
+        T: Send,
+        I: Fn(usize) -> T + Sync,
+        F: Fn(&mut T, &Pair<'_, V, K>) + Sync,
+    {
+        assert_eq!(out.len(), targets.len(), "one output per target particle");
+        assert!(targets.end <= self.x.len(), "targets beyond the particles");
+        let start = targets.start;
+        out.par_iter_mut().enumerate().with_min_len(64).for_each_init(
+            || Vec::with_capacity(64),
+            |buf, (k, o)| {
+                let a = start + k;
+                self.search.neighbors(a, self.x, buf);
+                let mut acc = init(a);
+                for n in self.select(buf, sources) {
+                    let pair = Pair { a, b: n.j as usize, r_ab: n.r_ab, r: n.r, kernel: &self.kernel };
+                    body(&mut acc, &pair);
+                }
+                *o = acc;
+            },
+        );
+    }
+}
