@@ -3,12 +3,18 @@
 //! The `sph` program. The binary only calls [`main_with_args`]; everything lives in this
 //! library so that it is testable. Subcommands so far:
 //!
+//! - `sph run SCENE.ron [--out DIR] [--end-time T] [--threads N]`: runs a scene, writes frames.
+//! - `sph validate [CASE…] [--quick] [--format table|json]`: validation cases against their
+//!   references.
 //! - `sph kernels [--dim D] [--format table|csv]`: the kernel table — normalisation, support,
 //!   W and dW/dq at sample q, and the lattice Shepard error per h/dx.
-//!
-//! Later issues add `run`, `validate`, `check`, `bench`.
 
+pub mod build;
 pub mod commands;
+pub mod output;
+pub mod runner;
+pub mod scene;
+pub mod validate;
 
 use clap::{Parser, Subcommand};
 use std::ffi::OsString;
@@ -28,6 +34,10 @@ pub struct Cli {
 pub enum Command {
     /// Print every kernel's normalisation, sample values and lattice Shepard errors.
     Kernels(commands::kernels::KernelsArgs),
+    /// Run a scene.
+    Run(commands::run::RunArgs),
+    /// Run validation cases against their references.
+    Validate(commands::validate::ValidateArgs),
 }
 
 /// Parses `args` (including the program name) and runs the command; the exit code is 0 on
@@ -44,9 +54,10 @@ where
             return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
         }
     };
-    let mut out = std::io::stdout().lock();
     let result = match cli.command {
-        Command::Kernels(args) => commands::kernels::run(&args, &mut out),
+        Command::Kernels(args) => commands::kernels::run(&args, &mut std::io::stdout().lock()),
+        Command::Run(args) => return ExitCode::from(commands::run::run(&args)),
+        Command::Validate(args) => return ExitCode::from(commands::validate::run(&args)),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,14 +1,29 @@
-//! # sph-physics (skeleton)
+//! # sph-physics
 //!
-//! This crate will hold the physics of the solver, built on `sph-core`'s particle store and
-//! pairwise-loop extension point:
+//! The physics of the solver, on top of `sph-core`'s store and pairwise loops:
 //!
-//! - the plugin pipeline: physics plugins as trait objects, each declaring the fields it reads
-//!   and writes and the stage it runs in (density → equation of state → forces → after
-//!   integration);
-//! - pressure (Tait / linear equation of state, symmetric pressure force), viscosity
-//!   (Monaghan artificial, Morris laminar), density diffusion (δ-SPH), wall conditions (Adami
-//!   2012 generalised wall, dynamic boundary particles), surface tension and heat exchange;
-//! - integrators (symplectic kick–drift–kick, predictor–corrector) and time-step control.
-//!
-//! Nothing is implemented here yet; the fluid-solver issue fills it.
+//! - [`Plugin`]: a trait object in the [`Pipeline`], declaring the optional fields it
+//!   uses and the [`Stage`] it runs in (density → pressure → boundary → forces). Downstream
+//!   crates implement it with the public API alone.
+//! - [`plugins`]: summation density; continuity with δ-SPH diffusion (Molteni–Colagrossi,
+//!   Fourtakas); Tait / linear equation of state; symmetric pressure force; Monaghan
+//!   artificial viscosity; body force; Adami 2012 generalised walls; dynamic boundary
+//!   particles (DBC).
+//! - [`Simulation`]: particles + neighbour search + pipeline + [`IntegratorKind`]
+//!   (kick–drift–kick, predictor–corrector) + [`TimeStepControl`] (adaptive CFL/force/viscous
+//!   or fixed).
+
+mod context;
+mod integrator;
+mod material;
+mod pipeline;
+mod plugin;
+pub mod plugins;
+mod simulation;
+
+pub use context::StepContext;
+pub use integrator::{IntegratorKind, TimeStepControl};
+pub use material::{EosKind, Material};
+pub use pipeline::Pipeline;
+pub use plugin::{Access, FieldUse, Plugin, Stage};
+pub use simulation::{PhaseTimes, SimError, Simulation, SimulationSetup};

@@ -1,0 +1,399 @@
+//! Scene → simulation: loading with located errors, checks, particle generation, and the
+//! one dispatch from the scene's dimension, precision and kernel to monomorphised code.
+
+use crate::scene::{FluidSpec, PluginSpec, Precision, Scene, WallSpec};
+use glam::{DVec2, DVec3, Vec2, Vec3};
+use sph_core::{ParticleInit, Particles};
+use sph_kernels::prelude::*;
+use sph_kernels::{KernelVisitor, SmoothingKernel};
+use sph_neighbors::Domain;
+use sph_physics::plugins::{
+    AdamiWall, ArtificialViscosity, BodyForce, ContinuityDensity, DynamicBoundary, EquationOfState, PressureForce,
+    SummationDensity,
+};
+use sph_physics::{Material, Pipeline, SimError, Simulation, SimulationSetup};
+use std::path::Path;
+use thiserror::Error;
+
+/// A scene that cannot be read, is invalid, or cannot be set up.
+#[derive(Debug, Error)]
+pub enum SceneError {
+    /// The file cannot be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// RON syntax or an unknown / mistyped field, located.
+    #[error("{path}:{line}:{column}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What was wrong.
+        message: String,
+    },
+    /// A value that parses but is invalid.
+    #[error("{path}: field `{field}`: {message}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// The field path, e.g. `fluid[0].hi`.
+        field: String,
+        /// What is wrong and what would be valid.
+        message: String,
+    },
+    /// The simulation could not start.
+    #[error("{path}: {source}")]
+    Setup {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: SimError,
+    },
+}
+
+/// Parses a scene from RON text; `path` names it in errors.
+pub fn parse_scene(text: &str, path: &str) -> Result<Scene, SceneError> {
+    let mut scene: Scene = ron::from_str(text).map_err(|e| SceneError::Parse {
+        path: path.into(),
+        line: e.span.start.line,
+        column: e.span.start.col,
+        message: e.code.to_string(),
+    })?;
+    if scene.name.is_empty() {
+        scene.name = Path::new(path).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    }
+    check_scene(&scene, path)?;
+    Ok(scene)
+}
+
+/// Reads and checks a scene file.
+pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
+    let p = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: p.clone(), source })?;
+    parse_scene(&text, &p)
+}
+
+/// The speed of sound of the scene: `c0`, or 10 × `expected_max_speed` (Monaghan 1994).
+pub fn speed_of_sound(scene: &Scene) -> Option<f64> {
+    scene.material.c0.or(scene.material.expected_max_speed.map(|u| 10.0 * u))
+}
+
+/// Checks every value that parses but cannot run; errors name the field and what is valid.
+pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
+    let bad =
+        |field: &str, message: String| Err(SceneError::Invalid { path: path.into(), field: field.into(), message });
+    if !(s.dimension == 2 || s.dimension == 3) {
+        return bad("dimension", format!("{} is not supported; valid: 2 or 3", s.dimension));
+    }
+    let d = s.dimension;
+    let vec_ok = |v: &[f64]| v.len() == d && v.iter().all(|c| c.is_finite());
+    if !(s.spacing.is_finite() && s.spacing > 0.0) {
+        return bad("spacing", format!("{} must be a positive length in m", s.spacing));
+    }
+    if let Err(e) = s.kernel.validate() {
+        return bad("kernel", e.to_string());
+    }
+    if !(s.h_over_dx.is_finite() && s.h_over_dx >= 1.0 && s.h_over_dx <= 4.0) {
+        return bad(
+            "h_over_dx",
+            format!(
+                "h/dx = {} is outside [1.0, 4.0] (usual for this kernel: {:?})",
+                s.h_over_dx,
+                s.kernel.h_over_dx_range()
+            ),
+        );
+    }
+    if !s.gravity.is_empty() && !vec_ok(&s.gravity) {
+        return bad("gravity", format!("needs {d} finite components, got {:?}", s.gravity));
+    }
+    let m = &s.material;
+    if !(m.rho0 > 0.0 && m.rho0.is_finite()) {
+        return bad("material.rho0", format!("{} must be a positive density", m.rho0));
+    }
+    match speed_of_sound(s) {
+        Some(c0) if c0.is_finite() && c0 > 0.0 => {}
+        Some(c0) => return bad("material.c0", format!("speed of sound {c0} must be positive")),
+        None => return bad("material", "needs `c0` or `expected_max_speed` (then c0 = 10 × U_max)".into()),
+    }
+    if !(m.gamma >= 1.0 && m.gamma.is_finite()) {
+        return bad("material.gamma", format!("{} must be ≥ 1 (7 for water)", m.gamma));
+    }
+    if !(m.nu >= 0.0 && m.nu.is_finite()) {
+        return bad("material.nu", format!("{} must be ≥ 0", m.nu));
+    }
+    if s.fluid.is_empty() {
+        return bad("fluid", "no fluid block: a scene needs at least one".into());
+    }
+    for (i, f) in s.fluid.iter().enumerate() {
+        let FluidSpec::Block { lo, hi, velocity, .. } = f;
+        if !vec_ok(lo) || !vec_ok(hi) || (0..d).any(|k| hi[k] - lo[k] < s.spacing) {
+            return bad(
+                &format!("fluid[{i}]"),
+                format!("block lo {lo:?}, hi {hi:?} must have {d} components and be at least one spacing wide"),
+            );
+        }
+        if !velocity.is_empty() && !vec_ok(velocity) {
+            return bad(&format!("fluid[{i}].velocity"), format!("needs {d} components"));
+        }
+        if let Some(dom) = &s.domain
+            && dom.lo.len() == d
+            && dom.hi.len() == d
+            && (0..d).any(|k| lo[k] < dom.lo[k] || hi[k] > dom.hi[k])
+        {
+            return bad(
+                &format!("fluid[{i}]"),
+                format!("block [{lo:?}, {hi:?}] lies outside the domain [{:?}, {:?}]", dom.lo, dom.hi),
+            );
+        }
+    }
+    let support = s.kernel.kappa() * s.h_over_dx * s.spacing;
+    for (i, w) in s.walls.iter().enumerate() {
+        let (lo, hi, velocity) = match w {
+            WallSpec::Tank { lo, hi, velocity, layers, .. } => {
+                if (*layers as f64) * s.spacing < support * (1.0 - 1e-9) {
+                    let need = (support / s.spacing).ceil();
+                    return bad(
+                        &format!("walls[{i}].layers"),
+                        format!(
+                            "{layers} layers cover {:.4} m, less than the kernel support {support:.4} m; use at least {need}",
+                            *layers as f64 * s.spacing
+                        ),
+                    );
+                }
+                (lo, hi, velocity)
+            }
+            WallSpec::Box { lo, hi, velocity } => (lo, hi, velocity),
+        };
+        if !vec_ok(lo) || !vec_ok(hi) || (0..d).any(|k| hi[k] <= lo[k]) {
+            return bad(&format!("walls[{i}]"), format!("lo {lo:?}, hi {hi:?} must have {d} components with lo < hi"));
+        }
+        if !velocity.is_empty() && !vec_ok(velocity) {
+            return bad(&format!("walls[{i}].velocity"), format!("needs {d} components"));
+        }
+    }
+    if let Some(dom) = &s.domain {
+        if !vec_ok(&dom.lo) || !vec_ok(&dom.hi) || (0..d).any(|k| dom.hi[k] <= dom.lo[k]) {
+            return bad("domain", format!("lo {:?}, hi {:?} must have {d} components with lo < hi", dom.lo, dom.hi));
+        }
+        if !dom.periodic.is_empty() && dom.periodic.len() != d {
+            return bad("domain.periodic", format!("needs {d} entries"));
+        }
+    }
+    if s.physics.is_empty() {
+        return bad("physics", "no plugin: name at least a density, an equation of state and a pressure force".into());
+    }
+    if !(s.end_time.is_finite() && s.end_time > 0.0) {
+        return bad("end_time", format!("{} must be a positive time in s", s.end_time));
+    }
+    if !(s.output.interval.is_finite() && s.output.interval > 0.0) {
+        return bad("output.interval", format!("{} must be a positive time in s", s.output.interval));
+    }
+    match s.time_step {
+        sph_physics::TimeStepControl::Fixed(dt) if !(dt.is_finite() && dt > 0.0) => {
+            return bad("time_step", format!("fixed step {dt} must be positive"));
+        }
+        sph_physics::TimeStepControl::Adaptive { cfl, force, viscous }
+            if ![cfl, force, viscous].iter().all(|c| c.is_finite() && *c > 0.0 && *c <= 1.0) =>
+        {
+            return bad(
+                "time_step",
+                format!("coefficients cfl {cfl}, force {force}, viscous {viscous} must lie in (0, 1]"),
+            );
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+fn vec_of<V: SphVector>(c: &[f64]) -> V {
+    V::from_fn(|i| V::Real::of(c.get(i).copied().unwrap_or(0.0)))
+}
+
+/// The lattice points `lo + (i + ½) dx` for `i` in `from[k]..to[k]` on each axis.
+fn lattice(lo: &[f64], dx: f64, from: &[i64], to: &[i64], mut f: impl FnMut(Vec<f64>, &[i64])) {
+    let d = lo.len();
+    let mut idx: Vec<i64> = from.to_vec();
+    if (0..d).any(|k| from[k] >= to[k]) {
+        return;
+    }
+    loop {
+        let x: Vec<f64> = (0..d).map(|k| lo[k] + (idx[k] as f64 + 0.5) * dx).collect();
+        f(x, &idx);
+        let mut k = 0;
+        loop {
+            idx[k] += 1;
+            if idx[k] < to[k] {
+                break;
+            }
+            idx[k] = from[k];
+            k += 1;
+            if k == d {
+                return;
+            }
+        }
+    }
+}
+
+/// The material of a checked scene.
+pub fn material_of(scene: &Scene) -> Material {
+    let m = &scene.material;
+    Material {
+        rho0: m.rho0,
+        c0: speed_of_sound(scene).expect("checked"),
+        gamma: m.gamma,
+        background_pressure: m.background_pressure,
+        eos: m.eos,
+        nu: m.nu,
+    }
+}
+
+/// Generates the particles of a checked scene: fluid blocks (hydrostatic density if asked),
+/// then wall particles, all of mass `ρ0 dx^d`.
+pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
+    let dx = scene.spacing;
+    let d = scene.dimension;
+    let mat = material_of(scene);
+    let mass = V::Real::of(mat.rho0 * dx.powi(d as i32));
+    let g: Vec<f64> = if scene.gravity.is_empty() { vec![0.0; d] } else { scene.gravity.clone() };
+    let g_mag = g.iter().map(|c| c * c).sum::<f64>().sqrt();
+    let up_axis = (0..d).max_by(|&a, &b| g[a].abs().total_cmp(&g[b].abs())).unwrap_or(d - 1);
+    let mut p = Particles::new();
+    for f in &scene.fluid {
+        let FluidSpec::Block { lo, hi, velocity, hydrostatic } = f;
+        let n: Vec<i64> = (0..d).map(|k| ((hi[k] - lo[k]) / dx).round() as i64).collect();
+        let v = vec_of::<V>(velocity);
+        // the free surface is the block's face against gravity
+        let top = if g[up_axis] <= 0.0 { hi[up_axis] } else { lo[up_axis] };
+        lattice(lo, dx, &vec![0; d], &n, |x, _| {
+            let depth = (top - x[up_axis]).abs();
+            let rho = if *hydrostatic && g_mag > 0.0 { mat.hydrostatic_density(g_mag, depth) } else { mat.rho0 };
+            p.add_fluid(ParticleInit { x: vec_of(&x), v, m: mass, rho: V::Real::of(rho) });
+        });
+    }
+    for w in &scene.walls {
+        match w {
+            WallSpec::Tank { lo, hi, layers, open_top, velocity } => {
+                let v = vec_of::<V>(velocity);
+                let l = *layers as i64;
+                let n: Vec<i64> = (0..d).map(|k| ((hi[k] - lo[k]) / dx).round() as i64).collect();
+                let from = vec![-l; d];
+                let mut to: Vec<i64> = n.iter().map(|&n| n + l).collect();
+                if *open_top {
+                    to[up_axis] = n[up_axis];
+                }
+                lattice(lo, dx, &from, &to, |x, idx| {
+                    let inside = (0..d).all(|k| idx[k] >= 0 && idx[k] < n[k]);
+                    if !inside {
+                        p.add_boundary(ParticleInit { x: vec_of(&x), v, m: mass, rho: V::Real::of(mat.rho0) });
+                    }
+                });
+            }
+            WallSpec::Box { lo, hi, velocity } => {
+                let v = vec_of::<V>(velocity);
+                let n: Vec<i64> = (0..d).map(|k| ((hi[k] - lo[k]) / dx).round().max(1.0) as i64).collect();
+                lattice(lo, dx, &vec![0; d], &n, |x, _| {
+                    p.add_boundary(ParticleInit { x: vec_of(&x), v, m: mass, rho: V::Real::of(mat.rho0) });
+                });
+            }
+        }
+    }
+    p
+}
+
+/// The pipeline of the scene's plugin list.
+pub fn pipeline_of<V: SphVector, K: Kernel>(scene: &Scene) -> Pipeline<V, K> {
+    let mut pipe = Pipeline::new();
+    for spec in &scene.physics {
+        match spec {
+            PluginSpec::SummationDensity => pipe.push(Box::new(SummationDensity)),
+            PluginSpec::Continuity { diffusion } => pipe.push(Box::new(ContinuityDensity::new(*diffusion))),
+            PluginSpec::EquationOfState => pipe.push(Box::new(EquationOfState)),
+            PluginSpec::PressureForce => pipe.push(Box::new(PressureForce)),
+            PluginSpec::ArtificialViscosity { alpha, beta } => {
+                pipe.push(Box::new(ArtificialViscosity::new(*alpha, *beta)))
+            }
+            PluginSpec::BodyForce => pipe.push(Box::new(BodyForce)),
+            PluginSpec::AdamiWall => pipe.push(Box::new(AdamiWall::new())),
+            PluginSpec::DynamicBoundary => pipe.push(Box::new(DynamicBoundary::new())),
+        }
+    }
+    pipe
+}
+
+/// Builds the simulation of a checked scene with `extra` plugins appended (downstream
+/// plugins, tests).
+pub fn build_simulation<V: SphVector, K: Kernel>(
+    scene: &Scene,
+    kernel: K,
+    path: &str,
+    extra: Vec<Box<dyn sph_physics::Plugin<V, K>>>,
+) -> Result<Simulation<V, K>, SceneError> {
+    let setup_err = |source| SceneError::Setup { path: path.into(), source };
+    let h = scene.h_over_dx * scene.spacing;
+    let smoothing = SmoothingKernel::<V, K>::new(kernel, V::Real::of(h));
+    let domain =
+        match &scene.domain {
+            None => None,
+            Some(d) => {
+                let mut periodic = [false; 3];
+                for (k, &p) in d.periodic.iter().enumerate().take(3) {
+                    periodic[k] = p;
+                }
+                Some(Domain::new(vec_of::<V>(&d.lo), vec_of::<V>(&d.hi), periodic).map_err(|e| {
+                    SceneError::Invalid { path: path.into(), field: "domain".into(), message: e.to_string() }
+                })?)
+            }
+        };
+    let search = scene
+        .neighbors
+        .build::<V>(smoothing.support_radius().as_f64(), domain)
+        .map_err(|e| SceneError::Invalid { path: path.into(), field: "neighbors".into(), message: e.to_string() })?;
+    let mut pipeline = pipeline_of::<V, K>(scene);
+    for p in extra {
+        pipeline.push(p);
+    }
+    Simulation::new(SimulationSetup {
+        particles: particles_of::<V>(scene),
+        search,
+        pipeline,
+        kernel: smoothing,
+        material: material_of(scene),
+        gravity: if scene.gravity.is_empty() { V::ZERO } else { vec_of::<V>(&scene.gravity) },
+        integrator: scene.integrator,
+        time_step: scene.time_step,
+    })
+    .map_err(setup_err)
+}
+
+/// Code to run with the scene's concrete vector and kernel types.
+pub trait SceneVisitor {
+    /// What the visit returns.
+    type Output;
+    /// Runs with vector type `V` and kernel `K`.
+    fn visit<V: SphVector, K: Kernel>(self, kernel: K) -> Self::Output;
+}
+
+/// Dispatches once on the scene's dimension, precision and kernel to monomorphised code.
+pub fn dispatch<Vis: SceneVisitor>(scene: &Scene, vis: Vis) -> Vis::Output {
+    struct ByKernel<Vis, V>(Vis, std::marker::PhantomData<V>);
+    impl<Vis: SceneVisitor, V: SphVector> KernelVisitor for ByKernel<Vis, V> {
+        type Output = Vis::Output;
+        fn visit<K: Kernel>(self, kernel: K) -> Vis::Output {
+            self.0.visit::<V, K>(kernel)
+        }
+    }
+    use std::marker::PhantomData as P;
+    match (scene.dimension, scene.precision) {
+        (2, Precision::F64) => scene.kernel.visit(ByKernel::<Vis, DVec2>(vis, P)),
+        (2, Precision::F32) => scene.kernel.visit(ByKernel::<Vis, Vec2>(vis, P)),
+        (_, Precision::F64) => scene.kernel.visit(ByKernel::<Vis, DVec3>(vis, P)),
+        (_, Precision::F32) => scene.kernel.visit(ByKernel::<Vis, Vec3>(vis, P)),
+    }
+}

@@ -1,0 +1,80 @@
+//! `sph validate [CASE…] [--quick] [--format table|json]`.
+
+use crate::validate::{cases, run_case};
+use clap::{Args, ValueEnum};
+
+/// Output format of `sph validate`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// A table.
+    #[default]
+    Table,
+    /// One JSON object per line.
+    Json,
+}
+
+/// Arguments of `sph validate`.
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// Cases to run (default: all).
+    pub cases: Vec<String>,
+    /// The coarse versions (looser stated tolerances), as run by the tests.
+    #[arg(long)]
+    pub quick: bool,
+    /// Overrides every case's spacing (m), for convergence studies.
+    #[arg(long)]
+    pub spacing: Option<f64>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+/// Runs the cases; exit code 0 if all pass, 1 if any fails, 2 for an unknown case.
+pub fn run(args: &ValidateArgs) -> u8 {
+    let all = cases();
+    for c in &args.cases {
+        if !all.iter().any(|k| k.name == c) {
+            let names: Vec<&str> = all.iter().map(|k| k.name).collect();
+            eprintln!("error: unknown case `{c}`; valid: {}", names.join(", "));
+            return 2;
+        }
+    }
+    let mut ok = true;
+    if args.format == Format::Table {
+        println!("| case | particles | error | tolerance | pass | wall s | metric |");
+        println!("|---|---|---|---|---|---|---|");
+    }
+    for case in all.iter().filter(|c| args.cases.is_empty() || args.cases.iter().any(|n| n == c.name)) {
+        match run_case(case, args.quick, args.spacing) {
+            Ok(r) => {
+                ok &= r.pass;
+                match args.format {
+                    Format::Json => println!("{}", serde_json::to_string(&r).unwrap_or_default()),
+                    Format::Table => {
+                        println!(
+                            "| {} | {} | {:.4} | {} | {} | {:.1} | {} |",
+                            r.case,
+                            r.particles,
+                            r.error,
+                            r.tolerance,
+                            if r.pass { "pass" } else { "FAIL" },
+                            r.wall_s,
+                            r.metric
+                        );
+                        for (name, pass, detail) in &r.checks {
+                            println!("|   | | | | {} | | {name}: {detail} |", if *pass { "pass" } else { "FAIL" });
+                        }
+                        for d in &r.details {
+                            println!("|   | | | | | | {d} |");
+                        }
+                    }
+                }
+            }
+            Err(e) => {
+                eprintln!("error: {}: {e}", case.name);
+                ok = false;
+            }
+        }
+    }
+    if ok { 0 } else { 1 }
+}

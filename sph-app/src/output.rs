@@ -1,0 +1,44 @@
+//! Frame output, written atomically (temporary file, then rename).
+
+use sph_core::Particles;
+use sph_kernels::prelude::*;
+use std::io::Write;
+use std::path::Path;
+
+/// Writes `path` atomically: the bytes go to `path.tmp`, which is then renamed over `path`,
+/// so a killed run never leaves a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = path.with_extension("tmp");
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+/// Writes frame `frame` as `dir/frame_NNNNN.csv`: a `# t = …` line, then
+/// `id,kind,x,y[,z],vx,vy[,vz],rho,p` for every particle (kind 0 = fluid, 1 = wall).
+pub fn write_csv_frame<V: SphVector>(dir: &Path, frame: usize, time: f64, p: &Particles<V>) -> std::io::Result<()> {
+    let axes = ["x", "y", "z"];
+    let mut s = String::with_capacity(64 * p.len() + 128);
+    s.push_str(&format!("# t = {time}\nid,kind"));
+    for a in &axes[..V::DIM] {
+        s.push_str(&format!(",{a}"));
+    }
+    for a in &axes[..V::DIM] {
+        s.push_str(&format!(",v{a}"));
+    }
+    s.push_str(",rho,p\n");
+    for i in 0..p.len() {
+        s.push_str(&format!("{},{}", p.ids()[i], u8::from(i >= p.n_fluid())));
+        for k in 0..V::DIM {
+            s.push_str(&format!(",{}", p.x()[i].component(k)));
+        }
+        for k in 0..V::DIM {
+            s.push_str(&format!(",{}", p.v()[i].component(k)));
+        }
+        s.push_str(&format!(",{},{}\n", p.rho()[i], p.p()[i]));
+    }
+    write_atomic(&dir.join(format!("frame_{frame:05}.csv")), s.as_bytes())
+}

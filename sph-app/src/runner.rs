@@ -1,0 +1,170 @@
+//! Runs a scene to its end time: frames, gauges, final state, timings.
+
+use crate::build::{SceneError, SceneVisitor, build_simulation, dispatch};
+use crate::output::write_csv_frame;
+use crate::scene::{OutputFormat, Scene};
+use rayon::prelude::*;
+use sph_kernels::prelude::*;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// One sample of the gauges recorded after every step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GaugeSample {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Surge front: the largest x of any fluid particle (m).
+    pub front_x: f64,
+    /// Largest fluid speed (m/s).
+    pub max_speed: f64,
+}
+
+/// The fluid's final state in f64, for metrics.
+#[derive(Clone, Debug, Default)]
+pub struct FinalState {
+    /// Positions, padded to 3 components.
+    pub x: Vec<[f64; 3]>,
+    /// Velocities, padded.
+    pub v: Vec<[f64; 3]>,
+    /// Pressures.
+    pub p: Vec<f64>,
+    /// Densities.
+    pub rho: Vec<f64>,
+}
+
+/// What a run produced.
+#[derive(Clone, Debug, Default)]
+pub struct RunResult {
+    /// Fluid particles.
+    pub fluid: usize,
+    /// Wall particles.
+    pub boundary: usize,
+    /// Steps taken.
+    pub steps: u64,
+    /// Simulated time reached (s).
+    pub sim_time: f64,
+    /// Wall time of the stepping (s).
+    pub wall_s: f64,
+    /// Total fluid mass at start and end (kg/m^(3−d)).
+    pub mass: (f64, f64),
+    /// Gauges after every step (and at t = 0).
+    pub gauges: Vec<GaugeSample>,
+    /// Final fluid state.
+    pub final_state: FinalState,
+    /// Plugin names in pipeline order.
+    pub plugins: Vec<String>,
+    /// Seconds per phase: neighbours, integration, then each plugin.
+    pub phases: Vec<(String, f64)>,
+}
+
+impl RunResult {
+    /// Fluid particle-steps per second of stepping.
+    pub fn particle_steps_per_s(&self) -> f64 {
+        self.fluid as f64 * self.steps as f64 / self.wall_s.max(1e-12)
+    }
+}
+
+/// Options of a run.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Overrides the scene's end time.
+    pub end_time: Option<f64>,
+    /// Where frames go (none: no frames).
+    pub out_dir: Option<PathBuf>,
+    /// Print a progress line every this many seconds of wall time (none: quiet).
+    pub progress_every_s: Option<f64>,
+}
+
+fn pad<V: SphVector>(v: V) -> [f64; 3] {
+    std::array::from_fn(|i| if i < V::DIM { v.component(i).as_f64() } else { 0.0 })
+}
+
+fn gauges<V: SphVector>(time: f64, x: &[V], v: &[V]) -> GaugeSample {
+    let front_x = x.par_iter().map(|p| p.component(0).as_f64()).reduce(|| f64::NEG_INFINITY, f64::max);
+    let max_speed = v.par_iter().map(|u| u.length_squared().as_f64()).reduce(|| 0.0, f64::max).sqrt();
+    GaugeSample { time, front_x, max_speed }
+}
+
+struct Runner<'a> {
+    scene: &'a Scene,
+    path: &'a str,
+    opts: &'a RunOptions,
+}
+
+impl SceneVisitor for Runner<'_> {
+    type Output = Result<RunResult, SceneError>;
+    fn visit<V: SphVector, K: Kernel>(self, kernel: K) -> Self::Output {
+        let mut sim = build_simulation::<V, K>(self.scene, kernel, self.path, Vec::new())?;
+        let end = self.opts.end_time.unwrap_or(self.scene.end_time);
+        let n = sim.particles().n_fluid();
+        let mass0: f64 = sim.particles().m()[..n].iter().map(|m| m.as_f64()).sum();
+        let mut res = RunResult {
+            fluid: n,
+            boundary: sim.particles().n_boundary(),
+            plugins: sim.plugin_names().iter().map(|s| s.to_string()).collect(),
+            ..Default::default()
+        };
+        let frames = self.opts.out_dir.as_ref().filter(|_| self.scene.output.format == OutputFormat::Csv);
+        let interval = self.scene.output.interval;
+        let mut next_frame = 0.0;
+        let mut frame = 0usize;
+        let write = |sim: &sph_physics::Simulation<V, K>, frame: usize| -> Result<(), SceneError> {
+            if let Some(dir) = frames {
+                write_csv_frame(dir, frame, sim.time(), sim.particles())
+                    .map_err(|source| SceneError::Io { path: dir.display().to_string(), source })?;
+            }
+            Ok(())
+        };
+        let p = sim.particles();
+        res.gauges.push(gauges(0.0, &p.x()[..n], &p.v()[..n]));
+        let start = Instant::now();
+        let mut last_report = start;
+        while sim.time() < end - 1e-12 {
+            if sim.time() >= next_frame - 1e-12 {
+                write(&sim, frame)?;
+                frame += 1;
+                next_frame += interval;
+            }
+            sim.step().map_err(|source| SceneError::Setup { path: self.path.into(), source })?;
+            let p = sim.particles();
+            res.gauges.push(gauges(sim.time(), &p.x()[..n], &p.v()[..n]));
+            if let Some(every) = self.opts.progress_every_s
+                && last_report.elapsed().as_secs_f64() >= every
+            {
+                last_report = Instant::now();
+                let el = start.elapsed().as_secs_f64();
+                eprintln!(
+                    "t = {:.4}/{end} s, step {}, dt = {:.3e} s, {} particles, {:.3e} particle-steps/s, ETA {:.0} s",
+                    sim.time(),
+                    sim.steps(),
+                    sim.dt(),
+                    n,
+                    n as f64 * sim.steps() as f64 / el,
+                    el * (end - sim.time()) / sim.time().max(1e-12)
+                );
+            }
+        }
+        write(&sim, frame)?;
+        res.wall_s = start.elapsed().as_secs_f64();
+        res.steps = sim.steps();
+        res.sim_time = sim.time();
+        let p = sim.particles();
+        res.mass = (mass0, p.m()[..n].iter().map(|m| m.as_f64()).sum());
+        res.final_state = FinalState {
+            x: p.x()[..n].iter().map(|&x| pad(x)).collect(),
+            v: p.v()[..n].iter().map(|&v| pad(v)).collect(),
+            p: p.p()[..n].iter().map(|v| v.as_f64()).collect(),
+            rho: p.rho()[..n].iter().map(|v| v.as_f64()).collect(),
+        };
+        let t = sim.phase_times();
+        res.phases =
+            vec![("neighbors".into(), t.neighbors.as_secs_f64()), ("integrate".into(), t.integrate.as_secs_f64())];
+        res.phases.extend(sim.plugin_times().into_iter().map(|(n, d)| (n.to_string(), d.as_secs_f64())));
+        Ok(res)
+    }
+}
+
+/// Runs a checked scene (`path` names it in errors).
+pub fn run_scene(scene: &Scene, path: &str, opts: &RunOptions) -> Result<RunResult, SceneError> {
+    dispatch(scene, Runner { scene, path, opts })
+}

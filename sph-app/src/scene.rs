@@ -1,0 +1,261 @@
+//! The RON scene format: every field, its default and its unit.
+
+use serde::{Deserialize, Serialize};
+use sph_kernels::KernelKind;
+use sph_neighbors::NeighborKind;
+use sph_physics::plugins::DensityDiffusion;
+use sph_physics::{EosKind, IntegratorKind, TimeStepControl};
+
+/// Floating-point precision of a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Precision {
+    /// 32-bit.
+    F32,
+    /// 64-bit (default).
+    #[default]
+    F64,
+}
+
+fn default_dimension() -> usize {
+    2
+}
+fn default_h_over_dx() -> f64 {
+    1.3
+}
+fn default_rho0() -> f64 {
+    1000.0
+}
+fn default_gamma() -> f64 {
+    7.0
+}
+fn default_layers() -> usize {
+    3
+}
+fn default_true() -> bool {
+    true
+}
+fn default_interval() -> f64 {
+    0.1
+}
+
+/// A scene: what to simulate and how. Unknown fields are errors.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// A name for logs and output (default: the file name).
+    #[serde(default)]
+    pub name: String,
+    /// Spatial dimension, 2 or 3 (default 2).
+    #[serde(default = "default_dimension")]
+    pub dimension: usize,
+    /// F32 or F64 (default F64).
+    #[serde(default)]
+    pub precision: Precision,
+    /// Particle spacing dx (m).
+    pub spacing: f64,
+    /// The smoothing kernel (default WendlandC2).
+    #[serde(default)]
+    pub kernel: KernelKind,
+    /// h/dx (default 1.3).
+    #[serde(default = "default_h_over_dx")]
+    pub h_over_dx: f64,
+    /// Neighbour strategy (default Grid).
+    #[serde(default)]
+    pub neighbors: NeighborKind,
+    /// Bounding box; particles leaving it stop the run (default: none).
+    #[serde(default)]
+    pub domain: Option<DomainSpec>,
+    /// The fluid's material.
+    #[serde(default)]
+    pub material: MaterialSpec,
+    /// Body-force acceleration (m/s²), one entry per dimension (default 0).
+    #[serde(default)]
+    pub gravity: Vec<f64>,
+    /// Fluid blocks.
+    pub fluid: Vec<FluidSpec>,
+    /// Walls.
+    #[serde(default)]
+    pub walls: Vec<WallSpec>,
+    /// The physics plugins, in the order they run within a stage.
+    pub physics: Vec<PluginSpec>,
+    /// The integrator (default PredictorCorrector).
+    #[serde(default)]
+    pub integrator: IntegratorKind,
+    /// Time-step control (default Adaptive(cfl: 0.25, force: 0.25, viscous: 0.125)).
+    #[serde(default)]
+    pub time_step: TimeStepControl,
+    /// Simulated end time (s).
+    pub end_time: f64,
+    /// Output frames.
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+/// The bounding box of the run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSpec {
+    /// Lower corner (m).
+    pub lo: Vec<f64>,
+    /// Upper corner (m).
+    pub hi: Vec<f64>,
+    /// Periodic axes (default none).
+    #[serde(default)]
+    pub periodic: Vec<bool>,
+}
+
+/// Material constants.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Rest density ρ0 (kg/m^d, default 1000).
+    #[serde(default = "default_rho0")]
+    pub rho0: f64,
+    /// Speed of sound c0 (m/s). Default: 10 × `expected_max_speed`.
+    #[serde(default)]
+    pub c0: Option<f64>,
+    /// The largest flow speed expected (m/s), from which c0 = 10 U_max (Monaghan 1994).
+    #[serde(default)]
+    pub expected_max_speed: Option<f64>,
+    /// Tait exponent γ (default 7).
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+    /// Background pressure (Pa, default 0).
+    #[serde(default)]
+    pub background_pressure: f64,
+    /// Equation of state (default Tait).
+    #[serde(default)]
+    pub eos: EosKind,
+    /// Kinematic viscosity ν (m²/s, default 0).
+    #[serde(default)]
+    pub nu: f64,
+}
+
+impl Default for MaterialSpec {
+    fn default() -> Self {
+        Self {
+            rho0: default_rho0(),
+            c0: None,
+            expected_max_speed: None,
+            gamma: default_gamma(),
+            background_pressure: 0.0,
+            eos: EosKind::Tait,
+            nu: 0.0,
+        }
+    }
+}
+
+/// A source of fluid particles.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum FluidSpec {
+    /// A box `[lo, hi]` filled on a lattice of the scene's spacing, first particle at
+    /// `lo + dx/2`.
+    Block {
+        /// Lower corner (m).
+        lo: Vec<f64>,
+        /// Upper corner (m).
+        hi: Vec<f64>,
+        /// Initial velocity (m/s, default 0).
+        #[serde(default)]
+        velocity: Vec<f64>,
+        /// Start with the hydrostatic density of a free surface at the block's top (default
+        /// true; needs gravity).
+        #[serde(default = "default_true")]
+        hydrostatic: bool,
+    },
+}
+
+/// A wall made of boundary particles.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum WallSpec {
+    /// A container whose inner faces are the box `[lo, hi]`: `layers` layers of wall
+    /// particles outside every face (not above the top if `open_top`), on the lattice of the
+    /// fluid blocks.
+    Tank {
+        /// Inner lower corner (m).
+        lo: Vec<f64>,
+        /// Inner upper corner (m).
+        hi: Vec<f64>,
+        /// Layers of particles (default 3; the kernel support must be covered).
+        #[serde(default = "default_layers")]
+        layers: usize,
+        /// No lid (default true).
+        #[serde(default = "default_true")]
+        open_top: bool,
+        /// Prescribed velocity (m/s, default 0).
+        #[serde(default)]
+        velocity: Vec<f64>,
+    },
+    /// A solid box `[lo, hi]` of wall particles.
+    Box {
+        /// Lower corner (m).
+        lo: Vec<f64>,
+        /// Upper corner (m).
+        hi: Vec<f64>,
+        /// Prescribed velocity (m/s, default 0).
+        #[serde(default)]
+        velocity: Vec<f64>,
+    },
+}
+
+/// A physics plugin and its parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum PluginSpec {
+    /// Density by summation.
+    SummationDensity,
+    /// Continuity equation with density diffusion (default Fourtakas δ = 0.1).
+    Continuity {
+        /// The diffusion term.
+        #[serde(default)]
+        diffusion: DensityDiffusion,
+    },
+    /// The material's equation of state.
+    EquationOfState,
+    /// Symmetric pressure force.
+    PressureForce,
+    /// Monaghan artificial viscosity.
+    ArtificialViscosity {
+        /// α.
+        alpha: f64,
+        /// β (default 0).
+        #[serde(default)]
+        beta: f64,
+    },
+    /// The body force `gravity`.
+    BodyForce,
+    /// Adami 2012 generalised walls.
+    AdamiWall,
+    /// Dynamic boundary particles.
+    DynamicBoundary,
+}
+
+/// Output frames.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Simulated time between frames (s, default 0.1).
+    #[serde(default = "default_interval")]
+    pub interval: f64,
+    /// Frame format (default Csv).
+    #[serde(default)]
+    pub format: OutputFormat,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self { interval: default_interval(), format: OutputFormat::Csv }
+    }
+}
+
+/// Frame format.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum OutputFormat {
+    /// One CSV file per frame (id, position, velocity, density, pressure).
+    #[default]
+    Csv,
+    /// No frames.
+    None,
+}

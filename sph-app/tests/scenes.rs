@@ -1,0 +1,86 @@
+//! Scenes: shipped scenes parse and run a few steps; a scene holds only the plugins it names
+//! and allocates only their fields; bad scenes give located errors.
+
+use sph_app::build::{SceneVisitor, build_simulation, dispatch, load_scene, parse_scene};
+use sph_kernels::prelude::*;
+
+struct Inspect(&'static str, String);
+impl SceneVisitor for Inspect {
+    type Output = (Vec<&'static str>, Vec<String>, Vec<String>);
+    fn visit<V: SphVector, K: Kernel>(self, kernel: K) -> Self::Output {
+        let scene = parse_scene(&self.1, self.0).unwrap();
+        let sim = build_simulation::<V, K>(&scene, kernel, self.0, Vec::new()).unwrap();
+        let extra = sim.particles().extra();
+        (
+            sim.plugin_names(),
+            extra.scalar_names().map(String::from).collect(),
+            extra.vector_names().map(String::from).collect(),
+        )
+    }
+}
+
+fn scene_text(physics: &str) -> String {
+    format!(
+        r#"Scene(
+    spacing: 0.1,
+    material: (expected_max_speed: Some(1.0)),
+    gravity: [0.0, -9.81],
+    fluid: [Block(lo: [0.0, 0.0], hi: [1.0, 1.0])],
+    walls: [Tank(lo: [0.0, 0.0], hi: [1.0, 1.5], layers: 3)],
+    physics: [{physics}],
+    end_time: 0.01,
+)"#
+    )
+}
+
+#[test]
+fn a_scene_runs_only_the_plugins_it_names_and_allocates_only_their_fields() {
+    let text = scene_text("SummationDensity, EquationOfState, PressureForce, BodyForce, DynamicBoundary");
+    let scene = parse_scene(&text, "a.ron").unwrap();
+    let (plugins, scalars, vectors) = dispatch(&scene, Inspect("a.ron", text));
+    assert_eq!(plugins, ["summation_density", "equation_of_state", "pressure_force", "body_force", "dynamic_boundary"]);
+    assert_eq!(scalars, ["drho_dt"], "only the dynamic boundary needs a density rate");
+    assert!(vectors.is_empty(), "no wall velocity without Adami walls");
+
+    let text = scene_text("SummationDensity, EquationOfState, PressureForce");
+    let scene = parse_scene(&text, "b.ron").unwrap();
+    let (plugins, scalars, vectors) = dispatch(&scene, Inspect("b.ron", text));
+    assert_eq!(plugins.len(), 3);
+    assert!(scalars.is_empty() && vectors.is_empty(), "no optional field at all: {scalars:?} {vectors:?}");
+
+    let text = scene_text("Continuity(), EquationOfState, AdamiWall, PressureForce, ArtificialViscosity(alpha: 0.1)");
+    let scene = parse_scene(&text, "c.ron").unwrap();
+    let (_, scalars, vectors) = dispatch(&scene, Inspect("c.ron", text));
+    assert_eq!((scalars, vectors), (vec!["drho_dt".to_string()], vec!["wall_velocity".to_string()]));
+}
+
+#[test]
+fn shipped_scenes_parse_and_step() {
+    for path in ["../scenes/hydrostatic_2d.ron", "../scenes/dam_break_2d.ron", "../scenes/dam_break_3d.ron"] {
+        let mut scene = load_scene(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
+        scene.spacing *= 4.0; // coarse: a smoke test of every shipped scene
+        let r = sph_app::runner::run_scene(
+            &scene,
+            path,
+            &sph_app::runner::RunOptions { end_time: Some(0.002), ..Default::default() },
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert!(r.steps > 0 && r.fluid > 0, "{path}");
+    }
+}
+
+#[test]
+fn bad_scenes_give_located_errors() {
+    let e = parse_scene("Scene(spacing: 0.1, viscosty: 1.0)", "typo.ron").unwrap_err().to_string();
+    assert!(e.starts_with("typo.ron:1:"), "{e}");
+    assert!(e.contains("viscosty"), "{e}");
+    let text = scene_text("PressureForce").replace("spacing: 0.1", "spacing: 0.1, h_over_dx: 0.4");
+    let e = parse_scene(&text, "h.ron").unwrap_err().to_string();
+    assert!(e.contains("h_over_dx") && e.contains("0.4"), "{e}");
+    let text = scene_text("PressureForce").replace("layers: 3", "layers: 1");
+    let e = parse_scene(&text, "w.ron").unwrap_err().to_string();
+    assert!(e.contains("walls[0].layers") && e.contains("use at least 3"), "{e}");
+    let text = scene_text("PressureForce").replace("material: (expected_max_speed: Some(1.0)),", "");
+    let e = parse_scene(&text, "m.ron").unwrap_err().to_string();
+    assert!(e.contains("c0"), "{e}");
+}

@@ -1,0 +1,84 @@
+use crate::{Access, FieldUse, Plugin, Stage, StepContext};
+use sph_core::{FieldError, Particles, Sources, VectorField};
+use sph_kernels::prelude::*;
+
+/// The name of the wall particles' no-slip velocity field written by [`AdamiWall`].
+pub const WALL_VELOCITY: &str = "wall_velocity";
+
+/// The generalised wall boundary condition of Adami, Hu & Adams 2012 (J. Comput. Phys. 231,
+/// 7057, eqs. 22–28): each wall particle `w` takes the pressure extrapolated from its fluid
+/// neighbours `f`, corrected for the hydrostatic and acceleration head,
+///
+/// `p_w = (Σ_f p_f W_wf + (g − a_w)·Σ_f ρ_f r_wf W_wf) / Σ_f W_wf`,
+///
+/// its density from the inverse equation of state, `ρ_w = ρ(p_w)`, and for viscosity the
+/// no-slip velocity `v_w* = 2 v_w − Σ_f v_f W_wf / Σ_f W_wf`, where `v_w` is the wall's
+/// prescribed velocity (a sliding plate or lid) and `a_w` its acceleration (0 here). A wall
+/// particle without fluid neighbours gets the background pressure.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct AdamiWall {
+    wall_v: Option<VectorField>,
+}
+
+impl AdamiWall {
+    /// The wall condition.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+impl<V: SphVector, K: Kernel> Plugin<V, K> for AdamiWall {
+    fn name(&self) -> &'static str {
+        "adami_wall"
+    }
+    fn stage(&self) -> Stage {
+        Stage::Boundary
+    }
+    fn fields(&self) -> Vec<FieldUse> {
+        vec![FieldUse { name: WALL_VELOCITY, scalar: false, access: Access::Write }]
+    }
+    fn init(&mut self, particles: &mut Particles<V>) -> Result<(), FieldError> {
+        self.wall_v = Some(particles.vector_handle(WALL_VELOCITY)?);
+        Ok(())
+    }
+    fn run(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) {
+        let f = particles.fields_mut();
+        let (n, len) = (f.n_fluid, f.x.len());
+        let (rho, p, v) = (&*f.rho, &*f.p, &*f.v);
+        let g = ctx.gravity;
+        // (Σ W, Σ p W, Σ ρ r_wf W, Σ v W) over fluid neighbours
+        let zero = (V::Real::zero(), V::Real::zero(), V::ZERO, V::ZERO);
+        let mut sums = vec![zero; len - n];
+        let nh = ctx.neighborhood(f.x, n);
+        nh.for_each_pair(
+            n..len,
+            Sources::Fluid,
+            &mut sums,
+            |_| zero,
+            |acc, pair| {
+                let w = pair.w();
+                acc.0 += w;
+                acc.1 += p[pair.b] * w;
+                acc.2 += pair.r_ab * (rho[pair.b] * w);
+                acc.3 += v[pair.b] * w;
+            },
+        );
+        let mat = ctx.material;
+        let pb = V::Real::of(mat.background_pressure);
+        let two = V::Real::of(2.0);
+        let wall_v = f.extra.vector_mut(self.wall_v.expect("init registers the wall velocity"));
+        for (k, (sw, spw, srw, svw)) in sums.into_iter().enumerate() {
+            let w = n + k;
+            if sw > V::Real::zero() {
+                let pw = (spw + g.dot(srw)) / sw;
+                f.p[w] = pw;
+                f.rho[w] = mat.density(pw);
+                wall_v[w] = v[w] * two - svw / sw;
+            } else {
+                f.p[w] = pb;
+                f.rho[w] = mat.density(pb);
+                wall_v[w] = v[w];
+            }
+        }
+    }
+}

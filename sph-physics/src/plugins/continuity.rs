@@ -1,0 +1,116 @@
+use crate::{Access, FieldUse, Plugin, Stage, StepContext};
+use serde::{Deserialize, Serialize};
+use sph_core::fields::names::DRHO_DT;
+use sph_core::{FieldError, Particles, ScalarField, Sources};
+use sph_kernels::prelude::*;
+
+/// Density diffusion added to the continuity equation (δ-SPH), as a scene names it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum DensityDiffusion {
+    /// None.
+    None,
+    /// Molteni & Colagrossi 2009 (Comput. Phys. Commun. 180, 861):
+    /// `D_a = δ h c0 Σ_b V_b (ρ_b − ρ_a) 2 r_ba·∇_a W_ab / (r² + η²)`, `η = 0.1h`.
+    MolteniColagrossi {
+        /// `δ` (0.1 is usual).
+        delta: f64,
+    },
+    /// Fourtakas et al. 2019 (Comput. Fluids 190, 346): as Molteni & Colagrossi with the
+    /// hydrostatic part of the density difference removed, `ρ_ba → ρ_ba − ρ^H_ba`, so that a
+    /// fluid at rest under gravity sees no diffusion (and no spurious flow near walls).
+    Fourtakas {
+        /// `δ` (0.1 is usual).
+        delta: f64,
+    },
+}
+
+impl Default for DensityDiffusion {
+    /// Fourtakas with δ = 0.1.
+    fn default() -> Self {
+        DensityDiffusion::Fourtakas { delta: 0.1 }
+    }
+}
+
+/// The continuity equation (Monaghan 1992, eq. 3.1) with optional density diffusion:
+///
+/// `dρ_a/dt = Σ_b m_b (v_a − v_b)·∇_a W_ab + D_a`,
+///
+/// over fluid and wall neighbours (the diffusion over fluid neighbours only). Writes the
+/// optional field `drho_dt` of the fluid particles; the integrator advances `ρ`.
+#[derive(Clone, Copy, Debug)]
+pub struct ContinuityDensity {
+    /// The diffusion term.
+    pub diffusion: DensityDiffusion,
+    drho: Option<ScalarField>,
+}
+
+impl ContinuityDensity {
+    /// The continuity equation with the given diffusion.
+    pub fn new(diffusion: DensityDiffusion) -> Self {
+        Self { diffusion, drho: None }
+    }
+}
+
+impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity {
+    fn name(&self) -> &'static str {
+        "continuity_density"
+    }
+    fn stage(&self) -> Stage {
+        Stage::Density
+    }
+    fn fields(&self) -> Vec<FieldUse> {
+        vec![FieldUse { name: DRHO_DT, scalar: true, access: Access::Write }]
+    }
+    fn init(&mut self, particles: &mut Particles<V>) -> Result<(), FieldError> {
+        self.drho = Some(particles.scalar_handle(DRHO_DT)?);
+        Ok(())
+    }
+    fn run(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) {
+        let handle = self.drho.expect("init registers drho_dt");
+        let f = particles.fields_mut();
+        let n = f.n_fluid;
+        let (x, v, m, rho) = (&*f.x, &*f.v, &*f.m, &*f.rho);
+        let drho = &mut f.extra.scalar_mut(handle)[..n];
+        let nh = ctx.neighborhood(x, n);
+        nh.accumulate_pairs(0..n, Sources::All, drho, |acc, p| *acc += m[p.b] * (v[p.a] - v[p.b]).dot(p.grad_w()));
+        let mat = ctx.material;
+        let h = ctx.h();
+        let delta = match self.diffusion {
+            DensityDiffusion::None => 0.0,
+            DensityDiffusion::MolteniColagrossi { delta } | DensityDiffusion::Fourtakas { delta } => delta,
+        };
+        let coef = V::Real::of(delta * mat.c0) * h;
+        let eta2 = V::Real::of(0.01) * h * h;
+        let two = V::Real::of(2.0);
+        match self.diffusion {
+            DensityDiffusion::None => {}
+            DensityDiffusion::MolteniColagrossi { .. } => {
+                nh.accumulate_pairs(0..n, Sources::Fluid, drho, |acc, p| {
+                    let w = two * (-p.r_ab).dot(p.grad_w()) / (p.r * p.r + eta2);
+                    *acc += coef * (rho[p.b] - rho[p.a]) * w * (m[p.b] / rho[p.b]);
+                });
+            }
+            DensityDiffusion::Fourtakas { .. } => {
+                // hydrostatic density difference ρ^H_b − ρ^H_a for the depth difference
+                // ĝ·(r_b − r_a), consistent with the equation of state
+                let rho0 = V::Real::of(mat.rho0);
+                let g = ctx.gravity;
+                let (b_tait, inv_gamma) = (V::Real::of(mat.tait_b()), V::Real::of(1.0 / mat.gamma));
+                let c2 = V::Real::of(mat.c0 * mat.c0);
+                let tait = matches!(mat.eos, crate::EosKind::Tait);
+                nh.accumulate_pairs(0..n, Sources::Fluid, drho, |acc, p| {
+                    let gz = g.dot(-p.r_ab); // ρ0 g·r_ba is the hydrostatic pressure difference p^H_b − p^H_a
+                    let rho_h = if tait {
+                        rho0 * ((V::Real::one() + rho0 * gz / b_tait).max(V::Real::of(1e-6)).powf(inv_gamma)
+                            - V::Real::one())
+                    } else {
+                        rho0 * gz / c2
+                    };
+                    let w = two * (-p.r_ab).dot(p.grad_w()) / (p.r * p.r + eta2);
+                    *acc += coef * (rho[p.b] - rho[p.a] - rho_h) * w * (m[p.b] / rho[p.b]);
+                });
+            }
+        }
+    }
+}

@@ -1,0 +1,19 @@
+//! The physics plugins shipped with sph-physics, one file per method.
+
+mod adami_wall;
+mod artificial_viscosity;
+mod body_force;
+mod continuity;
+mod dynamic_boundary;
+mod eos;
+mod pressure_force;
+mod summation;
+
+pub use adami_wall::{AdamiWall, WALL_VELOCITY};
+pub use artificial_viscosity::ArtificialViscosity;
+pub use body_force::BodyForce;
+pub use continuity::{ContinuityDensity, DensityDiffusion};
+pub use dynamic_boundary::DynamicBoundary;
+pub use eos::EquationOfState;
+pub use pressure_force::PressureForce;
+pub use summation::SummationDensity;

@@ -1,0 +1,290 @@
+//! [`Simulation`]: particles + neighbour search + pipeline + integrator, stepped in time.
+
+use crate::{IntegratorKind, Material, Pipeline, Stage, StepContext, TimeStepControl};
+use rayon::prelude::*;
+use sph_core::fields::names::DRHO_DT;
+use sph_core::{FieldError, Particles, ScalarField};
+use sph_kernels::SmoothingKernel;
+use sph_kernels::prelude::*;
+use sph_neighbors::{NeighborError, NeighborSearch};
+use std::time::{Duration, Instant};
+use thiserror::Error;
+
+/// Why a simulation cannot be set up or cannot go on.
+#[derive(Debug, Error)]
+pub enum SimError {
+    /// The neighbour search refused the positions (NaN, outside the domain, …).
+    #[error("step {step}, t = {time:.6} s: {source}")]
+    Neighbors {
+        /// The step.
+        step: u64,
+        /// The time.
+        time: f64,
+        /// The cause.
+        source: NeighborError,
+    },
+    /// A plugin's fields could not be wired.
+    #[error(transparent)]
+    Field(#[from] FieldError),
+    /// The time step is not positive and finite (e.g. a NaN acceleration).
+    #[error("step {step}, t = {time:.6} s: time step {dt} is not a positive finite number")]
+    BadTimeStep {
+        /// The step.
+        step: u64,
+        /// The time.
+        time: f64,
+        /// The offending step.
+        dt: f64,
+    },
+}
+
+/// What a [`Simulation`] is made of.
+pub struct SimulationSetup<V: SphVector, K: Kernel> {
+    /// The particles (fluid first, then walls).
+    pub particles: Particles<V>,
+    /// The neighbour search, radius ≥ the kernel support.
+    pub search: Box<dyn NeighborSearch<V>>,
+    /// The plugins.
+    pub pipeline: Pipeline<V, K>,
+    /// The kernel bound to h.
+    pub kernel: SmoothingKernel<V, K>,
+    /// The material.
+    pub material: Material,
+    /// The body force.
+    pub gravity: V,
+    /// The integrator.
+    pub integrator: IntegratorKind,
+    /// The time-step control.
+    pub time_step: TimeStepControl,
+}
+
+/// Wall time spent in each phase of the stepping.
+#[derive(Clone, Debug, Default)]
+pub struct PhaseTimes {
+    /// Neighbour search updates.
+    pub neighbors: Duration,
+    /// Integration (state updates, dt).
+    pub integrate: Duration,
+    /// Rates evaluations.
+    pub evaluations: u64,
+}
+
+/// A running simulation.
+pub struct Simulation<V: SphVector, K: Kernel> {
+    particles: Particles<V>,
+    search: Box<dyn NeighborSearch<V>>,
+    pipeline: Pipeline<V, K>,
+    kernel: SmoothingKernel<V, K>,
+    material: Material,
+    gravity: V,
+    integrator: IntegratorKind,
+    time_step: TimeStepControl,
+    time: f64,
+    step: u64,
+    dt: f64,
+    drho: Option<ScalarField>,
+    x0: Vec<V>,
+    v0: Vec<V>,
+    rho0: Vec<V::Real>,
+    times: PhaseTimes,
+}
+
+impl<V: SphVector, K: Kernel> Simulation<V, K> {
+    /// Wires the plugins' fields, evaluates the rates at t = 0 and chooses the first step.
+    pub fn new(setup: SimulationSetup<V, K>) -> Result<Self, SimError> {
+        let SimulationSetup { mut particles, search, mut pipeline, kernel, material, gravity, integrator, time_step } =
+            setup;
+        pipeline.init(&mut particles)?;
+        let drho = particles.scalar_handle(DRHO_DT).ok();
+        let mut sim = Self {
+            particles,
+            search,
+            pipeline,
+            kernel,
+            material,
+            gravity,
+            integrator,
+            time_step,
+            time: 0.0,
+            step: 0,
+            dt: 0.0,
+            drho,
+            x0: Vec::new(),
+            v0: Vec::new(),
+            rho0: Vec::new(),
+            times: PhaseTimes::default(),
+        };
+        sim.evaluate()?;
+        sim.dt = sim.next_dt()?;
+        Ok(sim)
+    }
+
+    /// The particles.
+    pub fn particles(&self) -> &Particles<V> {
+        &self.particles
+    }
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+    /// The next time step (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// The kernel.
+    pub fn kernel(&self) -> &SmoothingKernel<V, K> {
+        &self.kernel
+    }
+    /// The material.
+    pub fn material(&self) -> &Material {
+        &self.material
+    }
+    /// The neighbour search (updated for the current positions).
+    pub fn search(&self) -> &dyn NeighborSearch<V> {
+        self.search.as_ref()
+    }
+    /// Time per phase so far.
+    pub fn phase_times(&self) -> &PhaseTimes {
+        &self.times
+    }
+    /// Time per plugin so far.
+    pub fn plugin_times(&self) -> Vec<(&'static str, Duration)> {
+        self.pipeline.timings()
+    }
+    /// The plugins' names.
+    pub fn plugin_names(&self) -> Vec<&'static str> {
+        self.pipeline.names()
+    }
+
+    /// Updates the neighbour search and runs every stage of the pipeline at the current state:
+    /// afterwards `a` and `drho_dt` hold the rates.
+    fn evaluate(&mut self) -> Result<(), SimError> {
+        let t0 = Instant::now();
+        self.search.update(self.particles.x(), self.particles.ids()).map_err(|source| SimError::Neighbors {
+            step: self.step,
+            time: self.time,
+            source,
+        })?;
+        self.times.neighbors += t0.elapsed();
+        self.times.evaluations += 1;
+        let f = self.particles.fields_mut();
+        f.a.par_iter_mut().with_min_len(4096).for_each(|a| *a = V::ZERO);
+        if let Some(h) = self.drho {
+            f.extra.scalar_mut(h).par_iter_mut().with_min_len(4096).for_each(|d| *d = V::Real::zero());
+        }
+        let ctx = StepContext {
+            search: self.search.as_ref(),
+            kernel: self.kernel,
+            material: &self.material,
+            gravity: self.gravity,
+            time: self.time,
+            dt: self.dt,
+            step: self.step,
+        };
+        for stage in Stage::ALL {
+            self.pipeline.run_stage(stage, &ctx, &mut self.particles);
+        }
+        Ok(())
+    }
+
+    fn next_dt(&self) -> Result<f64, SimError> {
+        let n = self.particles.n_fluid();
+        let (v_max2, a_max2) = self.particles.v()[..n]
+            .par_iter()
+            .zip(&self.particles.a()[..n])
+            .with_min_len(4096)
+            .map(|(v, a)| (v.length_squared().as_f64(), a.length_squared().as_f64()))
+            .reduce(|| (0.0, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1)));
+        let dt = self.time_step.dt(
+            self.kernel.h().as_f64(),
+            self.material.c0,
+            self.material.nu,
+            v_max2.sqrt(),
+            a_max2.sqrt(),
+        );
+        if dt.is_finite() && dt > 0.0 {
+            Ok(dt)
+        } else {
+            Err(SimError::BadTimeStep { step: self.step, time: self.time, dt })
+        }
+    }
+
+    /// `v += s a` for the fluid, `ρ += s ρ̇` where a rate exists.
+    fn kick(&mut self, s: f64) {
+        let s = V::Real::of(s);
+        let drho = self.drho;
+        let f = self.particles.fields_mut();
+        let n = f.n_fluid;
+        f.v[..n].par_iter_mut().zip(&f.a[..n]).with_min_len(4096).for_each(|(v, a)| *v += *a * s);
+        if let Some(h) = drho {
+            let d = f.extra.scalar(h);
+            f.rho.par_iter_mut().zip(d).with_min_len(4096).for_each(|(r, d)| *r += *d * s);
+        }
+    }
+
+    /// `x += s v` for every particle (walls move with their prescribed velocity).
+    fn drift(&mut self, s: f64) {
+        let s = V::Real::of(s);
+        let f = self.particles.fields_mut();
+        f.x.par_iter_mut().zip(&*f.v).with_min_len(4096).for_each(|(x, v)| *x += *v * s);
+    }
+
+    /// Advances by one time step with the configured integrator, then chooses the next step.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let dt = self.dt;
+        match self.integrator {
+            IntegratorKind::KickDriftKick => {
+                let t0 = Instant::now();
+                self.kick(0.5 * dt);
+                self.drift(dt);
+                self.time += dt;
+                self.times.integrate += t0.elapsed();
+                self.evaluate()?;
+                let t0 = Instant::now();
+                self.kick(0.5 * dt);
+                self.times.integrate += t0.elapsed();
+            }
+            IntegratorKind::PredictorCorrector => {
+                let t0 = Instant::now();
+                self.x0.clear();
+                self.x0.extend_from_slice(self.particles.x());
+                self.v0.clear();
+                self.v0.extend_from_slice(self.particles.v());
+                self.rho0.clear();
+                self.rho0.extend_from_slice(self.particles.rho());
+                self.drift(0.5 * dt);
+                self.kick(0.5 * dt);
+                self.time += 0.5 * dt;
+                self.times.integrate += t0.elapsed();
+                self.evaluate()?;
+                let t0 = Instant::now();
+                let s = V::Real::of(dt);
+                let half = V::Real::of(0.5 * dt);
+                let drho = self.drho;
+                let (x0, v0, rho0) = (&self.x0, &self.v0, &self.rho0);
+                let f = self.particles.fields_mut();
+                let n = f.n_fluid;
+                f.v[..n].par_iter_mut().zip(&f.a[..n]).zip(&v0[..n]).for_each(|((v, a), v0)| *v = *v0 + *a * s);
+                f.x.par_iter_mut().zip(&*f.v).zip(x0.par_iter().zip(v0)).for_each(|((x, v), (x0, v0))| {
+                    *x = *x0 + (*v0 + *v) * half;
+                });
+                if let Some(h) = drho {
+                    let d = f.extra.scalar(h);
+                    f.rho.par_iter_mut().zip(d).zip(rho0).for_each(|((r, d), r0)| *r = *r0 + *d * s);
+                }
+                self.time += 0.5 * dt;
+                self.times.integrate += t0.elapsed();
+                self.evaluate()?;
+            }
+        }
+        self.step += 1;
+        let t0 = Instant::now();
+        self.dt = self.next_dt()?;
+        self.times.integrate += t0.elapsed();
+        Ok(())
+    }
+}
