@@ -11,7 +11,7 @@ use std::path::PathBuf;
 pub struct RunArgs {
     /// The scene file (RON).
     pub scene: PathBuf,
-    /// Output folder (default: runs/<scene name>).
+    /// Output folder (default: `runs/<scene name>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Overrides the scene's end time (s).
