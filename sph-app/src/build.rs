@@ -11,7 +11,7 @@ use sph_physics::plugins::{
     AdamiWall, ArtificialViscosity, BodyForce, ContinuityDensity, DynamicBoundary, EquationOfState, PressureForce,
     SummationDensity,
 };
-use sph_physics::{Material, Pipeline, SimError, Simulation, SimulationSetup};
+use sph_physics::{Material, Pipeline, SimError, Simulation, SimulationSetup, Sweep};
 use std::path::Path;
 use thiserror::Error;
 
@@ -307,22 +307,36 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
     p
 }
 
-/// The pipeline of the scene's plugin list.
+/// The pipeline of the scene's plugin list. With `fuse_forces` (the default), a
+/// `PressureForce` immediately followed by `ArtificialViscosity` becomes one fused neighbour
+/// sweep; otherwise each runs its own sweep.
 pub fn pipeline_of<V: SphVector, K: Kernel>(scene: &Scene) -> Pipeline<V, K> {
     let mut pipe = Pipeline::new();
-    for spec in &scene.physics {
-        match spec {
-            PluginSpec::SummationDensity => pipe.push(Box::new(SummationDensity)),
-            PluginSpec::Continuity { diffusion } => pipe.push(Box::new(ContinuityDensity::new(*diffusion))),
-            PluginSpec::EquationOfState => pipe.push(Box::new(EquationOfState)),
-            PluginSpec::PressureForce => pipe.push(Box::new(PressureForce)),
-            PluginSpec::ArtificialViscosity { alpha, beta } => {
-                pipe.push(Box::new(ArtificialViscosity::new(*alpha, *beta)))
+    let mut i = 0;
+    while i < scene.physics.len() {
+        let spec = &scene.physics[i];
+        let next = scene.physics.get(i + 1);
+        match (spec, next) {
+            (PluginSpec::PressureForce, Some(PluginSpec::ArtificialViscosity { alpha, beta })) if scene.fuse_forces => {
+                pipe.push(Box::new(Sweep::new(
+                    (PressureForce, ArtificialViscosity::new(*alpha, *beta)),
+                    "pressure_force+artificial_viscosity",
+                )));
+                i += 2;
+                continue;
             }
-            PluginSpec::BodyForce => pipe.push(Box::new(BodyForce)),
-            PluginSpec::AdamiWall => pipe.push(Box::new(AdamiWall::new())),
-            PluginSpec::DynamicBoundary => pipe.push(Box::new(DynamicBoundary::new())),
+            (PluginSpec::SummationDensity, _) => pipe.push(Box::new(SummationDensity)),
+            (PluginSpec::Continuity { diffusion }, _) => pipe.push(Box::new(ContinuityDensity::new(*diffusion))),
+            (PluginSpec::EquationOfState, _) => pipe.push(Box::new(EquationOfState)),
+            (PluginSpec::PressureForce, _) => pipe.push(Box::new(Sweep::new(PressureForce, "pressure_force"))),
+            (PluginSpec::ArtificialViscosity { alpha, beta }, _) => {
+                pipe.push(Box::new(Sweep::new(ArtificialViscosity::new(*alpha, *beta), "artificial_viscosity")))
+            }
+            (PluginSpec::BodyForce, _) => pipe.push(Box::new(BodyForce)),
+            (PluginSpec::AdamiWall, _) => pipe.push(Box::new(AdamiWall::new())),
+            (PluginSpec::DynamicBoundary, _) => pipe.push(Box::new(DynamicBoundary::new())),
         }
+        i += 1;
     }
     pipe
 }

@@ -78,6 +78,10 @@ pub struct Scene {
     pub walls: Vec<WallSpec>,
     /// The physics plugins, in the order they run within a stage.
     pub physics: Vec<PluginSpec>,
+    /// Fuse `PressureForce` with a directly following `ArtificialViscosity` into one
+    /// neighbour sweep (default true; false runs one sweep each, for comparison).
+    #[serde(default = "default_true")]
+    pub fuse_forces: bool,
     /// The integrator (default PredictorCorrector).
     #[serde(default)]
     pub integrator: IntegratorKind,

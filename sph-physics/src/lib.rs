@@ -9,11 +9,14 @@
 //!   Fourtakas); Tait / linear equation of state; symmetric pressure force; Monaghan
 //!   artificial viscosity; body force; Adami 2012 generalised walls; dynamic boundary
 //!   particles (DBC).
+//! - [`Sweep`] of [`AccelerationTerm`]s: pairwise force terms (pressure, viscosity) that share
+//!   one neighbour sweep when fused (a tuple of terms is a term), or run alone.
 //! - [`Simulation`]: particles + neighbour search + pipeline + [`IntegratorKind`]
 //!   (kick–drift–kick, predictor–corrector) + [`TimeStepControl`] (adaptive CFL/force/viscous
 //!   or fixed).
 
 mod context;
+mod fused;
 mod integrator;
 mod material;
 mod pipeline;
@@ -22,6 +25,7 @@ pub mod plugins;
 mod simulation;
 
 pub use context::StepContext;
+pub use fused::{AccelerationTerm, Sweep, SweepFields};
 pub use integrator::{IntegratorKind, TimeStepControl};
 pub use material::{EosKind, Material};
 pub use pipeline::Pipeline;

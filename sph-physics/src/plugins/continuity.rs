@@ -73,7 +73,6 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity {
         let (x, v, m, rho) = (&*f.x, &*f.v, &*f.m, &*f.rho);
         let drho = &mut f.extra.scalar_mut(handle)[..n];
         let nh = ctx.neighborhood(x, n);
-        nh.accumulate_pairs(0..n, Sources::All, drho, |acc, p| *acc += m[p.b] * (v[p.a] - v[p.b]).dot(p.grad_w()));
         let mat = ctx.material;
         let h = ctx.h();
         let delta = match self.diffusion {
@@ -83,34 +82,37 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity {
         let coef = V::Real::of(delta * mat.c0) * h;
         let eta2 = V::Real::of(0.01) * h * h;
         let two = V::Real::of(2.0);
-        match self.diffusion {
-            DensityDiffusion::None => {}
-            DensityDiffusion::MolteniColagrossi { .. } => {
-                nh.accumulate_pairs(0..n, Sources::Fluid, drho, |acc, p| {
-                    let w = two * (-p.r_ab).dot(p.grad_w()) / (p.r * p.r + eta2);
-                    *acc += coef * (rho[p.b] - rho[p.a]) * w * (m[p.b] / rho[p.b]);
-                });
+        let rho0 = V::Real::of(mat.rho0);
+        let g = ctx.gravity;
+        let (b_tait, inv_gamma) = (V::Real::of(mat.tait_b()), V::Real::of(1.0 / mat.gamma));
+        let c2 = V::Real::of(mat.c0 * mat.c0);
+        let tait = matches!(mat.eos, crate::EosKind::Tait);
+        let diffusion = self.diffusion;
+        // one sweep: the continuity term over every neighbour, the diffusion over fluid ones
+        nh.accumulate_pairs(0..n, Sources::All, drho, |acc, p| {
+            let grad_w = p.grad_w();
+            *acc += m[p.b] * (v[p.a] - v[p.b]).dot(grad_w);
+            if p.b >= n || p.b == p.a {
+                return;
             }
-            DensityDiffusion::Fourtakas { .. } => {
-                // hydrostatic density difference ρ^H_b − ρ^H_a for the depth difference
-                // ĝ·(r_b − r_a), consistent with the equation of state
-                let rho0 = V::Real::of(mat.rho0);
-                let g = ctx.gravity;
-                let (b_tait, inv_gamma) = (V::Real::of(mat.tait_b()), V::Real::of(1.0 / mat.gamma));
-                let c2 = V::Real::of(mat.c0 * mat.c0);
-                let tait = matches!(mat.eos, crate::EosKind::Tait);
-                nh.accumulate_pairs(0..n, Sources::Fluid, drho, |acc, p| {
-                    let gz = g.dot(-p.r_ab); // ρ0 g·r_ba is the hydrostatic pressure difference p^H_b − p^H_a
+            // ψ_ab·∇_a W_ab with ψ_ab = 2 (ρ_b − ρ_a) r_ba / (r² + η²)
+            let w = two * (-p.r_ab).dot(grad_w) / (p.r * p.r + eta2) * (m[p.b] / rho[p.b]);
+            match diffusion {
+                DensityDiffusion::None => {}
+                DensityDiffusion::MolteniColagrossi { .. } => *acc += coef * (rho[p.b] - rho[p.a]) * w,
+                DensityDiffusion::Fourtakas { .. } => {
+                    // hydrostatic density difference ρ^H_b − ρ^H_a for the depth difference
+                    // ĝ·(r_b − r_a), consistent with the equation of state
+                    let gz = g.dot(-p.r_ab);
                     let rho_h = if tait {
                         rho0 * ((V::Real::one() + rho0 * gz / b_tait).max(V::Real::of(1e-6)).powf(inv_gamma)
                             - V::Real::one())
                     } else {
                         rho0 * gz / c2
                     };
-                    let w = two * (-p.r_ab).dot(p.grad_w()) / (p.r * p.r + eta2);
-                    *acc += coef * (rho[p.b] - rho[p.a] - rho_h) * w * (m[p.b] / rho[p.b]);
-                });
+                    *acc += coef * (rho[p.b] - rho[p.a] - rho_h) * w;
+                }
             }
-        }
+        });
     }
 }

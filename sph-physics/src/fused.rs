@@ -1,0 +1,97 @@
+//! Fused neighbour sweeps: several pairwise acceleration terms evaluated in one loop over
+//! the neighbours, sharing the neighbour query, `r_ab`, `W_ab` and `∇W_ab`.
+
+use crate::plugins::WALL_VELOCITY;
+use crate::{Plugin, Stage, StepContext};
+use sph_core::{FieldError, Pair, Particles, Sources, VectorField};
+use sph_kernels::prelude::*;
+
+/// The fields and constants a pairwise acceleration term may read during one sweep.
+pub struct SweepFields<'a, V: SphVector> {
+    /// Masses.
+    pub m: &'a [V::Real],
+    /// Densities.
+    pub rho: &'a [V::Real],
+    /// Pressures.
+    pub p: &'a [V::Real],
+    /// Velocities.
+    pub v: &'a [V],
+    /// The velocity wall neighbours present to viscosity (the Adami no-slip velocity if an
+    /// `AdamiWall` plugin provides one, else `v`).
+    pub wall_v: &'a [V],
+    /// Fluid particles are `0..n_fluid`.
+    pub n_fluid: usize,
+    /// Speed of sound.
+    pub c0: V::Real,
+    /// Smoothing length.
+    pub h: V::Real,
+}
+
+/// A pairwise term of `dv_a/dt` that can share a neighbour sweep with other terms: the sum
+/// over neighbours `b` of `term(a, b)`. Tuples of terms are terms, so `(A, B)` evaluates both
+/// in one sweep with static dispatch (the pair body is monomorphised, as in PySPH's groups).
+pub trait AccelerationTerm<V: SphVector, K: Kernel>: Send + Sync {
+    /// A short name.
+    fn name(&self) -> &'static str;
+    /// The contribution of neighbour `pair.b` to `dv_a/dt`.
+    fn term(&self, s: &SweepFields<'_, V>, pair: &Pair<'_, V, K>) -> V;
+}
+
+impl<V: SphVector, K: Kernel, A: AccelerationTerm<V, K>, B: AccelerationTerm<V, K>> AccelerationTerm<V, K> for (A, B) {
+    fn name(&self) -> &'static str {
+        "fused"
+    }
+    #[inline(always)]
+    fn term(&self, s: &SweepFields<'_, V>, pair: &Pair<'_, V, K>) -> V {
+        self.0.term(s, pair) + self.1.term(s, pair)
+    }
+}
+
+/// A plugin that evaluates an [`AccelerationTerm`] (one term or a tuple of them) in a single
+/// neighbour sweep over fluid targets and all (fluid and wall) neighbours.
+pub struct Sweep<T> {
+    term: T,
+    name: &'static str,
+    wall_v: Option<VectorField>,
+}
+
+impl<T> Sweep<T> {
+    /// A sweep of `term`, named `name` in timings.
+    pub fn new(term: T, name: &'static str) -> Self {
+        Self { term, name, wall_v: None }
+    }
+}
+
+impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Sweep<T> {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn stage(&self) -> Stage {
+        Stage::Forces
+    }
+    fn init(&mut self, particles: &mut Particles<V>) -> Result<(), FieldError> {
+        self.wall_v = particles.vector_handle(WALL_VELOCITY).ok();
+        Ok(())
+    }
+    fn run(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) {
+        let f = particles.fields_mut();
+        let n = f.n_fluid;
+        let wall_v: &[V] = match self.wall_v {
+            Some(h) => f.extra.vector(h),
+            None => f.v,
+        };
+        let s = SweepFields {
+            m: f.m,
+            rho: f.rho,
+            p: f.p,
+            v: f.v,
+            wall_v,
+            n_fluid: n,
+            c0: V::Real::of(ctx.material.c0),
+            h: ctx.h(),
+        };
+        let nh = ctx.neighborhood(f.x, n);
+        let term = &self.term;
+        nh.accumulate_pairs(0..n, Sources::All, &mut f.a[..n], |acc, pair| *acc += term.term(&s, pair));
+    }
+}
