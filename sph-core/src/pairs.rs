@@ -131,32 +131,6 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         }
     }
 
-    /// Like [`Neighborhood::for_each_pair`], but each accumulator starts from the current
-    /// value `out[a − targets.start]`, so that several loops (plugins) add into one field,
-    /// such as the acceleration.
-    pub fn accumulate_pairs<T, F>(&self, targets: std::ops::Range<usize>, sources: Sources, out: &mut [T], body: F)
-    where
-        T: Send + Copy,
-        F: Fn(&mut T, &Pair<'_, V, K>) + Sync,
-    {
-        assert_eq!(out.len(), targets.len(), "one output per target particle");
-        assert!(targets.end <= self.x.len(), "targets beyond the particles");
-        let start = targets.start;
-        out.par_iter_mut().enumerate().with_min_len(64).for_each_init(
-            || Vec::with_capacity(64),
-            |buf, (k, o)| {
-                let a = start + k;
-                self.search.neighbors(a, self.x, buf);
-                let mut acc = *o;
-                for n in self.select(buf, sources) {
-                    let pair = Pair { a, b: n.j as usize, r_ab: n.r_ab, r: n.r, kernel: &self.kernel };
-                    body(&mut acc, &pair);
-                }
-                *o = acc;
-            },
-        );
-    }
-
     /// For every target particle `a` in `targets`, in parallel: `acc = init(a)`, then
     /// `body(&mut acc, pair)` for each neighbour `b` in `sources` (in id order), and
     /// `out[a − targets.start] = acc`. Gather-only: each particle writes only its own entry,
@@ -176,15 +150,37 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         I: Fn(usize) -> T + Sync,
         F: Fn(&mut T, &Pair<'_, V, K>) + Sync,
     {
+        self.sweep(targets, sources, out, |a, _| init(a), body);
+    }
+
+    /// Like [`Neighborhood::for_each_pair`], but each accumulator starts from the current
+    /// value `out[a − targets.start]`, so that several loops (plugins) add into one field,
+    /// such as the acceleration.
+    pub fn accumulate_pairs<T, F>(&self, targets: std::ops::Range<usize>, sources: Sources, out: &mut [T], body: F)
+    where
+        T: Send + Copy,
+        F: Fn(&mut T, &Pair<'_, V, K>) + Sync,
+    {
+        self.sweep(targets, sources, out, |_, o| *o, body);
+    }
+
+    /// The one parallel driver: `acc = start(a, &out[k])`, the body for each selected
+    /// neighbour in id order, `out[k] = acc`.
+    fn sweep<T, S, F>(&self, targets: std::ops::Range<usize>, sources: Sources, out: &mut [T], start: S, body: F)
+    where
+        T: Send,
+        S: Fn(usize, &T) -> T + Sync,
+        F: Fn(&mut T, &Pair<'_, V, K>) + Sync,
+    {
         assert_eq!(out.len(), targets.len(), "one output per target particle");
         assert!(targets.end <= self.x.len(), "targets beyond the particles");
-        let start = targets.start;
+        let first = targets.start;
         out.par_iter_mut().enumerate().with_min_len(64).for_each_init(
             || Vec::with_capacity(64),
             |buf, (k, o)| {
-                let a = start + k;
+                let a = first + k;
                 self.search.neighbors(a, self.x, buf);
-                let mut acc = init(a);
+                let mut acc = start(a, o);
                 for n in self.select(buf, sources) {
                     let pair = Pair { a, b: n.j as usize, r_ab: n.r_ab, r: n.r, kernel: &self.kernel };
                     body(&mut acc, &pair);

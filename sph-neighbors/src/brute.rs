@@ -1,5 +1,6 @@
 //! [`BruteForce`]: the O(N²) oracle every strategy is tested against.
 
+use crate::domain::check_search_radius;
 use crate::search::{sort_by_key, within};
 use crate::{Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
 use sph_kernels::prelude::*;
@@ -16,13 +17,7 @@ pub struct BruteForce<V: SphVector> {
 impl<V: SphVector> BruteForce<V> {
     /// A brute-force search with the given radius and optional (periodic) domain.
     pub fn new(radius: V::Real, domain: Option<Domain<V>>) -> Result<Self, NeighborError> {
-        match &domain {
-            Some(d) => d.check_radius(radius.as_f64())?,
-            None if !(radius.as_f64().is_finite() && radius.as_f64() > 0.0) => {
-                return Err(NeighborError::BadRadius { radius: radius.as_f64() });
-            }
-            None => {}
-        }
+        check_search_radius(radius.as_f64(), domain.as_ref())?;
         Ok(Self { radius, domain, ids: Vec::new() })
     }
 }

@@ -115,6 +115,16 @@ impl<V: SphVector> Domain<V> {
     }
 }
 
+/// Checks a search radius for a strategy: positive and finite, and below half of every
+/// period when a domain is given.
+pub fn check_search_radius<V: SphVector>(radius: f64, domain: Option<&Domain<V>>) -> Result<(), NeighborError> {
+    match domain {
+        Some(d) => d.check_radius(radius),
+        None if !(radius.is_finite() && radius > 0.0) => Err(NeighborError::BadRadius { radius }),
+        None => Ok(()),
+    }
+}
+
 /// Checks that every position is finite and, if a domain is given, inside it; also that
 /// `ids` has one entry per particle and that the count fits a `u32` index.
 pub fn check_positions<V: SphVector>(x: &[V], ids: &[u64], domain: Option<&Domain<V>>) -> Result<(), NeighborError> {

@@ -1,5 +1,6 @@
 //! [`CellGrid`]: a uniform cell list built by a counting sort each update.
 
+use crate::domain::check_search_radius;
 use crate::search::{sort_by_key, within};
 use crate::{Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
 use rayon::prelude::*;
@@ -54,12 +55,7 @@ impl<V: SphVector> CellGrid<V> {
     /// A grid for search radius `radius` over an optional (periodic) domain. Without a domain
     /// the grid spans the particles' bounding box at each update.
     pub fn new(radius: V::Real, domain: Option<Domain<V>>) -> Result<Self, NeighborError> {
-        let r = radius.as_f64();
-        match &domain {
-            Some(d) => d.check_radius(r)?,
-            None if !(r.is_finite() && r > 0.0) => return Err(NeighborError::BadRadius { radius: r }),
-            None => {}
-        }
+        check_search_radius(radius.as_f64(), domain.as_ref())?;
         Ok(Self {
             radius,
             domain,

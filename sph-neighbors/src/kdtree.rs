@@ -1,5 +1,6 @@
 //! [`KdTree`]: an R*-tree (rstar) bulk-loaded at each update, queried by radius.
 
+use crate::domain::check_search_radius;
 use crate::search::{sort_by_key, within};
 use crate::{Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
 use rstar::RTree;
@@ -39,12 +40,7 @@ pub struct KdTree<V: SphVector> {
 impl<V: SphVector> KdTree<V> {
     /// A tree for search radius `radius` over an optional (periodic) domain.
     pub fn new(radius: V::Real, domain: Option<Domain<V>>) -> Result<Self, NeighborError> {
-        let r = radius.as_f64();
-        match &domain {
-            Some(d) => d.check_radius(r)?,
-            None if !(r.is_finite() && r > 0.0) => return Err(NeighborError::BadRadius { radius: r }),
-            None => {}
-        }
+        check_search_radius(radius.as_f64(), domain.as_ref())?;
         Ok(Self { radius, domain, tree: RTree::new(), ids: Vec::new(), points: 0 })
     }
 }
