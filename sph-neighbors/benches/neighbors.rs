@@ -74,6 +74,15 @@ fn bench_dim<V: SphVector<Real = f32>>(c: &mut Criterion, sizes: &[usize]) {
                 g.bench_function(BenchmarkId::new("query_all", format!("{threads}t")), |b| {
                     b.iter(|| pool.install(|| par_map_particles(s.as_ref(), &x, &mut counts, |_, nb| nb.len() as u32)))
                 });
+                if kind == NeighborKind::Grid {
+                    // the same query through the concrete type: no virtual call per particle,
+                    // to measure what the trait object's one dispatch per particle costs
+                    let mut grid = sph_neighbors::CellGrid::<V>::new(V::Real::of(radius), None).unwrap();
+                    pool.install(|| grid.update(&x, &ids).unwrap());
+                    g.bench_function(BenchmarkId::new("query_all_static", format!("{threads}t")), |b| {
+                        b.iter(|| pool.install(|| par_map_particles(&grid, &x, &mut counts, |_, nb| nb.len() as u32)))
+                    });
+                }
                 g.finish();
             }
         }
