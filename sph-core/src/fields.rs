@@ -20,6 +20,9 @@ pub mod names {
     pub const CURVATURE: &str = "curvature";
     /// Renormalised density gradient `⟨∇ρ⟩^L` (Antuono's δ-SPH), vector.
     pub const GRAD_RHO: &str = "grad_rho";
+    /// Advection-velocity correction `δv` (particle shifting, transport velocity), vector:
+    /// fluid particles are advected with `v + δv` instead of `v`.
+    pub const SHIFT_VELOCITY: &str = "shift_velocity";
 }
 
 /// A typed handle to a registered scalar field (one `Real` per particle).

@@ -51,4 +51,7 @@ impl<V: SphVector> NeighborSearch<V> for BruteForce<V> {
     fn memory_bytes(&self) -> usize {
         self.ids.capacity() * 8
     }
+    fn domain(&self) -> Option<Domain<V>> {
+        self.domain
+    }
 }

@@ -329,4 +329,7 @@ impl<V: SphVector> NeighborSearch<V> for CellGrid<V> {
             + self.cell_of.capacity() * 4
             + self.cursor.capacity() * 4
     }
+    fn domain(&self) -> Option<Domain<V>> {
+        self.domain
+    }
 }

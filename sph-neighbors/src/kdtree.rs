@@ -117,4 +117,7 @@ impl<V: SphVector> NeighborSearch<V> for KdTree<V> {
         let leaf = std::mem::size_of::<Point>() + 8;
         self.points * leaf * 7 / 6 + self.ids.capacity() * 8
     }
+    fn domain(&self) -> Option<Domain<V>> {
+        self.domain
+    }
 }

@@ -1,6 +1,6 @@
 //! The [`NeighborSearch`] trait every strategy implements, and the helpers around it.
 
-use crate::NeighborError;
+use crate::{Domain, NeighborError};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
 
@@ -55,6 +55,9 @@ pub trait NeighborSearch<V: SphVector>: Send + Sync {
     fn neighbors_of_point(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>);
     /// Heap memory held by the structure, in bytes.
     fn memory_bytes(&self) -> usize;
+    /// The (periodic) domain the search was built over, if any: integrators wrap positions
+    /// into it along its periodic axes after every position update.
+    fn domain(&self) -> Option<Domain<V>>;
 }
 
 /// Mean and maximum neighbour count (self included) over all particles.

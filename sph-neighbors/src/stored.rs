@@ -181,4 +181,7 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
             + self.blocks.capacity() * std::mem::size_of::<CsrBlock>()
             + self.x_built.capacity() * std::mem::size_of::<V>()
     }
+    fn domain(&self) -> Option<Domain<V>> {
+        self.grid.domain()
+    }
 }

@@ -14,13 +14,16 @@ pub enum Stage {
     Pressure,
     /// Boundary conditions that need the fluid's pressure (wall extrapolation).
     Boundary,
+    /// Advection-velocity corrections (particle shifting, transport velocity) that the force
+    /// terms may read.
+    Transport,
     /// Accelerations: pressure force, viscosity, body forces, surface tension, ….
     Forces,
 }
 
 impl Stage {
     /// All stages in execution order.
-    pub const ALL: [Stage; 4] = [Stage::Density, Stage::Pressure, Stage::Boundary, Stage::Forces];
+    pub const ALL: [Stage; 5] = [Stage::Density, Stage::Pressure, Stage::Boundary, Stage::Transport, Stage::Forces];
 }
 
 /// How a plugin uses a field.

@@ -2,11 +2,11 @@
 
 use crate::{IntegratorKind, Material, Pipeline, Stage, StepContext, TimeStepControl};
 use rayon::prelude::*;
-use sph_core::fields::names::DRHO_DT;
-use sph_core::{FieldError, Particles, ScalarField};
+use sph_core::fields::names::{DRHO_DT, SHIFT_VELOCITY};
+use sph_core::{FieldError, Particles, ScalarField, VectorField};
 use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
-use sph_neighbors::{NeighborError, NeighborSearch};
+use sph_neighbors::{Domain, NeighborError, NeighborSearch};
 use std::time::{Duration, Instant};
 use thiserror::Error;
 
@@ -83,6 +83,8 @@ pub struct Simulation<V: SphVector, K: Kernel> {
     step: u64,
     dt: f64,
     drho: Option<ScalarField>,
+    shift: Option<VectorField>,
+    periodic: Option<Domain<V>>,
     x0: Vec<V>,
     v0: Vec<V>,
     rho0: Vec<V::Real>,
@@ -96,6 +98,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             setup;
         pipeline.init(&mut particles)?;
         let drho = particles.scalar_handle(DRHO_DT).ok();
+        let shift = particles.vector_handle(SHIFT_VELOCITY).ok();
+        let periodic = search.domain().filter(|d| d.any_periodic());
         let mut sim = Self {
             particles,
             search,
@@ -109,6 +113,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             step: 0,
             dt: 0.0,
             drho,
+            shift,
+            periodic,
             x0: Vec::new(),
             v0: Vec::new(),
             rho0: Vec::new(),
@@ -226,11 +232,43 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         }
     }
 
-    /// `x += s v` for every particle (walls move with their prescribed velocity).
+    /// `x += s (v + δv)` for the fluid (`δv` the advection-velocity correction of particle
+    /// shifting or the transport velocity, where a plugin provides one), `x += s v` for the
+    /// walls (they move with their prescribed velocity); then positions are wrapped into
+    /// the domain along its periodic axes.
     fn drift(&mut self, s: f64) {
         let s = V::Real::of(s);
+        let shift = self.shift;
         let f = self.particles.fields_mut();
-        f.x.par_iter_mut().zip(&*f.v).with_min_len(4096).for_each(|(x, v)| *x += *v * s);
+        let n = f.n_fluid;
+        let (x_fluid, x_wall) = f.x.split_at_mut(n);
+        match shift {
+            Some(h) => {
+                let dv = &f.extra.vector(h)[..n];
+                x_fluid.par_iter_mut().zip(&f.v[..n]).zip(dv).with_min_len(4096).for_each(|((x, v), dv)| {
+                    *x += (*v + *dv) * s;
+                });
+            }
+            None => x_fluid.par_iter_mut().zip(&f.v[..n]).with_min_len(4096).for_each(|(x, v)| *x += *v * s),
+        }
+        x_wall.par_iter_mut().zip(&f.v[n..]).with_min_len(4096).for_each(|(x, v)| *x += *v * s);
+        self.wrap_periodic();
+    }
+
+    /// Wraps every position into the domain along its periodic axes (nothing without one).
+    fn wrap_periodic(&mut self) {
+        if let Some(d) = self.periodic {
+            let f = self.particles.fields_mut();
+            f.x.par_iter_mut().with_min_len(4096).for_each(|x| *x = d.wrap(*x));
+        }
+    }
+
+    /// Shortens the next step to at most `max_dt` (s), e.g. to land exactly on an output or
+    /// sampling time; the step after it is chosen by the time-step control again.
+    pub fn limit_next_dt(&mut self, max_dt: f64) {
+        if max_dt > 0.0 && max_dt < self.dt {
+            self.dt = max_dt;
+        }
     }
 
     /// Advances by one time step with the configured integrator, then chooses the next step.
@@ -264,7 +302,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
                 let t0 = Instant::now();
                 let s = V::Real::of(dt);
                 let half = V::Real::of(0.5 * dt);
-                let drho = self.drho;
+                let (drho, shift) = (self.drho, self.shift);
                 let (x0, v0, rho0) = (&self.x0, &self.v0, &self.rho0);
                 let f = self.particles.fields_mut();
                 let n = f.n_fluid;
@@ -272,10 +310,16 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
                 f.x.par_iter_mut().zip(&*f.v).zip(x0.par_iter().zip(v0)).for_each(|((x, v), (x0, v0))| {
                     *x = *x0 + (*v0 + *v) * half;
                 });
+                if let Some(h) = shift {
+                    // advected with v + δv, δv from the mid-step evaluation
+                    let dv = &f.extra.vector(h)[..n];
+                    f.x[..n].par_iter_mut().zip(dv).with_min_len(4096).for_each(|(x, dv)| *x += *dv * s);
+                }
                 if let Some(h) = drho {
                     let d = f.extra.scalar(h);
                     f.rho.par_iter_mut().zip(d).zip(rho0).for_each(|((r, d), r0)| *r = *r0 + *d * s);
                 }
+                self.wrap_periodic();
                 self.time += 0.5 * dt;
                 self.times.integrate += t0.elapsed();
                 self.evaluate()?;
