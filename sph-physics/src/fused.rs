@@ -25,6 +25,8 @@ pub struct SweepFields<'a, V: SphVector> {
     pub c0: V::Real,
     /// Smoothing length.
     pub h: V::Real,
+    /// Kinematic viscosity `ν` of the material.
+    pub nu: V::Real,
 }
 
 /// A pairwise term of `dv_a/dt` that can share a neighbour sweep with other terms: the sum
@@ -89,6 +91,7 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Sweep<
             n_fluid: n,
             c0: V::Real::of(ctx.material.c0),
             h: ctx.h(),
+            nu: V::Real::of(ctx.material.nu),
         };
         let nh = ctx.neighborhood(f.x, n);
         let term = &self.term;

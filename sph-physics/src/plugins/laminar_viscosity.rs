@@ -1,0 +1,74 @@
+use crate::{AccelerationTerm, SweepFields};
+use serde::{Deserialize, Serialize};
+use sph_core::Pair;
+use sph_kernels::prelude::*;
+
+/// The discrete form of the laminar viscous term `ν ∇²v`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ViscosityForm {
+    /// Morris, Fox & Zhu 1997 (J. Comput. Phys. 136, 214, eq. 8), with `μ = ρν`:
+    ///
+    /// `dv_a/dt += Σ_b m_b (μ_a + μ_b)/(ρ_a ρ_b) · r_ab·∇_a W_ab/(r_ab² + η²) · v_ab`.
+    ///
+    /// The Brookshaw Laplacian of the velocity: exact for the shear of a Poiseuille or
+    /// Couette profile; conserves linear but not angular momentum. The default.
+    #[default]
+    Morris,
+    /// The pairwise central form of Monaghan & Gingold 1983 with the coefficient that makes it
+    /// equal to `ν∇²v` in the continuum (Monaghan 2005, Rep. Prog. Phys. 68, 1703, §6; Cleary
+    /// 1998, Appl. Math. Model. 22, 981):
+    ///
+    /// `dv_a/dt += Σ_b m_b 2(d + 2) ν/ρ̄_ab · v_ab·r_ab/(r_ab² + η²) · ∇_a W_ab`.
+    ///
+    /// Every pair force lies along `r_ab`, so it conserves angular momentum too.
+    Monaghan,
+}
+
+/// Laminar (Newtonian) viscosity `ν ∇²v` with the material's kinematic viscosity `ν`, in the
+/// form chosen by [`ViscosityForm`], with `η = 0.01 h`.
+///
+/// Morris et al. 1997 use `η = 0.1 h`, but `η` weights every pair by `r²/(r² + η²)`: at
+/// `h/dx = 1.5` that lowers the viscous force by about 2% at every resolution, measured as a
+/// +2.5% centre-line speed in `poiseuille-2d` that did not converge away (3.1% → 2.6% L2
+/// error from L/20 to L/40). `η = 0.01 h` only keeps coincident particles finite.
+///
+/// Wall neighbours enter with their no-slip velocity when an [`crate::plugins::AdamiWall`]
+/// provides one (`v_w* = 2 v_w − ṽ_f`, Adami et al. 2012 eq. 23: a moving wall's prescribed
+/// velocity is seen by viscosity), else with their own velocity. An [`AccelerationTerm`], so
+/// it can share the pressure force's sweep.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LaminarViscosity {
+    /// The discrete form.
+    pub form: ViscosityForm,
+}
+
+impl LaminarViscosity {
+    /// Laminar viscosity in the given form.
+    pub fn new(form: ViscosityForm) -> Self {
+        Self { form }
+    }
+}
+
+impl<V: SphVector, K: Kernel> AccelerationTerm<V, K> for LaminarViscosity {
+    fn name(&self) -> &'static str {
+        "laminar_viscosity"
+    }
+    #[inline(always)]
+    fn term(&self, s: &SweepFields<'_, V>, p: &Pair<'_, V, K>) -> V {
+        if p.a == p.b {
+            return V::ZERO;
+        }
+        let vb = if p.b < s.n_fluid { s.v[p.b] } else { s.wall_v[p.b] };
+        let v_ab = s.v[p.a] - vb;
+        let (ra, rb) = (s.rho[p.a], s.rho[p.b]);
+        let q = p.r * p.r + V::Real::of(1e-4) * s.h * s.h;
+        let grad_w = p.grad_w();
+        match self.form {
+            ViscosityForm::Morris => v_ab * (s.m[p.b] * s.nu * (ra + rb) / (ra * rb) * p.r_ab.dot(grad_w) / q),
+            ViscosityForm::Monaghan => {
+                let k = V::Real::of(2.0 * (V::DIM as f64 + 2.0));
+                grad_w * (s.m[p.b] * k * s.nu / (V::Real::of(0.5) * (ra + rb)) * v_ab.dot(p.r_ab) / q)
+            }
+        }
+    }
+}
