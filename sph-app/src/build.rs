@@ -1,15 +1,15 @@
 //! Scene → simulation: loading with located errors, checks, particle generation, and the
 //! one dispatch from the scene's dimension, precision and kernel to monomorphised code.
 
-use crate::scene::{FluidSpec, ParticleMass, PluginSpec, Precision, Scene, WallSpec};
+use crate::scene::{FlowProfile, FluidSpec, ParticleMass, PluginSpec, Precision, Scene, WallSpec};
 use glam::{DVec2, DVec3, Vec2, Vec3};
 use sph_core::{ParticleInit, Particles};
 use sph_kernels::prelude::*;
 use sph_kernels::{KernelVisitor, SmoothingKernel};
 use sph_neighbors::Domain;
 use sph_physics::plugins::{
-    AdamiWall, ArtificialViscosity, BodyForce, ContinuityDensity, DynamicBoundary, EquationOfState, PressureForce,
-    SummationDensity, VelocityDamping,
+    AdamiWall, ArtificialViscosity, BodyForce, ContinuityDensity, DynamicBoundary, EquationOfState, LaminarViscosity,
+    ParticleShifting, PressureForce, SummationDensity, TransportVelocity, VelocityDamping,
 };
 use sph_physics::{Material, Pipeline, SimError, Simulation, SimulationSetup, Sweep};
 use std::path::Path;
@@ -132,7 +132,18 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
         return bad("fluid", "no fluid block: a scene needs at least one".into());
     }
     for (i, f) in s.fluid.iter().enumerate() {
-        let FluidSpec::Block { lo, hi, velocity, .. } = f;
+        let FluidSpec::Block { lo, hi, velocity, flow, .. } = f;
+        if let Some(FlowProfile::TaylorGreen { u_max }) = flow {
+            if d != 2 {
+                return bad(&format!("fluid[{i}].flow"), "TaylorGreen is a 2D flow; use dimension: 2".into());
+            }
+            if !(u_max.is_finite() && *u_max > 0.0) {
+                return bad(&format!("fluid[{i}].flow"), format!("TaylorGreen u_max {u_max} must be a positive speed"));
+            }
+            if vec_ok(lo) && vec_ok(hi) && ((hi[0] - lo[0]) - (hi[1] - lo[1])).abs() > 1e-9 * (hi[0] - lo[0]).abs() {
+                return bad(&format!("fluid[{i}]"), format!("TaylorGreen needs a square block, got {lo:?}..{hi:?}"));
+            }
+        }
         if !vec_ok(lo) || !vec_ok(hi) || (0..d).any(|k| hi[k] - lo[k] < s.spacing) {
             return bad(
                 &format!("fluid[{i}]"),
@@ -162,7 +173,7 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
                     return bad(
                         &format!("walls[{i}].layers"),
                         format!(
-                            "{layers} layers cover {:.4} m, less than the kernel support {support:.4} m; use at least {need}",
+                            "{layers} layers cover {:.4e} m, less than the kernel support {support:.4e} m; use at least {need}",
                             *layers as f64 * s.spacing
                         ),
                     );
@@ -185,6 +196,22 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
         if !dom.periodic.is_empty() && dom.periodic.len() != d {
             return bad("domain.periodic", format!("needs {d} entries"));
         }
+        for (k, _) in dom.periodic.iter().enumerate().filter(|(_, p)| **p) {
+            let cells = (dom.hi[k] - dom.lo[k]) / s.spacing;
+            if (cells - cells.round()).abs() > 1e-6 * cells.max(1.0) {
+                return bad(
+                    "domain",
+                    format!(
+                        "periodic axis {k}: the period {} m is not a whole number of spacings ({cells:.4} × {}); \
+                         use a period of {} or {} spacings so the lattice closes across the seam",
+                        dom.hi[k] - dom.lo[k],
+                        s.spacing,
+                        cells.floor(),
+                        cells.ceil()
+                    ),
+                );
+            }
+        }
     }
     if s.physics.is_empty() {
         return bad("physics", "no plugin: name at least a density, an equation of state and a pressure force".into());
@@ -198,6 +225,28 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
             PluginSpec::Continuity { diffusion } if !nonneg(diffusion.delta()) => {
                 let delta = diffusion.delta();
                 return bad(&format!("physics[{i}].diffusion"), format!("delta {delta} must be ≥ 0 (0.1 is usual)"));
+            }
+            PluginSpec::LaminarViscosity { .. } if m.nu <= 0.0 => {
+                return bad(
+                    &format!("physics[{i}]"),
+                    "LaminarViscosity needs the kinematic viscosity `material.nu` > 0 (m²/s; water 1e-6)".into(),
+                );
+            }
+            PluginSpec::Shifting { coefficient, max_shift }
+                if !(coefficient.is_finite() && *coefficient > 0.0 && *max_shift > 0.0 && *max_shift <= 1.0) =>
+            {
+                return bad(
+                    &format!("physics[{i}]"),
+                    format!(
+                        "Shifting needs coefficient > 0 (4 is usual) and 0 < max_shift ≤ 1, got {coefficient}, {max_shift}"
+                    ),
+                );
+            }
+            PluginSpec::TransportVelocity { background_pressure: Some(pb) } if !(pb.is_finite() && *pb > 0.0) => {
+                return bad(
+                    &format!("physics[{i}].background_pressure"),
+                    format!("{pb} must be a positive pressure in Pa (ρ0 c0² is usual)"),
+                );
             }
             PluginSpec::Damping { tau, until } if !(tau.is_finite() && *tau > 0.0 && nonneg(*until)) => {
                 return bad(
@@ -283,16 +332,27 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
     let g: Vec<f64> = if scene.gravity.is_empty() { vec![0.0; d] } else { scene.gravity.clone() };
     let g_mag = g.iter().map(|c| c * c).sum::<f64>().sqrt();
     let up_axis = (0..d).max_by(|&a, &b| g[a].abs().total_cmp(&g[b].abs())).unwrap_or(d - 1);
+    let periodic: &[bool] = scene.domain.as_ref().map_or(&[], |dom| &dom.periodic);
     let mut p = Particles::new();
     for f in &scene.fluid {
-        let FluidSpec::Block { lo, hi, velocity, hydrostatic, mass: mass_rule } = f;
+        let FluidSpec::Block { lo, hi, velocity, hydrostatic, mass: mass_rule, flow } = f;
         let n: Vec<i64> = (0..d).map(|k| ((hi[k] - lo[k]) / dx).round() as i64).collect();
-        let v = vec_of::<V>(velocity);
+        let v_uniform = vec_of::<V>(velocity);
         // the free surface is the block's face against gravity
         let top = if g[up_axis] <= 0.0 { hi[up_axis] } else { lo[up_axis] };
         lattice(lo, dx, &vec![0; d], &n, |x, _| {
             let depth = (top - x[up_axis]).abs();
-            let rho = if *hydrostatic && g_mag > 0.0 { mat.hydrostatic_density(g_mag, depth) } else { mat.rho0 };
+            let mut rho = if *hydrostatic && g_mag > 0.0 { mat.hydrostatic_density(g_mag, depth) } else { mat.rho0 };
+            let mut v = v_uniform;
+            if let Some(FlowProfile::TaylorGreen { u_max }) = flow {
+                let tau = 2.0 * std::f64::consts::PI / (hi[0] - lo[0]);
+                let (sx, cx) = (tau * (x[0] - lo[0])).sin_cos();
+                let (sy, cy) = (tau * (x[1] - lo[1])).sin_cos();
+                v += vec_of::<V>(&[-u_max * cx * sy, u_max * sx * cy]);
+                // cos 2θ = 2cos²θ − 1
+                let p = -0.25 * mat.rho0 * u_max * u_max * ((2.0 * cx * cx - 1.0) + (2.0 * cy * cy - 1.0));
+                rho = mat.density(p + mat.background_pressure);
+            }
             let m = match mass_rule {
                 ParticleMass::Rest => mass,
                 ParticleMass::Lattice => V::Real::of(rho * dx.powi(d as i32)),
@@ -307,9 +367,15 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
                 let l = *layers as i64;
                 let n: Vec<i64> = (0..d).map(|k| ((hi[k] - lo[k]) / dx).round() as i64).collect();
                 let from = vec![-l; d];
+                let mut from = from;
                 let mut to: Vec<i64> = n.iter().map(|&n| n + l).collect();
                 if *open_top {
                     to[up_axis] = n[up_axis];
+                }
+                // no wall across a periodic axis
+                for k in (0..d).filter(|&k| periodic.get(k).copied().unwrap_or(false)) {
+                    from[k] = 0;
+                    to[k] = n[k];
                 }
                 lattice(lo, dx, &from, &to, |x, idx| {
                     let inside = (0..d).all(|k| idx[k] >= 0 && idx[k] < n[k]);
@@ -335,6 +401,7 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
 /// sweep; otherwise each runs its own sweep.
 pub fn pipeline_of<V: SphVector, K: Kernel>(scene: &Scene) -> Pipeline<V, K> {
     let mut pipe = Pipeline::new();
+    let mat = material_of(scene);
     let mut i = 0;
     while i < scene.physics.len() {
         let spec = &scene.physics[i];
@@ -347,6 +414,29 @@ pub fn pipeline_of<V: SphVector, K: Kernel>(scene: &Scene) -> Pipeline<V, K> {
                 )));
                 i += 2;
                 continue;
+            }
+            (PluginSpec::PressureForce, Some(PluginSpec::LaminarViscosity { form })) if scene.fuse_forces => {
+                pipe.push(Box::new(Sweep::new(
+                    (PressureForce, LaminarViscosity::new(*form)),
+                    "pressure_force+laminar_viscosity",
+                )));
+                i += 2;
+                continue;
+            }
+            (PluginSpec::LaminarViscosity { form }, _) => {
+                pipe.push(Box::new(Sweep::new(LaminarViscosity::new(*form), "laminar_viscosity")))
+            }
+            (PluginSpec::Shifting { coefficient, max_shift }, _) => {
+                let u_ref = mat.c0 / 10.0;
+                let u_ref = scene.material.expected_max_speed.unwrap_or(u_ref);
+                let mut shifting = ParticleShifting::new(u_ref, scene.spacing);
+                shifting.coefficient = *coefficient;
+                shifting.max_shift = *max_shift;
+                pipe.push(Box::new(shifting))
+            }
+            (PluginSpec::TransportVelocity { background_pressure }, _) => {
+                let pb = background_pressure.unwrap_or(mat.rho0 * mat.c0 * mat.c0);
+                pipe.push(Box::new(TransportVelocity::new(pb)))
             }
             (PluginSpec::SummationDensity, _) => pipe.push(Box::new(SummationDensity)),
             (PluginSpec::Continuity { diffusion }, _) => pipe.push(Box::new(ContinuityDensity::new(*diffusion))),

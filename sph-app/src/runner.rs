@@ -51,6 +51,8 @@ pub struct RunResult {
     pub gauges: Vec<GaugeSample>,
     /// Final fluid state.
     pub final_state: FinalState,
+    /// The fluid state at each of [`RunOptions::sample_times`] reached, with its time.
+    pub samples: Vec<(f64, FinalState)>,
     /// Plugin names in pipeline order.
     pub plugins: Vec<String>,
     /// Seconds per phase: neighbours, integration, then each plugin.
@@ -73,10 +75,23 @@ pub struct RunOptions {
     pub out_dir: Option<PathBuf>,
     /// Print a progress line every this many seconds of wall time (none: quiet).
     pub progress_every_s: Option<f64>,
+    /// Times (s, ascending) at which to record the fluid state; steps are shortened to land
+    /// on them exactly.
+    pub sample_times: Vec<f64>,
 }
 
 fn pad<V: SphVector>(v: V) -> [f64; 3] {
     std::array::from_fn(|i| if i < V::DIM { v.component(i).as_f64() } else { 0.0 })
+}
+
+fn state_of<V: SphVector>(p: &sph_core::Particles<V>) -> FinalState {
+    let n = p.n_fluid();
+    FinalState {
+        x: p.x()[..n].iter().map(|&x| pad(x)).collect(),
+        v: p.v()[..n].iter().map(|&v| pad(v)).collect(),
+        p: p.p()[..n].iter().map(|v| v.as_f64()).collect(),
+        rho: p.rho()[..n].iter().map(|v| v.as_f64()).collect(),
+    }
 }
 
 fn gauges<V: SphVector>(time: f64, x: &[V], v: &[V]) -> GaugeSample {
@@ -125,7 +140,16 @@ impl SceneVisitor for Runner<'_> {
                 frame += 1;
                 next_frame += interval;
             }
+            let next_sample = self.opts.sample_times.get(res.samples.len()).copied();
+            if let Some(ts) = next_sample {
+                sim.limit_next_dt(ts - sim.time());
+            }
             sim.step().map_err(|source| SceneError::Setup { path: self.path.into(), source })?;
+            if let Some(ts) = next_sample
+                && sim.time() >= ts - 1e-12 * ts.abs().max(1.0)
+            {
+                res.samples.push((sim.time(), state_of(sim.particles())));
+            }
             let p = sim.particles();
             res.gauges.push(gauges(sim.time(), &p.x()[..n], &p.v()[..n]));
             if let Some(every) = self.opts.progress_every_s
@@ -150,12 +174,7 @@ impl SceneVisitor for Runner<'_> {
         res.sim_time = sim.time();
         let p = sim.particles();
         res.mass = (mass0, p.m()[..n].iter().map(|m| m.as_f64()).sum());
-        res.final_state = FinalState {
-            x: p.x()[..n].iter().map(|&x| pad(x)).collect(),
-            v: p.v()[..n].iter().map(|&v| pad(v)).collect(),
-            p: p.p()[..n].iter().map(|v| v.as_f64()).collect(),
-            rho: p.rho()[..n].iter().map(|v| v.as_f64()).collect(),
-        };
+        res.final_state = state_of(p);
         let t = sim.phase_times();
         res.phases =
             vec![("neighbors".into(), t.neighbors.as_secs_f64()), ("integrate".into(), t.integrate.as_secs_f64())];

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 use sph_kernels::KernelKind;
 use sph_neighbors::NeighborKind;
-use sph_physics::plugins::DensityDiffusion;
+use sph_physics::plugins::{DensityDiffusion, ViscosityForm};
 use sph_physics::{EosKind, IntegratorKind, TimeStepControl};
 
 /// Floating-point precision of a run.
@@ -36,6 +36,12 @@ fn default_true() -> bool {
 }
 fn default_interval() -> f64 {
     0.1
+}
+fn default_shift_coefficient() -> f64 {
+    4.0
+}
+fn default_max_shift() -> f64 {
+    0.05
 }
 
 /// A scene: what to simulate and how. Unknown fields are errors.
@@ -170,6 +176,23 @@ pub enum FluidSpec {
         /// The particle mass (default `Rest`).
         #[serde(default)]
         mass: ParticleMass,
+        /// An analytic initial flow added to `velocity` (default none).
+        #[serde(default)]
+        flow: Option<FlowProfile>,
+    },
+}
+
+/// An analytic initial flow for a fluid block.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum FlowProfile {
+    /// The 2D Taylor–Green vortex (Taylor & Green 1937) on the block `[lo, lo + L]²` at t = 0:
+    /// `u = −U cos(2πx/L) sin(2πy/L)`, `v = U sin(2πx/L) cos(2πy/L)`, with its pressure
+    /// `p = −ρ0 U²/4 (cos(4πx/L) + cos(4πy/L))` (plus the background pressure) and the
+    /// density of that pressure from the equation of state. Needs a square 2D block.
+    TaylorGreen {
+        /// The velocity amplitude `U` (m/s).
+        u_max: f64,
     },
 }
 
@@ -191,8 +214,9 @@ pub enum ParticleMass {
 #[serde(deny_unknown_fields)]
 pub enum WallSpec {
     /// A container whose inner faces are the box `[lo, hi]`: `layers` layers of wall
-    /// particles outside every face (not above the top if `open_top`), on the lattice of the
-    /// fluid blocks.
+    /// particles outside every face (not above the top if `open_top`, and not across the
+    /// periodic axes of the domain: a tank periodic in x is a channel between two plates),
+    /// on the lattice of the fluid blocks.
     Tank {
         /// Inner lower corner (m).
         lo: Vec<f64>,
@@ -236,6 +260,28 @@ pub enum PluginSpec {
     EquationOfState,
     /// Symmetric pressure force.
     PressureForce,
+    /// Laminar viscosity `ν∇²v` with the material's `nu` (Morris 1997 or Monaghan 2005 form).
+    LaminarViscosity {
+        /// The discrete form (default Morris).
+        #[serde(default)]
+        form: ViscosityForm,
+    },
+    /// δ⁺-SPH particle shifting (Sun et al. 2017): advection with `v + δv`, the reference
+    /// speed `U` being the material's `expected_max_speed` (else c0/10).
+    Shifting {
+        /// The coefficient of `h U` (default 4).
+        #[serde(default = "default_shift_coefficient")]
+        coefficient: f64,
+        /// The largest shift per step, as a fraction of h (default 0.05).
+        #[serde(default = "default_max_shift")]
+        max_shift: f64,
+    },
+    /// The transport-velocity formulation (Adami, Hu & Adams 2013).
+    TransportVelocity {
+        /// The background pressure p_b (Pa; default ρ0 c0²).
+        #[serde(default)]
+        background_pressure: Option<f64>,
+    },
     /// Monaghan artificial viscosity.
     ArtificialViscosity {
         /// α.

@@ -53,6 +53,7 @@ pub fn run(args: &RunArgs) -> u8 {
         end_time: args.end_time,
         out_dir: Some(out.clone()),
         progress_every_s: (!args.quiet).then_some(2.0),
+        sample_times: Vec::new(),
     };
     match run_scene(&scene, &args.scene.display().to_string(), &opts) {
         Ok(r) => {

@@ -1,6 +1,6 @@
 //! `sph validate [CASE…] [--quick] [--format table|json]`.
 
-use crate::validate::{cases, run_case};
+use crate::validate::{CaseOptions, ShiftingChoice, cases, run_case};
 use clap::{Args, ValueEnum};
 
 /// Output format of `sph validate`.
@@ -24,9 +24,26 @@ pub struct ValidateArgs {
     /// Overrides every case's spacing (m), for convergence studies.
     #[arg(long)]
     pub spacing: Option<f64>,
+    /// Runs the (single) case on this variant of its scene file.
+    #[arg(long)]
+    pub scene: Option<std::path::PathBuf>,
+    /// Overrides every case's kernel, in scene syntax (`WendlandC4`, `QuinticSpline`, …).
+    #[arg(long, value_parser = parse_kernel)]
+    pub kernel: Option<sph_kernels::KernelKind>,
+    /// Overrides every case's h/dx.
+    #[arg(long)]
+    pub h_over_dx: Option<f64>,
+    /// Replaces each case's particle shifting / transport velocity, for the comparison of
+    /// the options.
+    #[arg(long, value_enum)]
+    pub shifting: Option<ShiftingChoice>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+}
+
+fn parse_kernel(s: &str) -> Result<sph_kernels::KernelKind, String> {
+    ron::from_str(s).map_err(|e| format!("`{s}` is not a kernel ({e}); valid: CubicSpline, QuinticSpline, WendlandC2, WendlandC4, WendlandC6, Gaussian(...)"))
 }
 
 /// Runs the cases; exit code 0 if all pass, 1 if any fails, 2 for an unknown case.
@@ -39,13 +56,27 @@ pub fn run(args: &ValidateArgs) -> u8 {
             return 2;
         }
     }
+    if args.scene.is_some() && args.cases.len() != 1 {
+        eprintln!("error: --scene needs exactly one case, e.g. `sph validate poiseuille-2d --scene my.ron`");
+        return 2;
+    }
     let mut ok = true;
     if args.format == Format::Table {
         println!("| case | particles | error | tolerance | pass | wall s | metric |");
         println!("|---|---|---|---|---|---|---|");
     }
     for case in all.iter().filter(|c| args.cases.is_empty() || args.cases.iter().any(|n| n == c.name)) {
-        match run_case(case, args.quick, args.spacing) {
+        match run_case(
+            case,
+            &CaseOptions {
+                scene: args.scene.clone(),
+                quick: args.quick,
+                spacing: args.spacing,
+                h_over_dx: args.h_over_dx,
+                kernel: args.kernel,
+                shifting: args.shifting,
+            },
+        ) {
             Ok(r) => {
                 ok &= r.pass;
                 match args.format {
