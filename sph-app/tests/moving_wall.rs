@@ -115,3 +115,48 @@ fn a_piston_drives_the_acoustic_plateau_with_adami_walls() {
 fn a_piston_drives_the_acoustic_plateau_with_dynamic_boundaries() {
     check("DynamicBoundary");
 }
+
+/// A moving wall seen by viscosity: plane Couette flow between a fixed plate at y = 0 and a
+/// plate at y = L sliding at U along the periodic x axis, the fluid at rest at t = 0. With
+/// `AdamiWall` the sliding plate's particles present the no-slip velocity `2U − ṽ` to
+/// `LaminarViscosity`, and the flow must reach the exact steady profile `u = U y/L` (the
+/// start-up transient decays as e^(−π²νt/L²): 5e-5 of U at t = L²/ν). Tolerance: 2% relative
+/// L2 error at L/20 (the Poiseuille case measures 0.85% at that spacing). A viscosity that
+/// ignored the wall velocity would leave the fluid at rest (error 100%).
+#[test]
+fn couette_flow_reaches_the_linear_profile() {
+    let (l, nu, u_wall) = (1e-3, 1e-6, 2.5e-5);
+    let dx = l / 20.0;
+    let text = format!(
+        r#"Scene(
+    name: "couette-2d",
+    spacing: {dx},
+    kernel: WendlandC2,
+    h_over_dx: 2.0,
+    domain: Some((lo: [0.0, -5e-4], hi: [1e-3, 1.5e-3], periodic: [true, false])),
+    material: (rho0: 1000.0, c0: Some(0.01), eos: Linear, nu: {nu}),
+    fluid: [Block(lo: [0.0, 0.0], hi: [1e-3, {l}], hydrostatic: false)],
+    walls: [
+        Box(lo: [0.0, -2e-4], hi: [1e-3, 0.0]),
+        Box(lo: [0.0, {l}], hi: [1e-3, 1.2e-3], velocity: [{u_wall}, 0.0]),
+    ],
+    physics: [SummationDensity, EquationOfState, AdamiWall, PressureForce, LaminarViscosity(form: Morris)],
+    end_time: 1.0,
+    output: (format: None),
+)"#
+    );
+    let scene = parse_scene(&text, "couette.ron").unwrap();
+    let r = run_scene(&scene, "couette.ron", &RunOptions::default()).unwrap();
+    let s = &r.final_state;
+    let (mut num, mut den) = (0.0, 0.0);
+    for (x, v) in s.x.iter().zip(&s.v) {
+        let exact = u_wall * x[1] / l;
+        num += (v[0] - exact).powi(2);
+        den += exact * exact;
+    }
+    let err = (num / den).sqrt();
+    println!("Couette: {} fluid particles, {} steps, L2 error {:.3}%", r.fluid, r.steps, 100.0 * err);
+    assert!(err < 0.02, "Couette L2 error {err}");
+    // the plates stay in the box: the sliding plate wrapped around the periodic axis
+    assert!(s.x.iter().all(|x| x[0] >= 0.0 && x[0] < 1e-3));
+}

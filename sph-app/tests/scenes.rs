@@ -65,9 +65,15 @@ fn a_scene_runs_only_the_plugins_it_names_and_allocates_only_their_fields() {
 
 #[test]
 fn shipped_scenes_parse_and_step() {
-    for path in ["../scenes/hydrostatic_2d.ron", "../scenes/dam_break_2d.ron", "../scenes/dam_break_3d.ron"] {
+    for (path, coarsen) in [
+        ("../scenes/hydrostatic_2d.ron", 4.0),
+        ("../scenes/dam_break_2d.ron", 4.0),
+        ("../scenes/dam_break_3d.ron", 4.0),
+        ("../scenes/poiseuille_2d.ron", 2.0),
+        ("../scenes/taylor_green_2d.ron", 2.0),
+    ] {
         let mut scene = load_scene(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
-        scene.spacing *= 4.0; // coarse: a smoke test of every shipped scene
+        scene.spacing *= coarsen; // coarse: a smoke test of every shipped scene
         let r = sph_app::runner::run_scene(
             &scene,
             path,
@@ -98,4 +104,68 @@ fn bad_scenes_give_located_errors() {
     let text = scene_text("Continuity(diffusion: Antuono(delta: -0.1)), PressureForce");
     let e = parse_scene(&text, "a.ron").unwrap_err().to_string();
     assert!(e.contains("physics[0].diffusion") && e.contains("delta"), "{e}");
+}
+
+/// Internal-flow plugins declare what they use: shifting and the transport velocity write the
+/// advection correction `shift_velocity`; laminar viscosity needs nothing; a pressure force
+/// followed by laminar viscosity is one fused sweep.
+#[test]
+fn internal_flow_plugins_allocate_only_their_fields() {
+    let text = scene_text("SummationDensity, EquationOfState, PressureForce, LaminarViscosity()")
+        .replace("material: (", "material: (nu: 1e-3, ");
+    let scene = parse_scene(&text, "v.ron").unwrap();
+    let (plugins, scalars, vectors) = dispatch(&scene, Inspect("v.ron", text));
+    assert_eq!(plugins, ["summation_density", "equation_of_state", "pressure_force+laminar_viscosity"]);
+    assert!(scalars.is_empty() && vectors.is_empty(), "{scalars:?} {vectors:?}");
+    for shift in ["Shifting()", "TransportVelocity()"] {
+        let text = scene_text(&format!("SummationDensity, EquationOfState, {shift}, PressureForce"));
+        let scene = parse_scene(&text, "s.ron").unwrap();
+        let (_, scalars, vectors) = dispatch(&scene, Inspect("s.ron", text));
+        assert!(scalars.is_empty(), "{shift}: {scalars:?}");
+        assert_eq!(vectors, ["shift_velocity"], "{shift}");
+    }
+}
+
+/// A tank in a domain periodic along x is a channel: walls only across y.
+#[test]
+fn a_tank_has_no_walls_across_periodic_axes() {
+    let text = r#"Scene(
+    spacing: 0.1,
+    domain: Some((lo: [0.0, -1.0], hi: [1.0, 2.0], periodic: [true, false])),
+    material: (expected_max_speed: Some(1.0)),
+    fluid: [Block(lo: [0.0, 0.0], hi: [1.0, 1.0], hydrostatic: false)],
+    walls: [Tank(lo: [0.0, 0.0], hi: [1.0, 1.0], layers: 3, open_top: false)],
+    physics: [SummationDensity, EquationOfState, PressureForce],
+    end_time: 0.01,
+)"#;
+    let scene = parse_scene(text, "channel.ron").unwrap();
+    let p = sph_app::build::particles_of::<glam::DVec2>(&scene);
+    assert_eq!((p.n_fluid(), p.n_boundary()), (100, 2 * 3 * 10), "two plates of 3 layers × 10 columns");
+    assert!(p.x()[p.boundary()].iter().all(|x| x.x > 0.0 && x.x < 1.0), "no wall particle beyond the period");
+}
+
+#[test]
+fn bad_internal_flow_scenes_give_located_errors() {
+    // laminar viscosity without a viscosity
+    let text = scene_text("SummationDensity, EquationOfState, PressureForce, LaminarViscosity()");
+    let e = parse_scene(&text, "nu.ron").unwrap_err().to_string();
+    assert!(e.contains("physics[3]") && e.contains("material.nu"), "{e}");
+    // a period that is not a whole number of spacings leaves a seam
+    let text = scene_text("PressureForce").replace(
+        "spacing: 0.1,",
+        "spacing: 0.1, domain: Some((lo: [0.0, -1.0], hi: [1.05, 2.0], periodic: [true, false])),",
+    );
+    let e = parse_scene(&text, "seam.ron").unwrap_err().to_string();
+    assert!(e.contains("domain") && e.contains("whole number of spacings") && e.contains("10 or 11"), "{e}");
+    // Taylor–Green is 2D and needs a square block
+    let text =
+        scene_text("PressureForce").replace("hi: [1.0, 1.0])", "hi: [1.0, 0.5], flow: Some(TaylorGreen(u_max: 1.0)))");
+    let e = parse_scene(&text, "tg.ron").unwrap_err().to_string();
+    assert!(e.contains("fluid[0]") && e.contains("square"), "{e}");
+    let text = scene_text("PressureForce, Shifting(coefficient: -1.0)");
+    let e = parse_scene(&text, "sh.ron").unwrap_err().to_string();
+    assert!(e.contains("physics[1]") && e.contains("coefficient"), "{e}");
+    let text = scene_text("PressureForce, TransportVelocity(background_pressure: Some(0.0))");
+    let e = parse_scene(&text, "tv.ron").unwrap_err().to_string();
+    assert!(e.contains("physics[1].background_pressure"), "{e}");
 }

@@ -1,13 +1,18 @@
 //! The quick versions of the validation cases, as `sph validate --quick` runs them. Their
-//! tolerances (3% for the hydrostatic pressure, 15% for the dam-break front) are looser than
-//! the full-resolution ones (2%, 10%) because dx is 2.5× coarser; see docs/validation.md.
+//! tolerances (3% for the hydrostatic pressure, 15% for the dam-break front, 3% for the
+//! steady Poiseuille profile, 8% for the Taylor–Green max|u|) are looser than the
+//! full-resolution ones (2%, 10%, 2%, 5%) because dx is 2–2.5× coarser; see
+//! docs/validation.md.
 
-use sph_app::validate::{cases, run_case};
+use sph_app::validate::{CaseOptions, cases, poiseuille_u, run_case};
+
+const QUICK: CaseOptions =
+    CaseOptions { quick: true, scene: None, spacing: None, h_over_dx: None, kernel: None, shifting: None };
 
 #[test]
 fn hydrostatic_2d_quick() {
     let case = cases().into_iter().find(|c| c.name == "hydrostatic-2d").unwrap();
-    let r = run_case(&case, true, None).unwrap();
+    let r = run_case(&case, &QUICK).unwrap();
     println!("{r:?}");
     assert_eq!(r.mass_error, 0.0, "particle masses are constant and none is lost");
     assert!(r.pass, "hydrostatic-2d quick: error {} (tolerance {}), checks {:?}", r.error, r.tolerance, r.checks);
@@ -16,8 +21,61 @@ fn hydrostatic_2d_quick() {
 #[test]
 fn dam_break_2d_quick() {
     let case = cases().into_iter().find(|c| c.name == "dam-break-2d").unwrap();
-    let r = run_case(&case, true, None).unwrap();
+    let r = run_case(&case, &QUICK).unwrap();
     println!("{r:?}");
     assert_eq!(r.mass_error, 0.0);
     assert!(r.pass, "dam-break-2d quick: error {} (tolerance {}), details {:?}", r.error, r.tolerance, r.details);
+}
+
+#[test]
+fn poiseuille_2d_quick() {
+    let case = cases().into_iter().find(|c| c.name == "poiseuille-2d").unwrap();
+    let r = run_case(&case, &QUICK).unwrap();
+    println!("{r:?}");
+    assert_eq!(r.mass_error, 0.0);
+    assert_eq!(r.checks.len(), 4, "the four transient profiles were sampled: {:?}", r.checks);
+    assert!(r.pass, "poiseuille-2d quick: error {} (tolerance {}), checks {:?}", r.error, r.tolerance, r.checks);
+}
+
+#[test]
+fn taylor_green_2d_quick() {
+    let case = cases().into_iter().find(|c| c.name == "taylor-green-2d").unwrap();
+    let r = run_case(&case, &QUICK).unwrap();
+    println!("{r:?}");
+    assert_eq!(r.mass_error, 0.0);
+    assert!(r.pass, "taylor-green-2d quick: error {} (tolerance {}), details {:?}", r.error, r.tolerance, r.details);
+}
+
+/// The series solution used by `poiseuille-2d` reproduces the shipped reference table
+/// (sph-app/data/poiseuille_morris1997_transient.csv, itself computed from the series).
+#[test]
+fn poiseuille_series_matches_the_reference_table() {
+    let table = include_str!("../data/poiseuille_morris1997_transient.csv");
+    let times = [0.0225, 0.045, 0.1125, 0.225, f64::INFINITY];
+    let mut rows = 0;
+    for line in table.lines().filter(|l| !l.starts_with('#')).skip(1) {
+        let cols: Vec<f64> = line.split(',').map(|c| c.trim().parse().unwrap()).collect();
+        for (k, &t) in times.iter().enumerate() {
+            let u = poiseuille_u(cols[0], t, 1e-3, 1e-6, 2e-4);
+            assert!((u - cols[k + 1]).abs() <= 1e-8 * 2.5e-5, "y = {}, t = {t}: {u} vs {}", cols[0], cols[k + 1]);
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, 41);
+}
+
+/// The Taylor–Green decay the case uses, exp(−8π²t/Re) for max|u| and exp(−16π²t/Re) for the
+/// kinetic energy, matches the shipped table at every tabulated time.
+#[test]
+fn taylor_green_decay_matches_the_reference_table() {
+    let table = include_str!("../data/taylor_green_2d_re100_decay.csv");
+    let mut rows = 0;
+    for line in table.lines().filter(|l| !l.starts_with('#')).skip(1) {
+        let c: Vec<f64> = line.split(',').map(|c| c.trim().parse().unwrap()).collect();
+        let b = -8.0 * std::f64::consts::PI.powi(2) / 100.0;
+        assert!(((b * c[0]).exp() / c[1] - 1.0).abs() < 1e-9, "t = {}", c[0]);
+        assert!(((2.0 * b * c[0]).exp() / c[2] - 1.0).abs() < 1e-9, "t = {}", c[0]);
+        rows += 1;
+    }
+    assert_eq!(rows, 101);
 }
