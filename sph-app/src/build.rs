@@ -245,7 +245,9 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
             PluginSpec::TransportVelocity { background_pressure: Some(pb) } if !(pb.is_finite() && *pb > 0.0) => {
                 return bad(
                     &format!("physics[{i}].background_pressure"),
-                    format!("{pb} must be a positive pressure in Pa (ρ0 c0² is usual)"),
+                    format!(
+                        "{pb} must be a positive pressure in Pa (Adami et al. use ρ0 c0²; the default is 10 ρ0 c0²)"
+                    ),
                 );
             }
             PluginSpec::Damping { tau, until } if !(tau.is_finite() && *tau > 0.0 && nonneg(*until)) => {
@@ -435,7 +437,7 @@ pub fn pipeline_of<V: SphVector, K: Kernel>(scene: &Scene) -> Pipeline<V, K> {
                 pipe.push(Box::new(shifting))
             }
             (PluginSpec::TransportVelocity { background_pressure }, _) => {
-                let pb = background_pressure.unwrap_or(mat.rho0 * mat.c0 * mat.c0);
+                let pb = background_pressure.unwrap_or(10.0 * mat.rho0 * mat.c0 * mat.c0);
                 pipe.push(Box::new(TransportVelocity::new(pb)))
             }
             (PluginSpec::SummationDensity, _) => pipe.push(Box::new(SummationDensity)),

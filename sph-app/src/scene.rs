@@ -278,7 +278,7 @@ pub enum PluginSpec {
     },
     /// The transport-velocity formulation (Adami, Hu & Adams 2013).
     TransportVelocity {
-        /// The background pressure p_b (Pa; default ρ0 c0²).
+        /// The background pressure p_b (Pa; default 10 ρ0 c0²: the literature value ρ0 c0² measured too weak here, see docs/validation.md).
         #[serde(default)]
         background_pressure: Option<f64>,
     },

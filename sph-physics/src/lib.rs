@@ -3,17 +3,18 @@
 //! The physics of the solver, on top of `sph-core`'s store and pairwise loops:
 //!
 //! - [`Plugin`]: a trait object in the [`Pipeline`], declaring the optional fields it
-//!   uses and the [`Stage`] it runs in (density → pressure → boundary → forces). Downstream
+//!   uses and the [`Stage`] it runs in (density → pressure → boundary → transport → forces). Downstream
 //!   crates implement it with the public API alone.
 //! - [`plugins`]: summation density; continuity with δ-SPH diffusion (Molteni–Colagrossi,
 //!   Fourtakas); Tait / linear equation of state; symmetric pressure force; Monaghan
-//!   artificial viscosity; body force; Adami 2012 generalised walls; dynamic boundary
-//!   particles (DBC).
+//!   artificial viscosity; laminar viscosity (Morris 1997, Monaghan 2005); body force; Adami
+//!   2012 generalised walls; dynamic boundary particles (DBC); δ⁺-SPH particle shifting and
+//!   the transport-velocity formulation (advection with `v + δv`); velocity damping.
 //! - [`Sweep`] of [`AccelerationTerm`]s: pairwise force terms (pressure, viscosity) that share
 //!   one neighbour sweep when fused (a tuple of terms is a term), or run alone.
 //! - [`Simulation`]: particles + neighbour search + pipeline + [`IntegratorKind`]
 //!   (kick–drift–kick, predictor–corrector) + [`TimeStepControl`] (adaptive CFL/force/viscous
-//!   or fixed).
+//!   or fixed); positions are wrapped into the search's domain along its periodic axes.
 
 mod context;
 mod fused;

@@ -17,7 +17,9 @@ use sph_kernels::prelude::*;
 ///
 /// Wall neighbours count in the background-pressure sum (they keep particles off the walls);
 /// walls are not shifted (`δv_w = 0`, so `A_w = 0`). Adami et al. and PySPH's Taylor–Green
-/// example use `p_b = ρ0 c0²`.
+/// example use `p_b = ρ0 c0²`; with this crate's pressure force and predictor–corrector that
+/// value under-regularises the Taylor–Green vortex (kinetic energy −55% at t = 1 on 50²
+/// particles), `10 ρ0 c0²` gives −1.8% (docs/validation.md), and the scene default is the latter.
 #[derive(Clone, Debug)]
 pub struct TransportVelocity {
     /// The background pressure `p_b` (Pa).
