@@ -12,6 +12,10 @@ pub mod names {
     pub const TEMPERATURE: &str = "temperature";
     /// Temperature rate `dT/dt`, scalar.
     pub const DTEMPERATURE_DT: &str = "dtemperature_dt";
+    /// Thermal conductivity `k` (W m⁻¹ K⁻¹), scalar; 0 makes a particle adiabatic.
+    pub const CONDUCTIVITY: &str = "conductivity";
+    /// Specific heat capacity `c_p` (J kg⁻¹ K⁻¹), scalar.
+    pub const HEAT_CAPACITY: &str = "heat_capacity";
     /// Colour function / phase indicator `c`, scalar.
     pub const COLOUR: &str = "colour";
     /// Surface normal `n`, vector.
@@ -144,6 +148,47 @@ impl<V: SphVector> FieldSet<V> {
     /// columns, so the two borrows coexist).
     pub fn scalar_mut_and_vector(&mut self, s: ScalarField, v: VectorField) -> (&mut [V::Real], &[V]) {
         (&mut self.scalars[s.0].data, &self.vectors[v.0].data)
+    }
+    /// Two distinct scalar fields at once, the first mutable (a state and its rate).
+    ///
+    /// # Panics
+    /// If both handles name the same field.
+    pub fn scalar_mut_and_scalar(&mut self, s: ScalarField, r: ScalarField) -> (&mut [V::Real], &[V::Real]) {
+        assert_ne!(s, r, "a state and its rate must be different fields");
+        if s.0 < r.0 {
+            let (lo, hi) = self.scalars.split_at_mut(r.0);
+            (&mut lo[s.0].data, &hi[0].data)
+        } else {
+            let (lo, hi) = self.scalars.split_at_mut(s.0);
+            (&mut hi[0].data, &lo[r.0].data)
+        }
+    }
+    /// One scalar field mutable and `N` others read-only, at once (a rate computed from several
+    /// per-particle properties), without copying.
+    ///
+    /// # Panics
+    /// If a read handle is the written one.
+    pub fn scalar_mut_and_scalars<const N: usize>(
+        &mut self,
+        write: ScalarField,
+        read: [ScalarField; N],
+    ) -> (&mut [V::Real], [&[V::Real]; N]) {
+        assert!(read.iter().all(|r| *r != write), "a field cannot be read and written at once");
+        let mut out = None;
+        let mut reads: [Option<&[V::Real]>; N] = [None; N];
+        for (i, col) in self.scalars.iter_mut().enumerate() {
+            if i == write.0 {
+                out = Some(col.data.as_mut_slice());
+            } else {
+                let col: &Column<V::Real> = col;
+                for (k, r) in read.iter().enumerate() {
+                    if r.0 == i {
+                        reads[k] = Some(col.data.as_slice());
+                    }
+                }
+            }
+        }
+        (out.expect("a registered handle"), reads.map(|r| r.expect("a registered handle")))
     }
     /// The names of the registered scalar fields, in registration order.
     pub fn scalar_names(&self) -> impl Iterator<Item = &str> {

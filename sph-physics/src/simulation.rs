@@ -2,7 +2,7 @@
 
 use crate::{IntegratorKind, Material, Pipeline, Stage, StepContext, TimeStepControl};
 use rayon::prelude::*;
-use sph_core::fields::names::{DRHO_DT, SHIFT_VELOCITY};
+use sph_core::fields::names::{CONDUCTIVITY, DRHO_DT, DTEMPERATURE_DT, HEAT_CAPACITY, SHIFT_VELOCITY, TEMPERATURE};
 use sph_core::{FieldError, Particles, ScalarField, VectorField};
 use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
@@ -83,6 +83,11 @@ pub struct Simulation<V: SphVector, K: Kernel> {
     step: u64,
     dt: f64,
     drho: Option<ScalarField>,
+    /// `(T, dT/dt)` when a plugin computes a temperature rate.
+    heat: Option<(ScalarField, ScalarField)>,
+    /// The largest thermal diffusivity `k/(ρ c_p)` of the fluid at the start (0 without heat).
+    alpha_max: f64,
+    t0: Vec<V::Real>,
     shift: Option<VectorField>,
     periodic: Option<Domain<V>>,
     x0: Vec<V>,
@@ -99,6 +104,15 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         pipeline.init(&mut particles)?;
         let drho = particles.scalar_handle(DRHO_DT).ok();
         let shift = particles.vector_handle(SHIFT_VELOCITY).ok();
+        let heat = particles.scalar_handle(TEMPERATURE).ok().zip(particles.scalar_handle(DTEMPERATURE_DT).ok());
+        let alpha_max = match (particles.scalar_handle(CONDUCTIVITY), particles.scalar_handle(HEAT_CAPACITY)) {
+            (Ok(k), Ok(c)) => {
+                let n = particles.n_fluid();
+                let (k, c, rho) = (&particles.scalar(k)[..n], &particles.scalar(c)[..n], &particles.rho()[..n]);
+                k.iter().zip(c).zip(rho).map(|((k, c), r)| (*k / (*c * *r)).as_f64()).fold(0.0, f64::max)
+            }
+            _ => 0.0,
+        };
         let periodic = search.domain().filter(|d| d.any_periodic());
         let mut sim = Self {
             particles,
@@ -113,6 +127,9 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             step: 0,
             dt: 0.0,
             drho,
+            heat,
+            alpha_max,
+            t0: Vec::new(),
             shift,
             periodic,
             x0: Vec::new(),
@@ -182,6 +199,9 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         if let Some(h) = self.drho {
             f.extra.scalar_mut(h).par_iter_mut().with_min_len(4096).for_each(|d| *d = V::Real::zero());
         }
+        if let Some((_, h)) = self.heat {
+            f.extra.scalar_mut(h).par_iter_mut().with_min_len(4096).for_each(|d| *d = V::Real::zero());
+        }
         let ctx = StepContext {
             search: self.search.as_ref(),
             kernel: self.kernel,
@@ -208,7 +228,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let dt = self.time_step.dt(
             self.kernel.h().as_f64(),
             self.material.c0,
-            self.material.nu,
+            // the diffusive limit h²/ν also bounds conduction, h²/α
+            self.material.nu.max(self.alpha_max),
             v_max2.sqrt(),
             a_max2.sqrt(),
         );
@@ -229,6 +250,10 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         if let Some(h) = drho {
             let d = f.extra.scalar(h);
             f.rho.par_iter_mut().zip(d).with_min_len(4096).for_each(|(r, d)| *r += *d * s);
+        }
+        if let Some((t, dt)) = self.heat {
+            let (t, dt) = f.extra.scalar_mut_and_scalar(t, dt);
+            t.par_iter_mut().zip(dt).with_min_len(4096).for_each(|(t, d)| *t += *d * s);
         }
     }
 
@@ -294,6 +319,10 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
                 self.v0.extend_from_slice(self.particles.v());
                 self.rho0.clear();
                 self.rho0.extend_from_slice(self.particles.rho());
+                if let Some((t, _)) = self.heat {
+                    self.t0.clear();
+                    self.t0.extend_from_slice(self.particles.scalar(t));
+                }
                 self.drift(0.5 * dt);
                 self.kick(0.5 * dt);
                 self.time += 0.5 * dt;
@@ -318,6 +347,10 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
                 if let Some(h) = drho {
                     let d = f.extra.scalar(h);
                     f.rho.par_iter_mut().zip(d).zip(rho0).for_each(|((r, d), r0)| *r = *r0 + *d * s);
+                }
+                if let Some((t, dt)) = self.heat {
+                    let (t, dt) = f.extra.scalar_mut_and_scalar(t, dt);
+                    t.par_iter_mut().zip(dt).zip(&self.t0).for_each(|((t, d), t0)| *t = *t0 + *d * s);
                 }
                 self.wrap_periodic();
                 self.time += 0.5 * dt;
