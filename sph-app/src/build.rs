@@ -8,8 +8,9 @@ use sph_kernels::prelude::*;
 use sph_kernels::{KernelVisitor, SmoothingKernel};
 use sph_neighbors::Domain;
 use sph_physics::plugins::{
-    AdamiWall, ArtificialViscosity, BodyForce, ContinuityDensity, DynamicBoundary, EquationOfState, LaminarViscosity,
-    ParticleShifting, PressureForce, SummationDensity, TransportVelocity, VelocityDamping,
+    AdamiWall, ArtificialViscosity, BodyForce, Buoyancy, ContinuityDensity, DynamicBoundary, EquationOfState,
+    HeatConduction, LaminarViscosity, ParticleShifting, PressureForce, SummationDensity, TransportVelocity,
+    VelocityDamping,
 };
 use sph_physics::{Material, Pipeline, SimError, Simulation, SimulationSetup, Sweep};
 use std::path::Path;
@@ -128,6 +129,28 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
     if !(m.nu >= 0.0 && m.nu.is_finite()) {
         return bad("material.nu", format!("{} must be ≥ 0", m.nu));
     }
+    let finite_nonneg = |v: f64| v.is_finite() && v >= 0.0;
+    if !finite_nonneg(m.conductivity) {
+        return bad("material.conductivity", format!("{} must be ≥ 0 (W m⁻¹ K⁻¹; water 0.6)", m.conductivity));
+    }
+    if !(m.heat_capacity.is_finite() && m.heat_capacity > 0.0) {
+        return bad("material.heat_capacity", format!("{} must be > 0 (J kg⁻¹ K⁻¹; water 4186)", m.heat_capacity));
+    }
+    if !m.temperature.is_finite() {
+        return bad("material.temperature", format!("{} must be a finite temperature", m.temperature));
+    }
+    for (i, f) in s.fluid.iter().enumerate() {
+        let FluidSpec::Block { temperature, conductivity, heat_capacity, .. } = f;
+        if temperature.is_some_and(|t| !t.is_finite()) {
+            return bad(&format!("fluid[{i}].temperature"), "must be a finite temperature".into());
+        }
+        if conductivity.is_some_and(|k| !finite_nonneg(k)) {
+            return bad(&format!("fluid[{i}].conductivity"), "must be ≥ 0 (W m⁻¹ K⁻¹)".into());
+        }
+        if heat_capacity.is_some_and(|c| !(c.is_finite() && c > 0.0)) {
+            return bad(&format!("fluid[{i}].heat_capacity"), "must be > 0 (J kg⁻¹ K⁻¹)".into());
+        }
+    }
     if s.fluid.is_empty() {
         return bad("fluid", "no fluid block: a scene needs at least one".into());
     }
@@ -180,7 +203,7 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
                 }
                 (lo, hi, velocity)
             }
-            WallSpec::Box { lo, hi, velocity } => (lo, hi, velocity),
+            WallSpec::Box { lo, hi, velocity, .. } => (lo, hi, velocity),
         };
         if !vec_ok(lo) || !vec_ok(hi) || (0..d).any(|k| hi[k] <= lo[k]) {
             return bad(&format!("walls[{i}]"), format!("lo {lo:?}, hi {hi:?} must have {d} components with lo < hi"));
@@ -225,6 +248,9 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
             PluginSpec::Continuity { diffusion } if !nonneg(diffusion.delta()) => {
                 let delta = diffusion.delta();
                 return bad(&format!("physics[{i}].diffusion"), format!("delta {delta} must be ≥ 0 (0.1 is usual)"));
+            }
+            PluginSpec::Buoyancy { beta, t0 } if !(beta.is_finite() && t0.is_finite()) => {
+                return bad(&format!("physics[{i}]"), format!("Buoyancy needs finite beta and t0, got {beta}, {t0}"));
             }
             PluginSpec::LaminarViscosity { .. } if m.nu <= 0.0 => {
                 return bad(
@@ -336,8 +362,26 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
     let up_axis = (0..d).max_by(|&a, &b| g[a].abs().total_cmp(&g[b].abs())).unwrap_or(d - 1);
     let periodic: &[bool] = scene.domain.as_ref().map_or(&[], |dom| &dom.periodic);
     let mut p = Particles::new();
+    // (T, k, c_p) per particle, stored only when the scene has heat physics
+    let ms = &scene.material;
+    let mut thermal: Vec<(f64, f64, f64)> = Vec::new();
     for f in &scene.fluid {
-        let FluidSpec::Block { lo, hi, velocity, hydrostatic, mass: mass_rule, flow } = f;
+        let FluidSpec::Block {
+            lo,
+            hi,
+            velocity,
+            hydrostatic,
+            mass: mass_rule,
+            flow,
+            temperature,
+            conductivity,
+            heat_capacity,
+        } = f;
+        let props = (
+            temperature.unwrap_or(ms.temperature),
+            conductivity.unwrap_or(ms.conductivity),
+            heat_capacity.unwrap_or(ms.heat_capacity),
+        );
         let n: Vec<i64> = (0..d).map(|k| ((hi[k] - lo[k]) / dx).round() as i64).collect();
         let v_uniform = vec_of::<V>(velocity);
         // the free surface is the block's face against gravity
@@ -360,12 +404,19 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
                 ParticleMass::Lattice => V::Real::of(rho * dx.powi(d as i32)),
             };
             p.add_fluid(ParticleInit { x: vec_of(&x), v, m, rho: V::Real::of(rho) });
+            thermal.push(props);
         });
     }
+    // a fixed-temperature wall conducts with the material's k; an adiabatic one has k = 0
+    let wall_props = |t: &Option<f64>| match t {
+        Some(t) => (*t, ms.conductivity, ms.heat_capacity),
+        None => (ms.temperature, 0.0, ms.heat_capacity),
+    };
     for w in &scene.walls {
         match w {
-            WallSpec::Tank { lo, hi, layers, open_top, velocity } => {
+            WallSpec::Tank { lo, hi, layers, open_top, velocity, temperature } => {
                 let v = vec_of::<V>(velocity);
+                let props = wall_props(temperature);
                 let l = *layers as i64;
                 let n: Vec<i64> = (0..d).map(|k| ((hi[k] - lo[k]) / dx).round() as i64).collect();
                 let from = vec![-l; d];
@@ -383,19 +434,36 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
                     let inside = (0..d).all(|k| idx[k] >= 0 && idx[k] < n[k]);
                     if !inside {
                         p.add_boundary(ParticleInit { x: vec_of(&x), v, m: mass, rho: V::Real::of(mat.rho0) });
+                        thermal.push(props);
                     }
                 });
             }
-            WallSpec::Box { lo, hi, velocity } => {
+            WallSpec::Box { lo, hi, velocity, temperature } => {
                 let v = vec_of::<V>(velocity);
+                let props = wall_props(temperature);
                 let n: Vec<i64> = (0..d).map(|k| ((hi[k] - lo[k]) / dx).round().max(1.0) as i64).collect();
                 lattice(lo, dx, &vec![0; d], &n, |x, _| {
                     p.add_boundary(ParticleInit { x: vec_of(&x), v, m: mass, rho: V::Real::of(mat.rho0) });
+                    thermal.push(props);
                 });
             }
         }
     }
+    if uses_heat(scene) {
+        use sph_core::fields::names::{CONDUCTIVITY, HEAT_CAPACITY, TEMPERATURE};
+        for (k, name) in [TEMPERATURE, CONDUCTIVITY, HEAT_CAPACITY].into_iter().enumerate() {
+            let h = p.register_scalar(name, V::Real::zero()).expect("a new scalar field");
+            for (dst, src) in p.scalar_mut(h).iter_mut().zip(&thermal) {
+                *dst = V::Real::of([src.0, src.1, src.2][k]);
+            }
+        }
+    }
     p
+}
+
+/// Whether the scene names a plugin that needs the temperature fields.
+pub fn uses_heat(scene: &Scene) -> bool {
+    scene.physics.iter().any(|p| matches!(p, PluginSpec::HeatConduction | PluginSpec::Buoyancy { .. }))
 }
 
 /// The pipeline of the scene's plugin list. With `fuse_forces` (the default), a
@@ -448,6 +516,8 @@ pub fn pipeline_of<V: SphVector, K: Kernel>(scene: &Scene) -> Pipeline<V, K> {
                 pipe.push(Box::new(Sweep::new(ArtificialViscosity::new(*alpha, *beta), "artificial_viscosity")))
             }
             (PluginSpec::BodyForce, _) => pipe.push(Box::new(BodyForce)),
+            (PluginSpec::HeatConduction, _) => pipe.push(Box::new(HeatConduction::new())),
+            (PluginSpec::Buoyancy { beta, t0 }, _) => pipe.push(Box::new(Buoyancy::new(*beta, *t0))),
             (PluginSpec::AdamiWall, _) => pipe.push(Box::new(AdamiWall::new())),
             (PluginSpec::DynamicBoundary, _) => pipe.push(Box::new(DynamicBoundary::new())),
             (PluginSpec::Damping { tau, until }, _) => {

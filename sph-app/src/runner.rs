@@ -30,6 +30,8 @@ pub struct FinalState {
     pub p: Vec<f64>,
     /// Densities.
     pub rho: Vec<f64>,
+    /// Temperatures (empty without a temperature field).
+    pub temperature: Vec<f64>,
 }
 
 /// What a run produced.
@@ -91,6 +93,10 @@ fn state_of<V: SphVector>(p: &sph_core::Particles<V>) -> FinalState {
         v: p.v()[..n].iter().map(|&v| pad(v)).collect(),
         p: p.p()[..n].iter().map(|v| v.as_f64()).collect(),
         rho: p.rho()[..n].iter().map(|v| v.as_f64()).collect(),
+        temperature: p
+            .scalar_handle(sph_core::fields::names::TEMPERATURE)
+            .map(|h| p.scalar(h)[..n].iter().map(|t| t.as_f64()).collect())
+            .unwrap_or_default(),
     }
 }
 

@@ -37,6 +37,15 @@ fn default_true() -> bool {
 fn default_interval() -> f64 {
     0.1
 }
+fn default_conductivity() -> f64 {
+    0.6
+}
+fn default_heat_capacity() -> f64 {
+    4186.0
+}
+fn default_temperature() -> f64 {
+    293.15
+}
 fn default_shift_coefficient() -> f64 {
     4.0
 }
@@ -139,6 +148,15 @@ pub struct MaterialSpec {
     /// Kinematic viscosity ν (m²/s, default 0).
     #[serde(default)]
     pub nu: f64,
+    /// Thermal conductivity k (W m⁻¹ K⁻¹, default 0.6, water), for `HeatConduction`.
+    #[serde(default = "default_conductivity")]
+    pub conductivity: f64,
+    /// Specific heat capacity c_p (J kg⁻¹ K⁻¹, default 4186, water).
+    #[serde(default = "default_heat_capacity")]
+    pub heat_capacity: f64,
+    /// Initial temperature of the fluid (K, default 293.15).
+    #[serde(default = "default_temperature")]
+    pub temperature: f64,
 }
 
 impl Default for MaterialSpec {
@@ -151,6 +169,9 @@ impl Default for MaterialSpec {
             background_pressure: 0.0,
             eos: EosKind::Tait,
             nu: 0.0,
+            conductivity: default_conductivity(),
+            heat_capacity: default_heat_capacity(),
+            temperature: default_temperature(),
         }
     }
 }
@@ -179,6 +200,15 @@ pub enum FluidSpec {
         /// An analytic initial flow added to `velocity` (default none).
         #[serde(default)]
         flow: Option<FlowProfile>,
+        /// Initial temperature (K; default the material's).
+        #[serde(default)]
+        temperature: Option<f64>,
+        /// Thermal conductivity of this block's fluid (default the material's).
+        #[serde(default)]
+        conductivity: Option<f64>,
+        /// Heat capacity of this block's fluid (default the material's).
+        #[serde(default)]
+        heat_capacity: Option<f64>,
     },
 }
 
@@ -231,6 +261,9 @@ pub enum WallSpec {
         /// Prescribed velocity (m/s, default 0).
         #[serde(default)]
         velocity: Vec<f64>,
+        /// A fixed wall temperature (K) conducting with the material's k; none: adiabatic.
+        #[serde(default)]
+        temperature: Option<f64>,
     },
     /// A solid box `[lo, hi]` of wall particles.
     Box {
@@ -241,6 +274,9 @@ pub enum WallSpec {
         /// Prescribed velocity (m/s, default 0).
         #[serde(default)]
         velocity: Vec<f64>,
+        /// A fixed wall temperature (K) conducting with the material's k; none: adiabatic.
+        #[serde(default)]
+        temperature: Option<f64>,
     },
 }
 
@@ -292,6 +328,15 @@ pub enum PluginSpec {
     },
     /// The body force `gravity`.
     BodyForce,
+    /// Heat conduction (Cleary & Monaghan 1999) with the material's / blocks' k and c_p.
+    HeatConduction,
+    /// Boussinesq buoyancy `−β (T − T0) g`.
+    Buoyancy {
+        /// Thermal expansion coefficient β (1/K).
+        beta: f64,
+        /// Reference temperature T0 (K).
+        t0: f64,
+    },
     /// Adami 2012 generalised walls.
     AdamiWall,
     /// Dynamic boundary particles.

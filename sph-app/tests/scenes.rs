@@ -71,6 +71,7 @@ fn shipped_scenes_parse_and_step() {
         ("../scenes/dam_break_3d.ron", 4.0),
         ("../scenes/poiseuille_2d.ron", 2.0),
         ("../scenes/taylor_green_2d.ron", 2.0),
+        ("../scenes/heat_conduction_2d.ron", 2.0),
     ] {
         let mut scene = load_scene(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
         scene.spacing *= coarsen; // coarse: a smoke test of every shipped scene
@@ -168,4 +169,24 @@ fn bad_internal_flow_scenes_give_located_errors() {
     let text = scene_text("PressureForce, TransportVelocity(background_pressure: Some(0.0))");
     let e = parse_scene(&text, "tv.ron").unwrap_err().to_string();
     assert!(e.contains("physics[1].background_pressure"), "{e}");
+}
+
+/// Heat physics allocates its fields only when named: temperature, conductivity and heat
+/// capacity (set per block and wall) plus the rate; a scene without it allocates none.
+#[test]
+fn heat_fields_exist_only_with_heat_physics() {
+    let text =
+        scene_text("SummationDensity, EquationOfState, PressureForce, HeatConduction, Buoyancy(beta: 2e-4, t0: 293.0)");
+    let scene = parse_scene(&text, "heat.ron").unwrap();
+    let (plugins, scalars, vectors) = dispatch(&scene, Inspect("heat.ron", text));
+    assert_eq!(plugins[3..], ["heat_conduction", "buoyancy"]);
+    assert_eq!(scalars, ["temperature", "conductivity", "heat_capacity", "dtemperature_dt"]);
+    assert!(vectors.is_empty());
+    let text = scene_text("SummationDensity, EquationOfState, PressureForce");
+    let scene = parse_scene(&text, "cold.ron").unwrap();
+    let (_, scalars, _) = dispatch(&scene, Inspect("cold.ron", text));
+    assert!(scalars.is_empty(), "{scalars:?}");
+    let text = scene_text("HeatConduction").replace("material: (", "material: (heat_capacity: 0.0, ");
+    let e = parse_scene(&text, "c.ron").unwrap_err().to_string();
+    assert!(e.contains("material.heat_capacity"), "{e}");
 }

@@ -1,10 +1,11 @@
 //! The quick versions of the validation cases, as `sph validate --quick` runs them. Their
 //! tolerances (3% for the hydrostatic pressure, 15% for the dam-break front, 3% for the
-//! steady Poiseuille profile, 8% for the Taylor–Green max|u|) are looser than the
-//! full-resolution ones (2%, 10%, 2%, 5%) because dx is 2–2.5× coarser; see
+//! steady Poiseuille profile, 8% for the Taylor–Green max|u|, 10% for the two-slab
+//! temperature) are looser than the full-resolution ones (2%, 10%, 2%, 5%, 2%) because dx is
+//! 2–2.5× coarser (the two-slab error falls ~5× per halving: 7.8% → 1.6%); see
 //! docs/validation.md.
 
-use sph_app::validate::{CaseOptions, cases, poiseuille_u, run_case};
+use sph_app::validate::{CaseOptions, cases, poiseuille_u, run_case, two_slabs_t};
 
 const QUICK: CaseOptions =
     CaseOptions { quick: true, scene: None, spacing: None, h_over_dx: None, kernel: None, shifting: None };
@@ -78,4 +79,32 @@ fn taylor_green_decay_matches_the_reference_table() {
         rows += 1;
     }
     assert_eq!(rows, 101);
+}
+
+#[test]
+fn heat_conduction_2d_quick() {
+    let case = cases().into_iter().find(|c| c.name == "heat-conduction-2d").unwrap();
+    let r = run_case(&case, &QUICK).unwrap();
+    println!("{r:?}");
+    assert_eq!(r.details.len(), 4, "all four tabulated times sampled: {:?}", r.details);
+    assert!(r.pass, "heat-conduction-2d quick: error {} (tolerance {}), details {:?}", r.error, r.tolerance, r.details);
+}
+
+/// The two-slab solution used by `heat-conduction-2d` reproduces the shipped table
+/// (sph-app/data/heat_conduction_two_slabs.csv, cases A and B, to its 8 decimals).
+#[test]
+fn two_slab_solution_matches_the_reference_table() {
+    let table = include_str!("../data/heat_conduction_two_slabs.csv");
+    let times = [0.001, 0.005, 0.01, 0.05];
+    let mut rows = 0;
+    for line in table.lines().filter(|l| !l.starts_with('#')).skip(1) {
+        let c: Vec<f64> = line.split(',').map(|c| c.trim().parse().unwrap()).collect();
+        for (k, &t) in times.iter().enumerate() {
+            let a = two_slabs_t(c[0], t, (0.0, 1.0), (1.0, 1.0));
+            let b = two_slabs_t(c[0], t, (0.0, 1.0), (1.0, 10.0));
+            assert!((a - c[1 + k]).abs() < 1e-8 && (b - c[5 + k]).abs() < 1e-8, "x = {}, t = {t}", c[0]);
+        }
+        rows += 1;
+    }
+    assert!(rows > 20, "{rows} rows");
 }

@@ -58,4 +58,3 @@ pub(super) fn dam_break(r: &RunResult, a: f64) -> Evaluation {
     }
     Evaluation { error: worst, checks: vec![], details }
 }
-

@@ -165,4 +165,3 @@ pub(super) fn taylor_green(r: &RunResult, _a: f64) -> Evaluation {
         details,
     }
 }
-

@@ -1,15 +1,18 @@
 //! Validation cases: shipped scenes run against published or analytic references.
 
 mod free_surface;
+mod heat;
 mod internal_flows;
 
 use crate::build::{SceneError, check_scene, parse_scene};
 use crate::runner::{RunOptions, RunResult, run_scene};
 use crate::scene::PluginSpec;
 use free_surface::{dam_break, hydrostatic};
+use heat::{HEAT_TIMES, heat_conduction};
 use internal_flows::{POISEUILLE_TIMES, poiseuille, taylor_green};
 use serde::Serialize;
 
+pub use heat::two_slabs_t;
 pub use internal_flows::{nn_uniformity, poiseuille_u};
 
 /// A validation case.
@@ -121,6 +124,16 @@ pub fn cases() -> Vec<Case> {
             metric: "relative error of max|u| vs exp(−8π²t/Re) at t = 1 (Re = 100)",
             sample_times: &[],
             evaluate: taylor_green,
+        },
+        Case {
+            name: "heat-conduction-2d",
+            scene: include_str!("../../../scenes/heat_conduction_2d.ron"),
+            path: "scenes/heat_conduction_2d.ron",
+            quick_spacing: 0.04,
+            tolerance: (0.02, 0.10),
+            metric: "max |T − T_exact| / ΔT at t = 0.001, 0.005, 0.01, 0.05 (two slabs, k2/k1 = 10)",
+            sample_times: &HEAT_TIMES,
+            evaluate: heat_conduction,
         },
     ]
 }
