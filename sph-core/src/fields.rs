@@ -149,6 +149,10 @@ impl<V: SphVector> FieldSet<V> {
     pub fn scalar_mut_and_vector(&mut self, s: ScalarField, v: VectorField) -> (&mut [V::Real], &[V]) {
         (&mut self.scalars[s.0].data, &self.vectors[v.0].data)
     }
+    /// A vector field mutable and a scalar field read-only, at once.
+    pub fn vector_mut_and_scalar(&mut self, v: VectorField, s: ScalarField) -> (&mut [V], &[V::Real]) {
+        (&mut self.vectors[v.0].data, &self.scalars[s.0].data)
+    }
     /// Two distinct scalar fields at once, the first mutable (a state and its rate).
     ///
     /// # Panics

@@ -12,6 +12,7 @@ mod laminar_viscosity;
 mod particle_shifting;
 mod pressure_force;
 mod summation;
+mod surface_tension;
 mod transport_velocity;
 mod velocity_damping;
 
@@ -27,5 +28,6 @@ pub use laminar_viscosity::{LaminarViscosity, ViscosityForm};
 pub use particle_shifting::ParticleShifting;
 pub use pressure_force::PressureForce;
 pub use summation::SummationDensity;
+pub use surface_tension::ContinuumSurfaceForce;
 pub use transport_velocity::TransportVelocity;
 pub use velocity_damping::VelocityDamping;
