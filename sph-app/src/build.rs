@@ -1,16 +1,16 @@
 //! Scene → simulation: loading with located errors, checks, particle generation, and the
 //! one dispatch from the scene's dimension, precision and kernel to monomorphised code.
 
-use crate::scene::{FlowProfile, FluidSpec, ParticleMass, PluginSpec, Precision, Scene, WallSpec};
+use crate::scene::{FlowProfile, FluidSpec, ParticleMass, PluginSpec, Precision, Scene, SurfaceTensionModel, WallSpec};
 use glam::{DVec2, DVec3, Vec2, Vec3};
 use sph_core::{ParticleInit, Particles};
 use sph_kernels::prelude::*;
 use sph_kernels::{KernelVisitor, SmoothingKernel};
 use sph_neighbors::Domain;
 use sph_physics::plugins::{
-    AdamiWall, ArtificialViscosity, BodyForce, Buoyancy, ContinuityDensity, DynamicBoundary, EquationOfState,
-    HeatConduction, LaminarViscosity, ParticleShifting, PressureForce, SummationDensity, TransportVelocity,
-    VelocityDamping,
+    AdamiWall, ArtificialViscosity, BodyForce, Buoyancy, ContinuityDensity, ContinuumSurfaceForce, DynamicBoundary,
+    EquationOfState, HeatConduction, LaminarViscosity, ParticleShifting, PressureForce, SummationDensity,
+    TransportVelocity, VelocityDamping,
 };
 use sph_physics::{Material, Pipeline, SimError, Simulation, SimulationSetup, Sweep};
 use std::path::Path;
@@ -135,6 +135,9 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
     }
     if !(m.heat_capacity.is_finite() && m.heat_capacity > 0.0) {
         return bad("material.heat_capacity", format!("{} must be > 0 (J kg⁻¹ K⁻¹; water 4186)", m.heat_capacity));
+    }
+    if !(m.surface_tension.is_finite() && m.surface_tension >= 0.0) {
+        return bad("material.surface_tension", format!("{} must be ≥ 0 (N/m; water–air 0.0728)", m.surface_tension));
     }
     if !m.temperature.is_finite() {
         return bad("material.temperature", format!("{} must be a finite temperature", m.temperature));
@@ -365,6 +368,7 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
     // (T, k, c_p) per particle, stored only when the scene has heat physics
     let ms = &scene.material;
     let mut thermal: Vec<(f64, f64, f64)> = Vec::new();
+    let mut colours: Vec<f64> = Vec::new();
     for f in &scene.fluid {
         let FluidSpec::Block {
             lo,
@@ -376,6 +380,7 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
             temperature,
             conductivity,
             heat_capacity,
+            colour,
         } = f;
         let props = (
             temperature.unwrap_or(ms.temperature),
@@ -405,6 +410,7 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
             };
             p.add_fluid(ParticleInit { x: vec_of(&x), v, m, rho: V::Real::of(rho) });
             thermal.push(props);
+            colours.push(*colour);
         });
     }
     // a fixed-temperature wall conducts with the material's k; an adiabatic one has k = 0
@@ -456,6 +462,12 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
             for (dst, src) in p.scalar_mut(h).iter_mut().zip(&thermal) {
                 *dst = V::Real::of([src.0, src.1, src.2][k]);
             }
+        }
+    }
+    if scene.physics.iter().any(|p| matches!(p, PluginSpec::SurfaceTension { .. })) {
+        let h = p.register_scalar(sph_core::fields::names::COLOUR, V::Real::zero()).expect("a new scalar field");
+        for (dst, src) in p.scalar_mut(h).iter_mut().zip(&colours) {
+            *dst = V::Real::of(*src);
         }
     }
     p
@@ -516,6 +528,9 @@ pub fn pipeline_of<V: SphVector, K: Kernel>(scene: &Scene) -> Pipeline<V, K> {
                 pipe.push(Box::new(Sweep::new(ArtificialViscosity::new(*alpha, *beta), "artificial_viscosity")))
             }
             (PluginSpec::BodyForce, _) => pipe.push(Box::new(BodyForce)),
+            (PluginSpec::SurfaceTension { model: SurfaceTensionModel::Csf }, _) => {
+                pipe.push(Box::new(ContinuumSurfaceForce::new(scene.material.surface_tension)))
+            }
             (PluginSpec::HeatConduction, _) => pipe.push(Box::new(HeatConduction::new())),
             (PluginSpec::Buoyancy { beta, t0 }, _) => pipe.push(Box::new(Buoyancy::new(*beta, *t0))),
             (PluginSpec::AdamiWall, _) => pipe.push(Box::new(AdamiWall::new())),

@@ -32,6 +32,8 @@ pub struct FinalState {
     pub rho: Vec<f64>,
     /// Temperatures (empty without a temperature field).
     pub temperature: Vec<f64>,
+    /// Colours (empty without a colour field).
+    pub colour: Vec<f64>,
 }
 
 /// What a run produced.
@@ -95,6 +97,10 @@ fn state_of<V: SphVector>(p: &sph_core::Particles<V>) -> FinalState {
         rho: p.rho()[..n].iter().map(|v| v.as_f64()).collect(),
         temperature: p
             .scalar_handle(sph_core::fields::names::TEMPERATURE)
+            .map(|h| p.scalar(h)[..n].iter().map(|t| t.as_f64()).collect())
+            .unwrap_or_default(),
+        colour: p
+            .scalar_handle(sph_core::fields::names::COLOUR)
             .map(|h| p.scalar(h)[..n].iter().map(|t| t.as_f64()).collect())
             .unwrap_or_default(),
     }

@@ -46,6 +46,9 @@ fn default_heat_capacity() -> f64 {
 fn default_temperature() -> f64 {
     293.15
 }
+fn default_surface_tension() -> f64 {
+    0.0728
+}
 fn default_shift_coefficient() -> f64 {
     4.0
 }
@@ -157,6 +160,9 @@ pub struct MaterialSpec {
     /// Initial temperature of the fluid (K, default 293.15).
     #[serde(default = "default_temperature")]
     pub temperature: f64,
+    /// Surface-tension coefficient σ (N/m in 3D, N in 2D; default 0.0728, water–air).
+    #[serde(default = "default_surface_tension")]
+    pub surface_tension: f64,
 }
 
 impl Default for MaterialSpec {
@@ -172,6 +178,7 @@ impl Default for MaterialSpec {
             conductivity: default_conductivity(),
             heat_capacity: default_heat_capacity(),
             temperature: default_temperature(),
+            surface_tension: default_surface_tension(),
         }
     }
 }
@@ -209,6 +216,9 @@ pub enum FluidSpec {
         /// Heat capacity of this block's fluid (default the material's).
         #[serde(default)]
         heat_capacity: Option<f64>,
+        /// Colour (phase indicator) of this block for surface tension (default 0).
+        #[serde(default)]
+        colour: f64,
     },
 }
 
@@ -328,6 +338,12 @@ pub enum PluginSpec {
     },
     /// The body force `gravity`.
     BodyForce,
+    /// Surface tension with the material's σ.
+    SurfaceTension {
+        /// The model (default Csf).
+        #[serde(default)]
+        model: SurfaceTensionModel,
+    },
     /// Heat conduction (Cleary & Monaghan 1999) with the material's / blocks' k and c_p.
     HeatConduction,
     /// Boussinesq buoyancy `−β (T − T0) g`.
@@ -376,4 +392,12 @@ pub enum OutputFormat {
     Csv,
     /// No frames.
     None,
+}
+
+/// The surface-tension model.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SurfaceTensionModel {
+    /// Continuum surface force (Brackbill et al. 1992; Morris 2000) on the colour interface.
+    #[default]
+    Csf,
 }

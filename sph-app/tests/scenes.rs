@@ -72,6 +72,7 @@ fn shipped_scenes_parse_and_step() {
         ("../scenes/poiseuille_2d.ron", 2.0),
         ("../scenes/taylor_green_2d.ron", 2.0),
         ("../scenes/heat_conduction_2d.ron", 2.0),
+        ("../scenes/laplace_droplet_2d.ron", 2.0),
     ] {
         let mut scene = load_scene(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
         scene.spacing *= coarsen; // coarse: a smoke test of every shipped scene
@@ -189,4 +190,21 @@ fn heat_fields_exist_only_with_heat_physics() {
     let text = scene_text("HeatConduction").replace("material: (", "material: (heat_capacity: 0.0, ");
     let e = parse_scene(&text, "c.ron").unwrap_err().to_string();
     assert!(e.contains("material.heat_capacity"), "{e}");
+}
+
+/// Surface tension allocates the colour (set per block), normal and curvature fields only when
+/// named.
+#[test]
+fn surface_tension_fields_exist_only_with_surface_tension() {
+    let text = scene_text("SummationDensity, EquationOfState, PressureForce, SurfaceTension()")
+        .replace("hi: [1.0, 1.0])", "hi: [1.0, 1.0], colour: 1.0)");
+    let scene = parse_scene(&text, "st.ron").unwrap();
+    let (plugins, scalars, vectors) = dispatch(&scene, Inspect("st.ron", text));
+    assert_eq!(plugins[3], "surface_tension_csf");
+    assert_eq!(scalars, ["colour", "curvature"]);
+    assert_eq!(vectors, ["normal"]);
+    let text =
+        scene_text("PressureForce, SurfaceTension()").replace("material: (", "material: (surface_tension: -1.0, ");
+    let e = parse_scene(&text, "bad.ron").unwrap_err().to_string();
+    assert!(e.contains("material.surface_tension"), "{e}");
 }

@@ -1,9 +1,9 @@
 //! The quick versions of the validation cases, as `sph validate --quick` runs them. Their
 //! tolerances (3% for the hydrostatic pressure, 15% for the dam-break front, 3% for the
 //! steady Poiseuille profile, 8% for the Taylor–Green max|u|, 10% for the two-slab
-//! temperature) are looser than the full-resolution ones (2%, 10%, 2%, 5%, 2%) because dx is
-//! 2–2.5× coarser (the two-slab error falls ~5× per halving: 7.8% → 1.6%); see
-//! docs/validation.md.
+//! temperature, 10% for the Laplace jump) are looser than the full-resolution ones (2%, 10%,
+//! 2%, 5%, 2%, 5%) because dx is 2–2.5× coarser (the two-slab error falls ~5× per halving:
+//! 7.8% → 1.6%); see docs/validation.md.
 
 use sph_app::validate::{CaseOptions, cases, poiseuille_u, run_case, two_slabs_t};
 
@@ -107,4 +107,13 @@ fn two_slab_solution_matches_the_reference_table() {
         rows += 1;
     }
     assert!(rows > 20, "{rows} rows");
+}
+
+#[test]
+fn laplace_droplet_2d_quick() {
+    let case = cases().into_iter().find(|c| c.name == "laplace-droplet-2d").unwrap();
+    let r = run_case(&case, &QUICK).unwrap();
+    println!("{r:?}");
+    assert_eq!(r.mass_error, 0.0);
+    assert!(r.pass, "laplace-droplet-2d quick: error {} (tolerance {}), details {:?}", r.error, r.tolerance, r.details);
 }

@@ -3,6 +3,7 @@
 mod free_surface;
 mod heat;
 mod internal_flows;
+mod surface;
 
 use crate::build::{SceneError, check_scene, parse_scene};
 use crate::runner::{RunOptions, RunResult, run_scene};
@@ -11,6 +12,7 @@ use free_surface::{dam_break, hydrostatic};
 use heat::{HEAT_TIMES, heat_conduction};
 use internal_flows::{POISEUILLE_TIMES, poiseuille, taylor_green};
 use serde::Serialize;
+use surface::laplace_droplet_2d;
 
 pub use heat::two_slabs_t;
 pub use internal_flows::{nn_uniformity, poiseuille_u};
@@ -134,6 +136,16 @@ pub fn cases() -> Vec<Case> {
             metric: "max |T − T_exact| / ΔT at t = 0.001, 0.005, 0.01, 0.05 (two slabs, k2/k1 = 10)",
             sample_times: &HEAT_TIMES,
             evaluate: heat_conduction,
+        },
+        Case {
+            name: "laplace-droplet-2d",
+            scene: include_str!("../../../scenes/laplace_droplet_2d.ron"),
+            path: "scenes/laplace_droplet_2d.ron",
+            quick_spacing: 0.025,
+            tolerance: (0.05, 0.10),
+            metric: "relative error of the Laplace jump Δp vs σ/R (square → circle, CSF)",
+            sample_times: &[],
+            evaluate: laplace_droplet_2d,
         },
     ]
 }

@@ -1,0 +1,85 @@
+//! The surface-tension cases: a square droplet relaxing to a circle, against the Laplace jump.
+
+use super::Evaluation;
+use crate::runner::RunResult;
+
+/// The 2D Laplace droplet: a square of side 0.3 (colour 1) in the periodic unit box relaxes to
+/// a circle of the same area, `R = 0.3/√π`, with `Δp = σ/R` (σ = 1). Δp is the mean pressure of
+/// the droplet's particles within R/2 of its centroid minus the mean pressure of the outer
+/// phase's particles more than R + 0.06 from it; the shape check is the spread
+/// `(max − min)/R` of the area-equivalent radius of the droplet in 8 angular sectors (a square
+/// gives 14%); the largest speed (the spurious currents) is reported.
+pub(super) fn laplace_droplet_2d(r: &RunResult, _a: f64) -> Evaluation {
+    let s = &r.final_state;
+    let (sigma, radius) = (1.0, 0.3 / std::f64::consts::PI.sqrt());
+    let inside: Vec<usize> = (0..s.x.len()).filter(|&i| s.colour.get(i).copied().unwrap_or(0.0) > 0.5).collect();
+    let n_in = inside.len().max(1) as f64;
+    let cx = inside.iter().map(|&i| s.x[i][0]).sum::<f64>() / n_in;
+    let cy = inside.iter().map(|&i| s.x[i][1]).sum::<f64>() / n_in;
+    let dist = |i: usize| ((s.x[i][0] - cx).powi(2) + (s.x[i][1] - cy).powi(2)).sqrt();
+    let mean = |v: Vec<f64>| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let p_in = mean(inside.iter().filter(|&&i| dist(i) < 0.5 * radius).map(|&i| s.p[i]).collect());
+    let p_out = mean(
+        (0..s.x.len())
+            .filter(|&i| s.colour.get(i).copied().unwrap_or(0.0) < 0.5 && dist(i) > radius + 0.06)
+            .map(|i| s.p[i])
+            .collect(),
+    );
+    let dp = p_in - p_out;
+    let exact = sigma / radius;
+    // area-based radius in 8 sectors centred on the axes and the diagonals (where a square's
+    // sides and corners are): r_k = R √(8 N_k / N), so a circle gives r_k = R in every sector
+    let mut count = [0usize; 8];
+    for &i in &inside {
+        let a = (s.x[i][1] - cy).atan2(s.x[i][0] - cx) + std::f64::consts::PI / 8.0;
+        let k = (a.rem_euclid(2.0 * std::f64::consts::PI) / (std::f64::consts::PI / 4.0)) as usize % 8;
+        count[k] += 1;
+    }
+    let r_k: Vec<f64> = count.iter().map(|&c| radius * (8.0 * c as f64 / n_in).sqrt()).collect();
+    let (rmin, rmax) = r_k.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &r| (lo.min(r), hi.max(r)));
+    let spread = (rmax - rmin) / radius;
+    let vmax = s.v.iter().map(|v| (v[0] * v[0] + v[1] * v[1]).sqrt()).fold(0.0, f64::max);
+    Evaluation {
+        error: (dp / exact - 1.0).abs(),
+        checks: vec![("circular: radius spread ≤ 2%".into(), spread <= 0.02, format!("{:.2}%", 100.0 * spread))],
+        details: vec![
+            format!(
+                "Δp = {dp:.4} (inside {p_in:.4}, outside {p_out:.4}), exact σ/R = {exact:.4}, {:+.2}%",
+                100.0 * (dp / exact - 1.0)
+            ),
+            format!(
+                "area radius per sector {rmin:.4}..{rmax:.4} (R = {radius:.4}); spurious speed max |v| = {vmax:.3e}"
+            ),
+        ],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::runner::FinalState;
+
+    /// The shape metric tells the initial square from a circle: on the lattice square of the
+    /// shipped scene it reports a radius spread far above the 2% tolerance.
+    #[test]
+    fn the_shape_metric_rejects_the_initial_square() {
+        let dx = 0.0125;
+        let mut s = FinalState::default();
+        for j in 0..80 {
+            for i in 0..80 {
+                let x = [(i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx, 0.0];
+                let inside = (0.35..0.65).contains(&x[0]) && (0.35..0.65).contains(&x[1]);
+                s.x.push(x);
+                s.v.push([0.0; 3]);
+                s.p.push(if inside { 5.9 } else { 0.0 });
+                s.colour.push(if inside { 1.0 } else { 0.0 });
+            }
+        }
+        let r = RunResult { final_state: s, ..Default::default() };
+        let ev = laplace_droplet_2d(&r, 1.0);
+        let (_, pass, detail) = &ev.checks[0];
+        assert!(!pass, "a square passed as a circle: {detail}");
+        let spread: f64 = detail.trim_end_matches('%').parse().unwrap();
+        assert!(spread > 10.0, "square spread {spread}%");
+    }
+}
