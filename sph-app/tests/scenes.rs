@@ -73,6 +73,7 @@ fn shipped_scenes_parse_and_step() {
         ("../scenes/taylor_green_2d.ron", 2.0),
         ("../scenes/heat_conduction_2d.ron", 2.0),
         ("../scenes/laplace_droplet_2d.ron", 2.0),
+        ("../scenes/laplace_droplet_3d.ron", 2.0),
     ] {
         let mut scene = load_scene(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
         scene.spacing *= coarsen; // coarse: a smoke test of every shipped scene

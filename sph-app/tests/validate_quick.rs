@@ -117,3 +117,14 @@ fn laplace_droplet_2d_quick() {
     assert_eq!(r.mass_error, 0.0);
     assert!(r.pass, "laplace-droplet-2d quick: error {} (tolerance {}), details {:?}", r.error, r.tolerance, r.details);
 }
+
+/// The 3D droplet at 6 particles across the cube (dx 0.05): tolerance 15%, as stated in the
+/// case (10% at full resolution).
+#[test]
+fn laplace_droplet_3d_quick() {
+    let case = cases().into_iter().find(|c| c.name == "laplace-droplet-3d").unwrap();
+    let r = run_case(&case, &QUICK).unwrap();
+    println!("{r:?}");
+    assert_eq!(r.mass_error, 0.0);
+    assert!(r.pass, "laplace-droplet-3d quick: error {} (tolerance {}), details {:?}", r.error, r.tolerance, r.details);
+}

@@ -12,7 +12,7 @@ use free_surface::{dam_break, hydrostatic};
 use heat::{HEAT_TIMES, heat_conduction};
 use internal_flows::{POISEUILLE_TIMES, poiseuille, taylor_green};
 use serde::Serialize;
-use surface::laplace_droplet_2d;
+use surface::{laplace_droplet_2d, laplace_droplet_3d};
 
 pub use heat::two_slabs_t;
 pub use internal_flows::{nn_uniformity, poiseuille_u};
@@ -146,6 +146,16 @@ pub fn cases() -> Vec<Case> {
             metric: "relative error of the Laplace jump Δp vs σ/R (square → circle, CSF)",
             sample_times: &[],
             evaluate: laplace_droplet_2d,
+        },
+        Case {
+            name: "laplace-droplet-3d",
+            scene: include_str!("../../../scenes/laplace_droplet_3d.ron"),
+            path: "scenes/laplace_droplet_3d.ron",
+            quick_spacing: 0.05,
+            tolerance: (0.10, 0.15),
+            metric: "relative error of the Laplace jump Δp vs 2σ/R (cube → sphere, CSF)",
+            sample_times: &[],
+            evaluate: laplace_droplet_3d,
         },
     ]
 }

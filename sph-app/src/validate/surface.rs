@@ -1,7 +1,46 @@
 //! The surface-tension cases: a square droplet relaxing to a circle, against the Laplace jump.
 
 use super::Evaluation;
-use crate::runner::RunResult;
+use crate::runner::{FinalState, RunResult};
+
+/// The Laplace jump of a droplet of colour 1: the mean pressure within `r_in` of its centroid
+/// minus the mean pressure of the outer phase beyond `r_out`; also the centroid.
+fn laplace_jump(s: &FinalState, r_in: f64, r_out: f64) -> (f64, f64, f64, [f64; 3]) {
+    let inside: Vec<usize> = (0..s.x.len()).filter(|&i| s.colour.get(i).copied().unwrap_or(0.0) > 0.5).collect();
+    let n_in = inside.len().max(1) as f64;
+    let c: [f64; 3] = std::array::from_fn(|k| inside.iter().map(|&i| s.x[i][k]).sum::<f64>() / n_in);
+    let dist = |i: usize| (0..3).map(|k| (s.x[i][k] - c[k]).powi(2)).sum::<f64>().sqrt();
+    let mean = |v: Vec<f64>| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let p_in = mean(inside.iter().filter(|&&i| dist(i) < r_in).map(|&i| s.p[i]).collect());
+    let p_out = mean(
+        (0..s.x.len())
+            .filter(|&i| s.colour.get(i).copied().unwrap_or(0.0) < 0.5 && dist(i) > r_out)
+            .map(|i| s.p[i])
+            .collect(),
+    );
+    (p_in - p_out, p_in, p_out, c)
+}
+
+/// The 3D Laplace droplet: a cube of side 0.3 relaxes to the sphere of equal volume,
+/// `R = 0.3 (3/(4π))^(1/3)`, `Δp = 2σ/R` (σ = 1), measured as in 2D.
+pub(super) fn laplace_droplet_3d(r: &RunResult, _a: f64) -> Evaluation {
+    let s = &r.final_state;
+    let radius = 0.3 * (3.0 / (4.0 * std::f64::consts::PI)).cbrt();
+    let (dp, p_in, p_out, _) = laplace_jump(s, 0.5 * radius, radius + 0.08);
+    let exact = 2.0 / radius;
+    let vmax = s.v.iter().map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).fold(0.0, f64::max);
+    Evaluation {
+        error: (dp / exact - 1.0).abs(),
+        checks: vec![],
+        details: vec![
+            format!(
+                "Δp = {dp:.4} (inside {p_in:.4}, outside {p_out:.4}), exact 2σ/R = {exact:.4}, {:+.2}%",
+                100.0 * (dp / exact - 1.0)
+            ),
+            format!("spurious speed max |v| = {vmax:.3e}"),
+        ],
+    }
+}
 
 /// The 2D Laplace droplet: a square of side 0.3 (colour 1) in the periodic unit box relaxes to
 /// a circle of the same area, `R = 0.3/√π`, with `Δp = σ/R` (σ = 1). Δp is the mean pressure of
@@ -12,20 +51,10 @@ use crate::runner::RunResult;
 pub(super) fn laplace_droplet_2d(r: &RunResult, _a: f64) -> Evaluation {
     let s = &r.final_state;
     let (sigma, radius) = (1.0, 0.3 / std::f64::consts::PI.sqrt());
+    let (dp, p_in, p_out, c) = laplace_jump(s, 0.5 * radius, radius + 0.06);
+    let (cx, cy) = (c[0], c[1]);
     let inside: Vec<usize> = (0..s.x.len()).filter(|&i| s.colour.get(i).copied().unwrap_or(0.0) > 0.5).collect();
     let n_in = inside.len().max(1) as f64;
-    let cx = inside.iter().map(|&i| s.x[i][0]).sum::<f64>() / n_in;
-    let cy = inside.iter().map(|&i| s.x[i][1]).sum::<f64>() / n_in;
-    let dist = |i: usize| ((s.x[i][0] - cx).powi(2) + (s.x[i][1] - cy).powi(2)).sqrt();
-    let mean = |v: Vec<f64>| v.iter().sum::<f64>() / v.len().max(1) as f64;
-    let p_in = mean(inside.iter().filter(|&&i| dist(i) < 0.5 * radius).map(|&i| s.p[i]).collect());
-    let p_out = mean(
-        (0..s.x.len())
-            .filter(|&i| s.colour.get(i).copied().unwrap_or(0.0) < 0.5 && dist(i) > radius + 0.06)
-            .map(|i| s.p[i])
-            .collect(),
-    );
-    let dp = p_in - p_out;
     let exact = sigma / radius;
     // area-based radius in 8 sectors centred on the axes and the diagonals (where a square's
     // sides and corners are): r_k = R √(8 N_k / N), so a circle gives r_k = R in every sector
