@@ -457,20 +457,22 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
     }
     if uses_heat(scene) {
         use sph_core::fields::names::{CONDUCTIVITY, HEAT_CAPACITY, TEMPERATURE};
-        for (k, name) in [TEMPERATURE, CONDUCTIVITY, HEAT_CAPACITY].into_iter().enumerate() {
-            let h = p.register_scalar(name, V::Real::zero()).expect("a new scalar field");
-            for (dst, src) in p.scalar_mut(h).iter_mut().zip(&thermal) {
-                *dst = V::Real::of([src.0, src.1, src.2][k]);
-            }
-        }
+        register_filled(&mut p, TEMPERATURE, thermal.iter().map(|t| t.0));
+        register_filled(&mut p, CONDUCTIVITY, thermal.iter().map(|t| t.1));
+        register_filled(&mut p, HEAT_CAPACITY, thermal.iter().map(|t| t.2));
     }
     if scene.physics.iter().any(|p| matches!(p, PluginSpec::SurfaceTension { .. })) {
-        let h = p.register_scalar(sph_core::fields::names::COLOUR, V::Real::zero()).expect("a new scalar field");
-        for (dst, src) in p.scalar_mut(h).iter_mut().zip(&colours) {
-            *dst = V::Real::of(*src);
-        }
+        register_filled(&mut p, sph_core::fields::names::COLOUR, colours.iter().copied());
     }
     p
+}
+
+/// Registers the scalar field `name` with one value per particle, in store order.
+fn register_filled<V: SphVector>(p: &mut Particles<V>, name: &str, values: impl Iterator<Item = f64>) {
+    let h = p.register_scalar(name, V::Real::zero()).expect("a new scalar field");
+    for (dst, v) in p.scalar_mut(h).iter_mut().zip(values) {
+        *dst = V::Real::of(v);
+    }
 }
 
 /// Whether the scene names a plugin that needs the temperature fields.

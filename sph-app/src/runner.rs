@@ -95,15 +95,14 @@ fn state_of<V: SphVector>(p: &sph_core::Particles<V>) -> FinalState {
         v: p.v()[..n].iter().map(|&v| pad(v)).collect(),
         p: p.p()[..n].iter().map(|v| v.as_f64()).collect(),
         rho: p.rho()[..n].iter().map(|v| v.as_f64()).collect(),
-        temperature: p
-            .scalar_handle(sph_core::fields::names::TEMPERATURE)
-            .map(|h| p.scalar(h)[..n].iter().map(|t| t.as_f64()).collect())
-            .unwrap_or_default(),
-        colour: p
-            .scalar_handle(sph_core::fields::names::COLOUR)
-            .map(|h| p.scalar(h)[..n].iter().map(|t| t.as_f64()).collect())
-            .unwrap_or_default(),
+        temperature: fluid_scalar(p, sph_core::fields::names::TEMPERATURE),
+        colour: fluid_scalar(p, sph_core::fields::names::COLOUR),
     }
+}
+
+/// The fluid's values of an optional scalar field in f64 (empty if it is not registered).
+fn fluid_scalar<V: SphVector>(p: &sph_core::Particles<V>, name: &str) -> Vec<f64> {
+    p.scalar_handle(name).map(|h| p.scalar(h)[..p.n_fluid()].iter().map(|t| t.as_f64()).collect()).unwrap_or_default()
 }
 
 fn gauges<V: SphVector>(time: f64, x: &[V], v: &[V]) -> GaugeSample {

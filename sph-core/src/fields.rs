@@ -153,20 +153,6 @@ impl<V: SphVector> FieldSet<V> {
     pub fn vector_mut_and_scalar(&mut self, v: VectorField, s: ScalarField) -> (&mut [V], &[V::Real]) {
         (&mut self.vectors[v.0].data, &self.scalars[s.0].data)
     }
-    /// Two distinct scalar fields at once, the first mutable (a state and its rate).
-    ///
-    /// # Panics
-    /// If both handles name the same field.
-    pub fn scalar_mut_and_scalar(&mut self, s: ScalarField, r: ScalarField) -> (&mut [V::Real], &[V::Real]) {
-        assert_ne!(s, r, "a state and its rate must be different fields");
-        if s.0 < r.0 {
-            let (lo, hi) = self.scalars.split_at_mut(r.0);
-            (&mut lo[s.0].data, &hi[0].data)
-        } else {
-            let (lo, hi) = self.scalars.split_at_mut(s.0);
-            (&mut hi[0].data, &lo[r.0].data)
-        }
-    }
     /// One scalar field mutable and `N` others read-only, at once (a rate computed from several
     /// per-particle properties), without copying.
     ///

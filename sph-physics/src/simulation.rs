@@ -252,7 +252,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             f.rho.par_iter_mut().zip(d).with_min_len(4096).for_each(|(r, d)| *r += *d * s);
         }
         if let Some((t, dt)) = self.heat {
-            let (t, dt) = f.extra.scalar_mut_and_scalar(t, dt);
+            let (t, [dt]) = f.extra.scalar_mut_and_scalars(t, [dt]);
             t.par_iter_mut().zip(dt).with_min_len(4096).for_each(|(t, d)| *t += *d * s);
         }
     }
@@ -349,7 +349,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
                     f.rho.par_iter_mut().zip(d).zip(rho0).for_each(|((r, d), r0)| *r = *r0 + *d * s);
                 }
                 if let Some((t, dt)) = self.heat {
-                    let (t, dt) = f.extra.scalar_mut_and_scalar(t, dt);
+                    let (t, [dt]) = f.extra.scalar_mut_and_scalars(t, [dt]);
                     t.par_iter_mut().zip(dt).zip(&self.t0).for_each(|((t, d), t0)| *t = *t0 + *d * s);
                 }
                 self.wrap_periodic();

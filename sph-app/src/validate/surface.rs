@@ -3,10 +3,14 @@
 use super::Evaluation;
 use crate::runner::{FinalState, RunResult};
 
-/// The Laplace jump of a droplet of colour 1: the mean pressure within `r_in` of its centroid
+/// The particles of the droplet (colour 1).
+fn droplet(s: &FinalState) -> Vec<usize> {
+    (0..s.x.len()).filter(|&i| s.colour.get(i).copied().unwrap_or(0.0) > 0.5).collect()
+}
+
+/// The Laplace jump of the droplet `inside`: the mean pressure within `r_in` of its centroid
 /// minus the mean pressure of the outer phase beyond `r_out`; also the centroid.
-fn laplace_jump(s: &FinalState, r_in: f64, r_out: f64) -> (f64, f64, f64, [f64; 3]) {
-    let inside: Vec<usize> = (0..s.x.len()).filter(|&i| s.colour.get(i).copied().unwrap_or(0.0) > 0.5).collect();
+fn laplace_jump(s: &FinalState, inside: &[usize], r_in: f64, r_out: f64) -> (f64, f64, f64, [f64; 3]) {
     let n_in = inside.len().max(1) as f64;
     let c: [f64; 3] = std::array::from_fn(|k| inside.iter().map(|&i| s.x[i][k]).sum::<f64>() / n_in);
     let dist = |i: usize| (0..3).map(|k| (s.x[i][k] - c[k]).powi(2)).sum::<f64>().sqrt();
@@ -26,7 +30,7 @@ fn laplace_jump(s: &FinalState, r_in: f64, r_out: f64) -> (f64, f64, f64, [f64; 
 pub(super) fn laplace_droplet_3d(r: &RunResult, _a: f64) -> Evaluation {
     let s = &r.final_state;
     let radius = 0.3 * (3.0 / (4.0 * std::f64::consts::PI)).cbrt();
-    let (dp, p_in, p_out, _) = laplace_jump(s, 0.5 * radius, radius + 0.08);
+    let (dp, p_in, p_out, _) = laplace_jump(s, &droplet(s), 0.5 * radius, radius + 0.08);
     let exact = 2.0 / radius;
     let vmax = s.v.iter().map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).fold(0.0, f64::max);
     Evaluation {
@@ -51,9 +55,9 @@ pub(super) fn laplace_droplet_3d(r: &RunResult, _a: f64) -> Evaluation {
 pub(super) fn laplace_droplet_2d(r: &RunResult, _a: f64) -> Evaluation {
     let s = &r.final_state;
     let (sigma, radius) = (1.0, 0.3 / std::f64::consts::PI.sqrt());
-    let (dp, p_in, p_out, c) = laplace_jump(s, 0.5 * radius, radius + 0.06);
+    let inside = droplet(s);
+    let (dp, p_in, p_out, c) = laplace_jump(s, &inside, 0.5 * radius, radius + 0.06);
     let (cx, cy) = (c[0], c[1]);
-    let inside: Vec<usize> = (0..s.x.len()).filter(|&i| s.colour.get(i).copied().unwrap_or(0.0) > 0.5).collect();
     let n_in = inside.len().max(1) as f64;
     let exact = sigma / radius;
     // area-based radius in 8 sectors centred on the axes and the diagonals (where a square's

@@ -17,20 +17,23 @@ use sph_kernels::prelude::*;
 /// The sweeps run over fluid neighbours; `σ` is the surface-tension coefficient (N/m in 3D,
 /// N in 2D). Reads `colour`, writes `normal` and `curvature` (kept for output).
 #[derive(Clone, Debug)]
-pub struct ContinuumSurfaceForce {
+pub struct ContinuumSurfaceForce<V: SphVector> {
     /// The surface-tension coefficient `σ`.
     pub sigma: f64,
     handles: Option<(ScalarField, VectorField, ScalarField)>,
+    /// `n̂_a` where the normal is trusted, 0 elsewhere; kept between steps (no allocation
+    /// per step) so each pair reads it instead of normalising both normals again.
+    unit: Vec<V>,
 }
 
-impl ContinuumSurfaceForce {
+impl<V: SphVector> ContinuumSurfaceForce<V> {
     /// CSF with coefficient `sigma`.
     pub fn new(sigma: f64) -> Self {
-        Self { sigma, handles: None }
+        Self { sigma, handles: None, unit: Vec::new() }
     }
 }
 
-impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuumSurfaceForce {
+impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuumSurfaceForce<V> {
     fn name(&self) -> &'static str {
         "surface_tension_csf"
     }
@@ -70,25 +73,29 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuumSurfaceForce {
                 |acc, p| *acc += p.grad_w() * (m[p.b] / rho[p.b] * (colour[p.b] - colour[p.a])),
             );
         }
-        {
-            let (curv, normal) = f.extra.scalar_mut_and_vector(kh, nh_);
-            let unit = |v: V| if v.length() > threshold { v * (V::Real::one() / v.length()) } else { V::ZERO };
-            let trusted = |v: V| v.length() > threshold;
-            nh.reduce_pairs(
-                0..n,
-                Sources::Fluid,
-                &mut curv[..n],
-                |_| (V::Real::zero(), V::Real::zero()),
-                |acc, p| {
-                    if trusted(normal[p.a]) && trusted(normal[p.b]) {
-                        let v = m[p.b] / rho[p.b];
-                        acc.0 += (unit(normal[p.b]) - unit(normal[p.a])).dot(p.grad_w()) * v;
-                        acc.1 += p.w() * v;
-                    }
-                },
-                |(div, norm)| if norm > V::Real::zero() { -div / norm } else { V::Real::zero() },
-            );
-        }
+        let normal = f.extra.vector(nh_);
+        self.unit.clear();
+        self.unit.extend(
+            normal[..n]
+                .iter()
+                .map(|&v| if v.length() > threshold { v * (V::Real::one() / v.length()) } else { V::ZERO }),
+        );
+        let unit = &self.unit;
+        nh.reduce_pairs(
+            0..n,
+            Sources::Fluid,
+            &mut f.extra.scalar_mut(kh)[..n],
+            |_| (V::Real::zero(), V::Real::zero()),
+            |acc, p| {
+                // a trusted normal has a nonzero unit vector
+                if unit[p.a] != V::ZERO && unit[p.b] != V::ZERO {
+                    let v = m[p.b] / rho[p.b];
+                    acc.0 += (unit[p.b] - unit[p.a]).dot(p.grad_w()) * v;
+                    acc.1 += p.w() * v;
+                }
+            },
+            |(div, norm)| if norm > V::Real::zero() { -div / norm } else { V::Real::zero() },
+        );
         let normal = f.extra.vector(nh_);
         let curv = f.extra.scalar(kh);
         let sigma = V::Real::of(self.sigma);
