@@ -8,9 +8,9 @@ use sph_kernels::prelude::*;
 use sph_kernels::{KernelVisitor, SmoothingKernel};
 use sph_neighbors::Domain;
 use sph_physics::plugins::{
-    AdamiWall, ArtificialViscosity, BodyForce, Buoyancy, ContinuityDensity, ContinuumSurfaceForce, DynamicBoundary,
-    EquationOfState, HeatConduction, LaminarViscosity, ParticleShifting, PressureForce, SummationDensity,
-    TransportVelocity, VelocityDamping,
+    AdamiWall, AkinciSurfaceTension, ArtificialViscosity, BodyForce, Buoyancy, ContinuityDensity,
+    ContinuumSurfaceForce, DynamicBoundary, EquationOfState, HeatConduction, LaminarViscosity, ParticleShifting,
+    PressureForce, SummationDensity, TransportVelocity, VelocityDamping,
 };
 use sph_physics::{Material, Pipeline, SimError, Simulation, SimulationSetup, Sweep};
 use std::path::Path;
@@ -254,6 +254,14 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
             }
             PluginSpec::Buoyancy { beta, t0 } if !(beta.is_finite() && t0.is_finite()) => {
                 return bad(&format!("physics[{i}]"), format!("Buoyancy needs finite beta and t0, got {beta}, {t0}"));
+            }
+            PluginSpec::SurfaceTension { model: SurfaceTensionModel::Akinci { adhesion } } if !nonneg(*adhesion) => {
+                return bad(
+                    &format!("physics[{i}].model.adhesion"),
+                    format!(
+                        "{adhesion} must be ≥ 0 (work of adhesion in units of 2σ: 0 no wetting, 0.5 → 90°, 1 full wetting)"
+                    ),
+                );
             }
             PluginSpec::LaminarViscosity { .. } if m.nu <= 0.0 => {
                 return bad(
@@ -532,6 +540,9 @@ pub fn pipeline_of<V: SphVector, K: Kernel>(scene: &Scene) -> Pipeline<V, K> {
             (PluginSpec::BodyForce, _) => pipe.push(Box::new(BodyForce)),
             (PluginSpec::SurfaceTension { model: SurfaceTensionModel::Csf }, _) => {
                 pipe.push(Box::new(ContinuumSurfaceForce::new(scene.material.surface_tension)))
+            }
+            (PluginSpec::SurfaceTension { model: SurfaceTensionModel::Akinci { adhesion } }, _) => {
+                pipe.push(Box::new(AkinciSurfaceTension::new(scene.material.surface_tension, *adhesion)))
             }
             (PluginSpec::HeatConduction, _) => pipe.push(Box::new(HeatConduction::new())),
             (PluginSpec::Buoyancy { beta, t0 }, _) => pipe.push(Box::new(Buoyancy::new(*beta, *t0))),

@@ -395,9 +395,17 @@ pub enum OutputFormat {
 }
 
 /// The surface-tension model.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub enum SurfaceTensionModel {
     /// Continuum surface force (Brackbill et al. 1992; Morris 2000) on the colour interface.
     #[default]
     Csf,
+    /// Cohesion + curvature pair forces (Akinci et al. 2013, as in SPlisHSPlasH), with γ
+    /// calibrated from σ, and wall adhesion.
+    Akinci {
+        /// Fluid–wall work of adhesion in units of 2σ: contact angle `cos θ = 2·adhesion − 1`
+        /// (0 does not wet, 0.5 gives 90°, 1 wets completely). Default 0.
+        #[serde(default)]
+        adhesion: f64,
+    },
 }

@@ -7,8 +7,15 @@
 
 use sph_app::validate::{CaseOptions, cases, poiseuille_u, run_case, two_slabs_t};
 
-const QUICK: CaseOptions =
-    CaseOptions { quick: true, scene: None, spacing: None, h_over_dx: None, kernel: None, shifting: None };
+const QUICK: CaseOptions = CaseOptions {
+    quick: true,
+    scene: None,
+    spacing: None,
+    h_over_dx: None,
+    kernel: None,
+    shifting: None,
+    surface_tension: None,
+};
 
 #[test]
 fn hydrostatic_2d_quick() {

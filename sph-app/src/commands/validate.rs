@@ -1,6 +1,6 @@
 //! `sph validate [CASE…] [--quick] [--format table|json]`.
 
-use crate::validate::{CaseOptions, ShiftingChoice, cases, run_case};
+use crate::validate::{CaseOptions, ShiftingChoice, SurfaceTensionChoice, cases, run_case};
 use clap::{Args, ValueEnum};
 
 /// Output format of `sph validate`.
@@ -37,6 +37,10 @@ pub struct ValidateArgs {
     /// the options.
     #[arg(long, value_enum)]
     pub shifting: Option<ShiftingChoice>,
+    /// Replaces the surface-tension model of the cases that have one (the droplets), for the
+    /// comparison of the models.
+    #[arg(long, value_enum)]
+    pub surface_tension: Option<SurfaceTensionChoice>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -75,6 +79,7 @@ pub fn run(args: &ValidateArgs) -> u8 {
                 h_over_dx: args.h_over_dx,
                 kernel: args.kernel,
                 shifting: args.shifting,
+                surface_tension: args.surface_tension,
             },
         ) {
             Ok(r) => {

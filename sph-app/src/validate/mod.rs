@@ -7,7 +7,7 @@ mod surface;
 
 use crate::build::{SceneError, check_scene, parse_scene};
 use crate::runner::{RunOptions, RunResult, run_scene};
-use crate::scene::PluginSpec;
+use crate::scene::{PluginSpec, SurfaceTensionModel};
 use free_surface::{dam_break, hydrostatic};
 use heat::{HEAT_TIMES, heat_conduction};
 use internal_flows::{POISEUILLE_TIMES, poiseuille, taylor_green};
@@ -143,7 +143,7 @@ pub fn cases() -> Vec<Case> {
             path: "scenes/laplace_droplet_2d.ron",
             quick_spacing: 0.025,
             tolerance: (0.05, 0.10),
-            metric: "relative error of the Laplace jump Δp vs σ/R (square → circle, CSF)",
+            metric: "relative error of the Laplace jump Δp vs σ/R (square → circle)",
             sample_times: &[],
             evaluate: laplace_droplet_2d,
         },
@@ -153,7 +153,7 @@ pub fn cases() -> Vec<Case> {
             path: "scenes/laplace_droplet_3d.ron",
             quick_spacing: 0.05,
             tolerance: (0.10, 0.15),
-            metric: "relative error of the Laplace jump Δp vs 2σ/R (cube → sphere, CSF)",
+            metric: "relative error of the Laplace jump Δp vs 2σ/R (cube → sphere)",
             sample_times: &[],
             evaluate: laplace_droplet_3d,
         },
@@ -171,6 +171,15 @@ pub enum ShiftingChoice {
     TransportVelocity,
 }
 
+/// The surface-tension model a case runs with, replacing the scene's own (`--surface-tension`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SurfaceTensionChoice {
+    /// Continuum surface force (Brackbill et al. 1992, Morris 2000).
+    Csf,
+    /// Cohesion + curvature pair forces (Akinci et al. 2013), γ calibrated from σ.
+    Akinci,
+}
+
 /// What to change in a case's shipped scene.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CaseOptions {
@@ -186,6 +195,8 @@ pub struct CaseOptions {
     pub kernel: Option<sph_kernels::KernelKind>,
     /// Advection-correction override.
     pub shifting: Option<ShiftingChoice>,
+    /// Surface-tension model override (cases that have surface tension).
+    pub surface_tension: Option<SurfaceTensionChoice>,
 }
 
 /// Replaces the scene's shifting / transport-velocity plugin by `choice`, placed where the
@@ -225,11 +236,27 @@ pub fn run_case(case: &Case, opts: &CaseOptions) -> Result<Report, SceneError> {
     if let Some(choice) = opts.shifting {
         apply_shifting(&mut scene.physics, choice);
     }
+    if let Some(choice) = opts.surface_tension {
+        for p in scene.physics.iter_mut() {
+            if let PluginSpec::SurfaceTension { model } = p {
+                *model = match choice {
+                    SurfaceTensionChoice::Csf => SurfaceTensionModel::Csf,
+                    SurfaceTensionChoice::Akinci => SurfaceTensionModel::Akinci { adhesion: 0.0 },
+                };
+            }
+        }
+    }
     // the overridden scene must pass the same checks as a file
     check_scene(&scene, case.path)?;
     let run_opts = RunOptions { sample_times: case.sample_times.to_vec(), ..Default::default() };
     let r = run_scene(&scene, case.path, &run_opts)?;
-    let ev = (case.evaluate)(&r, 1.0);
+    let mut ev = (case.evaluate)(&r, 1.0);
+    if let Some(model) = scene.physics.iter().find_map(|p| match p {
+        PluginSpec::SurfaceTension { model } => Some(model),
+        _ => None,
+    }) {
+        ev.details.push(format!("surface tension model: {model:?}"));
+    }
     let tolerance = if quick { case.tolerance.1 } else { case.tolerance.0 };
     let pass = ev.error <= tolerance && ev.checks.iter().all(|c| c.1);
     Ok(Report {

@@ -1,6 +1,7 @@
 //! The physics plugins shipped with sph-physics, one file per method.
 
 mod adami_wall;
+mod akinci_surface_tension;
 mod artificial_viscosity;
 mod body_force;
 mod buoyancy;
@@ -17,6 +18,7 @@ mod transport_velocity;
 mod velocity_damping;
 
 pub use adami_wall::{AdamiWall, WALL_VELOCITY};
+pub use akinci_surface_tension::{AkinciSurfaceTension, adhesion_shape, cohesion_shape, mean_field_tension_per_gamma};
 pub use artificial_viscosity::ArtificialViscosity;
 pub use body_force::BodyForce;
 pub use buoyancy::Buoyancy;
