@@ -1,7 +1,7 @@
 //! Runs a scene to its end time: frames, gauges, final state, timings.
 
 use crate::build::{SceneError, SceneVisitor, build_simulation, dispatch};
-use crate::output::write_csv_frame;
+use crate::output::{Collection, write_csv_frame, write_vtp};
 use crate::scene::{OutputFormat, Scene};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
@@ -130,14 +130,40 @@ impl SceneVisitor for Runner<'_> {
             plugins: sim.plugin_names().iter().map(|s| s.to_string()).collect(),
             ..Default::default()
         };
-        let frames = self.opts.out_dir.as_ref().filter(|_| self.scene.output.format == OutputFormat::Csv);
+        let format = self.scene.output.format;
+        let frames = self.opts.out_dir.as_ref().filter(|_| format != OutputFormat::None);
         let interval = self.scene.output.interval;
         let mut next_frame = 0.0;
         let mut frame = 0usize;
-        let write = |sim: &sph_physics::Simulation<V, K>, frame: usize| -> Result<(), SceneError> {
+        let mut collection = Collection::default();
+        // walls are written once, unless one moves (then every frame holds them too)
+        let p = sim.particles();
+        let moving_walls = p.v()[n..].iter().any(|v| *v != V::ZERO);
+        let frame_range = if moving_walls { 0..p.len() } else { 0..n };
+        fn io(dir: &std::path::Path) -> impl Fn(std::io::Error) -> SceneError + '_ {
+            move |source| SceneError::Io { path: dir.display().to_string(), source }
+        }
+        if let Some(dir) = frames
+            && p.n_boundary() > 0
+        {
+            match format {
+                OutputFormat::Vtk => write_vtp(&dir.join("walls.vtp"), 0.0, p, n..p.len()),
+                _ => write_csv_frame(&dir.join("walls.csv"), 0.0, p, n..p.len()),
+            }
+            .map_err(io(dir))?;
+        }
+        let mut write = |sim: &sph_physics::Simulation<V, K>, frame: usize| -> Result<(), SceneError> {
             if let Some(dir) = frames {
-                write_csv_frame(dir, frame, sim.time(), sim.particles())
-                    .map_err(|source| SceneError::Io { path: dir.display().to_string(), source })?;
+                let (t, p) = (sim.time(), sim.particles());
+                match format {
+                    OutputFormat::Vtk => {
+                        let file = format!("frame_{frame:05}.vtp");
+                        write_vtp(&dir.join(&file), t, p, frame_range.clone())
+                            .and_then(|_| collection.push_and_write(&dir.join("run.pvd"), t, &file))
+                    }
+                    _ => write_csv_frame(&dir.join(format!("frame_{frame:05}.csv")), t, p, frame_range.clone()),
+                }
+                .map_err(io(dir))?;
             }
             Ok(())
         };

@@ -380,15 +380,19 @@ pub struct OutputSpec {
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { interval: default_interval(), format: OutputFormat::Csv }
+        Self { interval: default_interval(), format: OutputFormat::Vtk }
     }
 }
 
 /// Frame format.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum OutputFormat {
-    /// One CSV file per frame (id, position, velocity, density, pressure).
+    /// VTK XML PolyData frames (`frame_NNNNN.vtp`, every field in the store) and a `run.pvd`
+    /// collection with their times, for ParaView; walls once in `walls.vtp`.
     #[default]
+    Vtk,
+    /// One CSV file per frame (id, kind, position, velocity, density, pressure[, T]); walls once
+    /// in `walls.csv`.
     Csv,
     /// No frames.
     None,
