@@ -57,6 +57,9 @@ pub enum SceneError {
         /// The cause.
         source: SimError,
     },
+    /// A checkpoint cannot be written, read or applied.
+    #[error(transparent)]
+    Checkpoint(#[from] crate::checkpoint::CheckpointError),
 }
 
 /// Parses a scene from RON text; `path` names it in errors.

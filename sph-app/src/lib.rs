@@ -10,6 +10,7 @@
 //!   W and dW/dq at sample q, and the lattice Shepard error per h/dx.
 
 pub mod build;
+pub mod checkpoint;
 pub mod commands;
 pub mod output;
 pub mod runner;

@@ -1,11 +1,14 @@
 //! Runs a scene to its end time: frames, gauges, final state, timings.
 
 use crate::build::{SceneError, SceneVisitor, build_simulation, dispatch};
+use crate::checkpoint::{Checkpoint, RunnerState, save};
 use crate::output::{Collection, write_csv_frame, write_vtp};
 use crate::scene::{OutputFormat, Scene};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// One sample of the gauges recorded after every step.
@@ -61,12 +64,16 @@ pub struct RunResult {
     pub plugins: Vec<String>,
     /// Seconds per phase: neighbours, integration, then each plugin.
     pub phases: Vec<(String, f64)>,
+    /// Steps taken before this run started (a resumed run's checkpoint).
+    pub steps_before: u64,
+    /// Whether the run was stopped before its end time.
+    pub stopped: bool,
 }
 
 impl RunResult {
     /// Fluid particle-steps per second of stepping.
     pub fn particle_steps_per_s(&self) -> f64 {
-        self.fluid as f64 * self.steps as f64 / self.wall_s.max(1e-12)
+        self.fluid as f64 * (self.steps - self.steps_before) as f64 / self.wall_s.max(1e-12)
     }
 }
 
@@ -77,11 +84,19 @@ pub struct RunOptions {
     pub end_time: Option<f64>,
     /// Where frames go (none: no frames).
     pub out_dir: Option<PathBuf>,
-    /// Print a progress line every this many seconds of wall time (none: quiet).
-    pub progress_every_s: Option<f64>,
+    /// How to report progress.
+    pub progress: ProgressMode,
     /// Times (s, ascending) at which to record the fluid state; steps are shortened to land
     /// on them exactly.
     pub sample_times: Vec<f64>,
+    /// Write `checkpoint.bin` in the output folder every this many steps (and always at the
+    /// end of the run, or when stopped).
+    pub checkpoint_every: Option<u64>,
+    /// Continue from this checkpoint (its path, for errors) instead of t = 0.
+    pub resume: Option<(PathBuf, Checkpoint)>,
+    /// Set (e.g. by Ctrl-C) to stop after the current step, writing a final frame and a
+    /// checkpoint.
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 fn pad<V: SphVector>(v: V) -> [f64; 3] {
@@ -137,6 +152,17 @@ impl SceneVisitor for Runner<'_> {
         let mut frame = 0usize;
         let mut collection = Collection::default();
         // walls are written once, unless one moves (then every frame holds them too)
+        let scene_ron = ron::ser::to_string_pretty(self.scene, Default::default()).unwrap_or_default();
+        if let Some((path, ck)) = &self.opts.resume {
+            ck.apply_to(path, sim.particles_mut())?;
+            let (t, step, dt) = ck.clock();
+            sim.restore_clock(t, step, dt);
+            let r = &ck.header.runner;
+            frame = r.frame;
+            next_frame = f64::from_bits(r.next_frame_bits);
+            collection = Collection::from_entries(r.collection.iter().map(|(t, f)| (f64::from_bits(*t), f.clone())));
+            res.steps_before = step;
+        }
         let p = sim.particles();
         let moving_walls = p.v()[n..].iter().any(|v| *v != V::ZERO);
         let frame_range = if moving_walls { 0..p.len() } else { 0..n };
@@ -145,6 +171,7 @@ impl SceneVisitor for Runner<'_> {
         }
         if let Some(dir) = frames
             && p.n_boundary() > 0
+            && self.opts.resume.is_none()
         {
             match format {
                 OutputFormat::Vtk => write_vtp(&dir.join("walls.vtp"), 0.0, p, n..p.len()),
@@ -152,7 +179,10 @@ impl SceneVisitor for Runner<'_> {
             }
             .map_err(io(dir))?;
         }
-        let mut write = |sim: &sph_physics::Simulation<V, K>, frame: usize| -> Result<(), SceneError> {
+        let write = |sim: &sph_physics::Simulation<V, K>,
+                     frame: usize,
+                     collection: &mut Collection|
+         -> Result<(), SceneError> {
             if let Some(dir) = frames {
                 let (t, p) = (sim.time(), sim.particles());
                 match format {
@@ -167,13 +197,29 @@ impl SceneVisitor for Runner<'_> {
             }
             Ok(())
         };
+        let checkpoint = |sim: &sph_physics::Simulation<V, K>,
+                          frame: usize,
+                          next_frame: f64,
+                          collection: &Collection|
+         -> Result<(), SceneError> {
+            if let Some(dir) = &self.opts.out_dir {
+                let runner = RunnerState {
+                    frame,
+                    next_frame_bits: next_frame.to_bits(),
+                    collection: collection.entries().iter().map(|(t, f)| (t.to_bits(), f.clone())).collect(),
+                };
+                let clock = (sim.time(), sim.steps(), sim.dt());
+                save(&dir.join("checkpoint.bin"), &scene_ron, sim.particles(), clock, runner)?;
+            }
+            Ok(())
+        };
         let p = sim.particles();
-        res.gauges.push(gauges(0.0, &p.x()[..n], &p.v()[..n]));
+        res.gauges.push(gauges(sim.time(), &p.x()[..n], &p.v()[..n]));
         let start = Instant::now();
-        let mut last_report = start;
+        let mut progress = Progress::new(&self.opts.progress, sim.time(), end, n);
         while sim.time() < end - 1e-12 {
             if sim.time() >= next_frame - 1e-12 {
-                write(&sim, frame)?;
+                write(&sim, frame, &mut collection)?;
                 frame += 1;
                 next_frame += interval;
             }
@@ -189,23 +235,22 @@ impl SceneVisitor for Runner<'_> {
             }
             let p = sim.particles();
             res.gauges.push(gauges(sim.time(), &p.x()[..n], &p.v()[..n]));
-            if let Some(every) = self.opts.progress_every_s
-                && last_report.elapsed().as_secs_f64() >= every
+            progress.update(sim.time(), sim.steps(), sim.dt(), sim.steps() - res.steps_before, start);
+            if let Some(every) = self.opts.checkpoint_every
+                && every > 0
+                && sim.steps() % every == 0
             {
-                last_report = Instant::now();
-                let el = start.elapsed().as_secs_f64();
-                eprintln!(
-                    "t = {:.4}/{end} s, step {}, dt = {:.3e} s, {} particles, {:.3e} particle-steps/s, ETA {:.0} s",
-                    sim.time(),
-                    sim.steps(),
-                    sim.dt(),
-                    n,
-                    n as f64 * sim.steps() as f64 / el,
-                    el * (end - sim.time()) / sim.time().max(1e-12)
-                );
+                checkpoint(&sim, frame, next_frame, &collection)?;
+            }
+            if self.opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
+                res.stopped = sim.time() < end - 1e-12;
+                break;
             }
         }
-        write(&sim, frame)?;
+        progress.finish();
+        write(&sim, frame, &mut collection)?;
+        // the final frame keeps its number: a resumed run goes on with the next one
+        checkpoint(&sim, frame + 1, next_frame, &collection)?;
         res.wall_s = start.elapsed().as_secs_f64();
         res.steps = sim.steps();
         res.sim_time = sim.time();
@@ -217,6 +262,79 @@ impl SceneVisitor for Runner<'_> {
             vec![("neighbors".into(), t.neighbors.as_secs_f64()), ("integrate".into(), t.integrate.as_secs_f64())];
         res.phases.extend(sim.plugin_times().into_iter().map(|(n, d)| (n.to_string(), d.as_secs_f64())));
         Ok(res)
+    }
+}
+
+/// How a run reports progress.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum ProgressMode {
+    /// Nothing.
+    #[default]
+    Off,
+    /// A tracing `info` line every this many seconds of wall time (logs, pipes, `--quiet`).
+    Log(f64),
+    /// A progress bar on the terminal (indicatif): simulated time / end time, steps, dt,
+    /// particles, particle-steps per second, ETA.
+    Bar,
+}
+
+/// The progress reporter of one run.
+struct Progress {
+    mode: ProgressMode,
+    bar: Option<indicatif::ProgressBar>,
+    last: Instant,
+    t_start: f64,
+    end: f64,
+    n: usize,
+}
+
+impl Progress {
+    fn new(mode: &ProgressMode, t_start: f64, end: f64, n: usize) -> Self {
+        let bar = (*mode == ProgressMode::Bar).then(|| {
+            let bar = indicatif::ProgressBar::new(1000);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{bar:30.cyan/blue} {percent:>3}% {msg} ETA {eta}")
+                    .expect("a valid template"),
+            );
+            bar
+        });
+        Self { mode: mode.clone(), bar, last: Instant::now(), t_start, end, n }
+    }
+
+    fn update(&mut self, t: f64, step: u64, dt: f64, steps_here: u64, start: Instant) {
+        let every = match self.mode {
+            ProgressMode::Off => return,
+            ProgressMode::Log(s) => s,
+            ProgressMode::Bar => 0.1,
+        };
+        if self.last.elapsed().as_secs_f64() < every {
+            return;
+        }
+        self.last = Instant::now();
+        let el = start.elapsed().as_secs_f64().max(1e-9);
+        let pss = self.n as f64 * steps_here as f64 / el;
+        let msg = format!(
+            "t = {t:.4}/{} s, step {step}, dt = {dt:.2e} s, {} particles, {pss:.3e} particle-steps/s",
+            self.end, self.n
+        );
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(
+                    (1000.0 * (t - self.t_start) / (self.end - self.t_start).max(1e-300)).clamp(0.0, 1000.0) as u64,
+                );
+                bar.set_message(msg);
+            }
+            None => {
+                let eta = el * (self.end - t) / (t - self.t_start).max(1e-12);
+                tracing::info!("{msg}, ETA {eta:.0} s");
+            }
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
     }
 }
 

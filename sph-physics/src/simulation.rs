@@ -146,6 +146,18 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     pub fn particles(&self) -> &Particles<V> {
         &self.particles
     }
+    /// The particles, for changing the state between steps (restoring a checkpoint,
+    /// injecting fluid). The rates (`a`, `drho_dt`, …) are those of the last evaluation and
+    /// are used as they are by the next step's first kick, so a restored state must bring its
+    /// rates too; the fields' layout (which fields exist) must not change.
+    pub fn particles_mut(&mut self) -> &mut Particles<V> {
+        &mut self.particles
+    }
+    /// Sets the clock — time, steps taken, next time step — as when restoring a checkpoint
+    /// written after step `step`.
+    pub fn restore_clock(&mut self, time: f64, step: u64, dt: f64) {
+        (self.time, self.step, self.dt) = (time, step, dt);
+    }
     /// Simulated time (s).
     pub fn time(&self) -> f64 {
         self.time

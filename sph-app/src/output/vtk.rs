@@ -43,7 +43,7 @@ fn vector_array<V: SphVector>(name: &str, values: &[V]) -> Array {
 }
 
 fn scalar_array<R: Real>(name: &str, values: &[R]) -> Array {
-    let mut bytes = Vec::with_capacity(values.len() * std::mem::size_of::<R>());
+    let mut bytes = Vec::with_capacity(std::mem::size_of_val(values));
     real_bytes(values.iter().copied(), &mut bytes);
     Array { name: name.into(), vtk_type: vtk_real::<R>(), components: 1, bytes }
 }
@@ -82,7 +82,8 @@ pub fn write_vtp<V: SphVector>(path: &Path, time: f64, p: &Particles<V>, range: 
     }
     let points = vector_array("Points", &p.x()[range.clone()]);
     let ints = |f: &dyn Fn(usize) -> i64| (0..n).flat_map(|i| f(i).to_le_bytes()).collect::<Vec<u8>>();
-    let connectivity = Array { name: "connectivity".into(), vtk_type: "Int64", components: 1, bytes: ints(&|i| i as i64) };
+    let connectivity =
+        Array { name: "connectivity".into(), vtk_type: "Int64", components: 1, bytes: ints(&|i| i as i64) };
     let offsets = Array { name: "offsets".into(), vtk_type: "Int64", components: 1, bytes: ints(&|i| i as i64 + 1) };
 
     let mut xml = String::with_capacity(4096);
@@ -149,6 +150,14 @@ impl Collection {
         }
         s.push_str("  </Collection>\n</VTKFile>\n");
         write_atomic(path, s.as_bytes())
+    }
+    /// A collection that already lists `entries` (time, file), as when resuming a run.
+    pub fn from_entries(entries: impl Iterator<Item = (f64, String)>) -> Self {
+        Self { entries: entries.collect() }
+    }
+    /// The frames listed so far: (time, file).
+    pub fn entries(&self) -> &[(f64, String)] {
+        &self.entries
     }
     /// The frames listed so far.
     pub fn len(&self) -> usize {

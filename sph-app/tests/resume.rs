@@ -1,0 +1,120 @@
+//! Checkpoint and resume: a run stopped half way and resumed from its checkpoint ends in
+//! exactly (bit for bit) the state of the same run done in one go — positions, velocities,
+//! densities, pressures and temperatures, and the same number of steps. And `sph run`
+//! refuses to write into an existing run folder without `--force`.
+
+use sph_app::build::parse_scene;
+use sph_app::checkpoint;
+use sph_app::runner::{RunOptions, RunResult, run_scene};
+
+const SCENE: &str = r#"Scene(
+    name: "resume",
+    dimension: 2,
+    precision: F64,
+    spacing: 0.02,
+    kernel: WendlandC2,
+    h_over_dx: 1.5,
+    material: (rho0: 1000.0, c0: Some(15.0)),
+    fluid: [Block(lo: [0.0, 0.0], hi: [0.2, 0.3], temperature: Some(350.0))],
+    walls: [Tank(lo: [0.0, 0.0], hi: [0.6, 0.4], layers: 3, temperature: Some(300.0))],
+    physics: [
+        Continuity(diffusion: MolteniColagrossi(delta: 0.1)),
+        EquationOfState,
+        AdamiWall,
+        PressureForce,
+        ArtificialViscosity(alpha: 0.05),
+        BodyForce,
+        HeatConduction,
+    ],
+    integrator: PredictorCorrector,
+    end_time: 0.08,
+    output: (interval: 0.02, format: Vtk),
+)"#;
+
+fn dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("sph-resume-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(opts: RunOptions) -> RunResult {
+    let scene = parse_scene(SCENE, "resume.ron").unwrap_or_else(|e| panic!("{e}"));
+    run_scene(&scene, "resume.ron", &opts).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn a_resumed_run_ends_bit_identical_to_one_done_in_one_go() {
+    let (one, half) = (dir("one"), dir("half"));
+    let whole = run(RunOptions { out_dir: Some(one.clone()), ..Default::default() });
+    let first = run(RunOptions {
+        out_dir: Some(half.clone()),
+        end_time: Some(0.035),
+        checkpoint_every: Some(25),
+        ..Default::default()
+    });
+    assert!(
+        first.steps > 0 && first.steps < whole.steps,
+        "the first half took {} of {} steps",
+        first.steps,
+        whole.steps
+    );
+    let path = half.join("checkpoint.bin");
+    let ck = checkpoint::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(ck.clock().1, first.steps, "the final checkpoint is the state after the last step");
+    let second = run(RunOptions { out_dir: Some(half.clone()), resume: Some((path, ck)), ..Default::default() });
+    println!("one go: {} steps; resumed: {} + {} steps", whole.steps, first.steps, second.steps - second.steps_before);
+    assert_eq!(second.steps_before, first.steps, "the second run started from the checkpoint, not from t = 0");
+    assert_eq!(second.steps, whole.steps, "step count");
+    assert_eq!(second.sim_time.to_bits(), whole.sim_time.to_bits(), "end time");
+    let (a, b) = (&whole.final_state, &second.final_state);
+    assert_eq!(a.x, b.x, "positions");
+    assert_eq!(a.v, b.v, "velocities");
+    assert_eq!(a.rho, b.rho, "densities");
+    assert_eq!(a.p, b.p, "pressures");
+    assert!(!a.temperature.is_empty());
+    assert_eq!(a.temperature, b.temperature, "temperatures");
+    // the resumed run appended to the collection of the first half
+    let pvd = std::fs::read_to_string(half.join("run.pvd")).unwrap();
+    assert!(pvd.matches("<DataSet").count() > 4, "frames before and after the resume: {pvd}");
+    let _ = std::fs::remove_dir_all(&one);
+    let _ = std::fs::remove_dir_all(&half);
+}
+
+/// A checkpoint from another scene is refused with an error, not applied.
+#[test]
+fn a_checkpoint_of_another_scene_is_refused() {
+    let d = dir("other");
+    run(RunOptions { out_dir: Some(d.clone()), end_time: Some(0.001), ..Default::default() });
+    let path = d.join("checkpoint.bin");
+    let ck = checkpoint::load(&path).unwrap();
+    let other = parse_scene(&SCENE.replace("hi: [0.2, 0.3]", "hi: [0.2, 0.2]"), "other.ron").unwrap();
+    let err = run_scene(&other, "other.ron", &RunOptions { resume: Some((path, ck)), ..Default::default() })
+        .expect_err("a checkpoint of a different scene must not apply");
+    assert!(err.to_string().contains("does not match"), "{err}");
+    // a truncated file is not a checkpoint
+    let bytes = std::fs::read(d.join("checkpoint.bin")).unwrap();
+    std::fs::write(d.join("cut.bin"), &bytes[..bytes.len() / 2]).unwrap();
+    let err = checkpoint::load(&d.join("cut.bin")).expect_err("a truncated checkpoint");
+    assert!(err.to_string().contains("truncated"), "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn sph_run_refuses_an_existing_run_folder_without_force() {
+    let d = dir("force");
+    let scene = d.join("scene_in.ron");
+    std::fs::write(&scene, SCENE.replace("end_time: 0.08", "end_time: 0.001")).unwrap();
+    let out = d.join("out");
+    let args = |extra: &[&str]| {
+        let mut a = vec!["sph".to_string(), "run".into(), scene.display().to_string(), "--quiet".into()];
+        a.extend(["--out".into(), out.display().to_string()]);
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    assert_eq!(sph_app::main_with_args(args(&[])), std::process::ExitCode::SUCCESS);
+    assert!(out.join("run.json").exists() && out.join("checkpoint.bin").exists() && out.join("run.pvd").exists());
+    assert_eq!(sph_app::main_with_args(args(&[])), std::process::ExitCode::from(2), "second run without --force");
+    assert_eq!(sph_app::main_with_args(args(&["--force"])), std::process::ExitCode::SUCCESS);
+    let _ = std::fs::remove_dir_all(&d);
+}
