@@ -62,13 +62,28 @@ pub enum SceneError {
     Checkpoint(#[from] crate::checkpoint::CheckpointError),
 }
 
+/// RON's message, with "did you mean `…`?" for an unknown field or variant that is close
+/// (Levenshtein distance ≤ 1/3 of its length, at least 2) to a valid one.
+fn with_suggestion(code: &ron::Error) -> String {
+    let (found, expected): (&str, &[&str]) = match code {
+        ron::Error::NoSuchStructField { expected, found, .. } => (found, expected),
+        ron::Error::NoSuchEnumVariant { expected, found, .. } => (found, expected),
+        _ => return code.to_string(),
+    };
+    let best = expected.iter().map(|e| (strsim::levenshtein(found, e), *e)).min();
+    match best {
+        Some((d, name)) if d <= (found.chars().count() / 3).max(2) => format!("{code}; did you mean `{name}`?"),
+        _ => code.to_string(),
+    }
+}
+
 /// Parses a scene from RON text; `path` names it in errors.
 pub fn parse_scene(text: &str, path: &str) -> Result<Scene, SceneError> {
     let mut scene: Scene = ron::from_str(text).map_err(|e| SceneError::Parse {
         path: path.into(),
         line: e.span.start.line,
         column: e.span.start.col,
-        message: e.code.to_string(),
+        message: with_suggestion(&e.code),
     })?;
     if scene.name.is_empty() {
         scene.name = Path::new(path).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
@@ -305,6 +320,10 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
     if !(s.output.interval.is_finite() && s.output.interval > 0.0) {
         return bad("output.interval", format!("{} must be a positive time in s", s.output.interval));
     }
+    if !(s.output.probe_interval.is_finite() && s.output.probe_interval > 0.0) {
+        return bad("output.probe_interval", format!("{} must be a positive time in s", s.output.probe_interval));
+    }
+    crate::probes::check_probes(&s.probes, d, path)?;
     match s.time_step {
         sph_physics::TimeStepControl::Fixed(dt) if !(dt.is_finite() && dt > 0.0) => {
             return bad("time_step", format!("fixed step {dt} must be positive"));

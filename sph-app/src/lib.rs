@@ -3,7 +3,10 @@
 //! The `sph` program. The binary only calls [`main_with_args`]; everything lives in this
 //! library so that it is testable. Subcommands so far:
 //!
-//! - `sph run SCENE.ron [--out DIR] [--end-time T] [--threads N]`: runs a scene, writes frames.
+//! - `sph run SCENE.ron [--out DIR] [--force] [--end-time T] [--threads N] [--checkpoint-every N]`:
+//!   runs a scene, writes VTK frames, probes, checkpoints and `run.json`;
+//!   `sph run --resume OUT/checkpoint.bin` continues it bit-identically.
+//! - `sph check SCENE.ron`: checks a scene and sets it up without running a step.
 //! - `sph validate [CASE…] [--quick] [--format table|json]`: validation cases against their
 //!   references.
 //! - `sph kernels [--dim D] [--format table|csv]`: the kernel table — normalisation, support,
@@ -13,6 +16,7 @@ pub mod build;
 pub mod checkpoint;
 pub mod commands;
 pub mod output;
+pub mod probes;
 pub mod runner;
 pub mod scene;
 pub mod validate;
@@ -35,8 +39,10 @@ pub struct Cli {
 pub enum Command {
     /// Print every kernel's normalisation, sample values and lattice Shepard errors.
     Kernels(commands::kernels::KernelsArgs),
-    /// Run a scene.
+    /// Run a scene (or resume one from its checkpoint).
     Run(commands::run::RunArgs),
+    /// Parse, check and set up a scene without running it.
+    Check(commands::check::CheckArgs),
     /// Run validation cases against their references.
     Validate(commands::validate::ValidateArgs),
 }
@@ -58,6 +64,7 @@ where
     let result = match cli.command {
         Command::Kernels(args) => commands::kernels::run(&args, &mut std::io::stdout().lock()),
         Command::Run(args) => return ExitCode::from(commands::run::run(&args)),
+        Command::Check(args) => return ExitCode::from(commands::check::run(&args)),
         Command::Validate(args) => return ExitCode::from(commands::validate::run(&args)),
     };
     match result {

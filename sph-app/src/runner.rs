@@ -3,6 +3,7 @@
 use crate::build::{SceneError, SceneVisitor, build_simulation, dispatch};
 use crate::checkpoint::{Checkpoint, RunnerState, save};
 use crate::output::{Collection, write_csv_frame, write_vtp};
+use crate::probes::Probes;
 use crate::scene::{OutputFormat, Scene};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
@@ -68,6 +69,8 @@ pub struct RunResult {
     pub steps_before: u64,
     /// Whether the run was stopped before its end time.
     pub stopped: bool,
+    /// Each probe's CSV text (name, text), as written to `OUT/probes/NAME.csv`.
+    pub probes: Vec<(String, String)>,
 }
 
 impl RunResult {
@@ -213,6 +216,18 @@ impl SceneVisitor for Runner<'_> {
             }
             Ok(())
         };
+        let resume_time = self.opts.resume.as_ref().map(|(_, ck)| ck.clock().0);
+        let mut probes = Probes::new(
+            &self.scene.probes,
+            &sim,
+            self.opts.out_dir.as_deref(),
+            self.scene.output.probe_interval,
+            self.path,
+            resume_time,
+        )?;
+        if resume_time.is_none() {
+            probes.sample(&sim);
+        }
         let p = sim.particles();
         res.gauges.push(gauges(sim.time(), &p.x()[..n], &p.v()[..n]));
         let start = Instant::now();
@@ -220,6 +235,7 @@ impl SceneVisitor for Runner<'_> {
         while sim.time() < end - 1e-12 {
             if sim.time() >= next_frame - 1e-12 {
                 write(&sim, frame, &mut collection)?;
+                probes.flush()?;
                 frame += 1;
                 next_frame += interval;
             }
@@ -233,6 +249,7 @@ impl SceneVisitor for Runner<'_> {
             {
                 res.samples.push((sim.time(), state_of(sim.particles())));
             }
+            probes.sample_if_due(&sim);
             let p = sim.particles();
             res.gauges.push(gauges(sim.time(), &p.x()[..n], &p.v()[..n]));
             progress.update(sim.time(), sim.steps(), sim.dt(), sim.steps() - res.steps_before, start);
@@ -240,6 +257,7 @@ impl SceneVisitor for Runner<'_> {
                 && every > 0
                 && sim.steps() % every == 0
             {
+                probes.flush()?;
                 checkpoint(&sim, frame, next_frame, &collection)?;
             }
             if self.opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
@@ -249,6 +267,9 @@ impl SceneVisitor for Runner<'_> {
         }
         progress.finish();
         write(&sim, frame, &mut collection)?;
+        probes.flush()?;
+        res.probes =
+            self.scene.probes.iter().filter_map(|p| Some((p.name().to_string(), probes.csv(p.name())?))).collect();
         // the final frame keeps its number: a resumed run goes on with the next one
         checkpoint(&sim, frame + 1, next_frame, &collection)?;
         res.wall_s = start.elapsed().as_secs_f64();

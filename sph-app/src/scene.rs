@@ -111,6 +111,9 @@ pub struct Scene {
     /// Output frames.
     #[serde(default)]
     pub output: OutputSpec,
+    /// Probes: time series written to `OUT/probes/NAME.csv` (see [`crate::probes`]).
+    #[serde(default)]
+    pub probes: Vec<crate::probes::ProbeSpec>,
 }
 
 /// The bounding box of the run.
@@ -373,14 +376,21 @@ pub struct OutputSpec {
     /// Simulated time between frames (s, default 0.1).
     #[serde(default = "default_interval")]
     pub interval: f64,
-    /// Frame format (default Csv).
+    /// Frame format (default Vtk).
     #[serde(default)]
     pub format: OutputFormat,
+    /// Simulated time between probe samples (s, default 0.01).
+    #[serde(default = "default_probe_interval")]
+    pub probe_interval: f64,
+}
+
+fn default_probe_interval() -> f64 {
+    0.01
 }
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { interval: default_interval(), format: OutputFormat::Vtk }
+        Self { interval: default_interval(), format: OutputFormat::Vtk, probe_interval: default_probe_interval() }
     }
 }
 
