@@ -176,7 +176,10 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
         return bad("fluid", "no fluid block: a scene needs at least one".into());
     }
     for (i, f) in s.fluid.iter().enumerate() {
-        let FluidSpec::Block { lo, hi, velocity, flow, .. } = f;
+        let FluidSpec::Block { lo, hi, velocity, flow, shape, .. } = f;
+        if let Some(Err(e)) = shape.as_ref().map(|sh| sh.check(d)) {
+            return bad(&format!("fluid[{i}].shape"), e);
+        }
         if let Some(FlowProfile::TaylorGreen { u_max }) = flow {
             if d != 2 {
                 return bad(&format!("fluid[{i}].flow"), "TaylorGreen is a 2D flow; use dimension: 2".into());
@@ -224,7 +227,12 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
                 }
                 (lo, hi, velocity)
             }
-            WallSpec::Box { lo, hi, velocity, .. } => (lo, hi, velocity),
+            WallSpec::Box { lo, hi, velocity, shape, .. } => {
+                if let Some(Err(e)) = shape.as_ref().map(|sh| sh.check(d)) {
+                    return bad(&format!("walls[{i}].shape"), e);
+                }
+                (lo, hi, velocity)
+            }
         };
         if !vec_ok(lo) || !vec_ok(hi) || (0..d).any(|k| hi[k] <= lo[k]) {
             return bad(&format!("walls[{i}]"), format!("lo {lo:?}, hi {hi:?} must have {d} components with lo < hi"));
@@ -411,6 +419,7 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
             conductivity,
             heat_capacity,
             colour,
+            shape,
         } = f;
         let props = (
             temperature.unwrap_or(ms.temperature),
@@ -422,6 +431,9 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
         // the free surface is the block's face against gravity
         let top = if g[up_axis] <= 0.0 { hi[up_axis] } else { lo[up_axis] };
         lattice(lo, dx, &vec![0; d], &n, |x, _| {
+            if shape.as_ref().is_some_and(|s| !s.contains(&x)) {
+                return;
+            }
             let depth = (top - x[up_axis]).abs();
             let mut rho = if *hydrostatic && g_mag > 0.0 { mat.hydrostatic_density(g_mag, depth) } else { mat.rho0 };
             let mut v = v_uniform;
@@ -474,11 +486,14 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
                     }
                 });
             }
-            WallSpec::Box { lo, hi, velocity, temperature } => {
+            WallSpec::Box { lo, hi, velocity, temperature, shape } => {
                 let v = vec_of::<V>(velocity);
                 let props = wall_props(temperature);
                 let n: Vec<i64> = (0..d).map(|k| ((hi[k] - lo[k]) / dx).round().max(1.0) as i64).collect();
                 lattice(lo, dx, &vec![0; d], &n, |x, _| {
+                    if shape.as_ref().is_some_and(|s| !s.contains(&x)) {
+                        return;
+                    }
                     p.add_boundary(ParticleInit { x: vec_of(&x), v, m: mass, rho: V::Real::of(mat.rho0) });
                     thermal.push(props);
                 });

@@ -7,6 +7,7 @@
 //!   runs a scene, writes VTK frames, probes, checkpoints and `run.json`;
 //!   `sph run --resume OUT/checkpoint.bin` continues it bit-identically.
 //! - `sph check SCENE.ron`: checks a scene and sets it up without running a step.
+//! - `sph scene --example NAME`: prints a commented example scene (`--list` for the names).
 //! - `sph validate [CASE…] [--quick] [--format table|json]`: validation cases against their
 //!   references.
 //! - `sph kernels [--dim D] [--format table|csv]`: the kernel table — normalisation, support,
@@ -43,6 +44,8 @@ pub enum Command {
     Run(commands::run::RunArgs),
     /// Parse, check and set up a scene without running it.
     Check(commands::check::CheckArgs),
+    /// Print a commented example scene to start from.
+    Scene(commands::scene::SceneArgs),
     /// Run validation cases against their references.
     Validate(commands::validate::ValidateArgs),
 }
@@ -65,6 +68,7 @@ where
         Command::Kernels(args) => commands::kernels::run(&args, &mut std::io::stdout().lock()),
         Command::Run(args) => return ExitCode::from(commands::run::run(&args)),
         Command::Check(args) => return ExitCode::from(commands::check::run(&args)),
+        Command::Scene(args) => return ExitCode::from(commands::scene::run(&args)),
         Command::Validate(args) => return ExitCode::from(commands::validate::run(&args)),
     };
     match result {

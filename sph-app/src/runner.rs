@@ -95,6 +95,9 @@ pub struct RunOptions {
     /// Write `checkpoint.bin` in the output folder every this many steps (and always at the
     /// end of the run, or when stopped).
     pub checkpoint_every: Option<u64>,
+    /// Also write `checkpoint.bin` whenever this many seconds of wall time passed since the
+    /// last one.
+    pub checkpoint_every_s: Option<f64>,
     /// Continue from this checkpoint (its path, for errors) instead of t = 0.
     pub resume: Option<(PathBuf, Checkpoint)>,
     /// Set (e.g. by Ctrl-C) to stop after the current step, writing a final frame and a
@@ -231,6 +234,7 @@ impl SceneVisitor for Runner<'_> {
         let p = sim.particles();
         res.gauges.push(gauges(sim.time(), &p.x()[..n], &p.v()[..n]));
         let start = Instant::now();
+        let mut last_checkpoint = start;
         let mut progress = Progress::new(&self.opts.progress, sim.time(), end, n);
         while sim.time() < end - 1e-12 {
             if sim.time() >= next_frame - 1e-12 {
@@ -253,12 +257,12 @@ impl SceneVisitor for Runner<'_> {
             let p = sim.particles();
             res.gauges.push(gauges(sim.time(), &p.x()[..n], &p.v()[..n]));
             progress.update(sim.time(), sim.steps(), sim.dt(), sim.steps() - res.steps_before, start);
-            if let Some(every) = self.opts.checkpoint_every
-                && every > 0
-                && sim.steps() % every == 0
-            {
+            let by_steps = self.opts.checkpoint_every.is_some_and(|every| every > 0 && sim.steps() % every == 0);
+            let by_time = self.opts.checkpoint_every_s.is_some_and(|s| last_checkpoint.elapsed().as_secs_f64() >= s);
+            if by_steps || by_time {
                 probes.flush()?;
                 checkpoint(&sim, frame, next_frame, &collection)?;
+                last_checkpoint = Instant::now();
             }
             if self.opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
                 res.stopped = sim.time() < end - 1e-12;

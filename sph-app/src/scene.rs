@@ -222,7 +222,93 @@ pub enum FluidSpec {
         /// Colour (phase indicator) of this block for surface tension (default 0).
         #[serde(default)]
         colour: f64,
+        /// Keep only the lattice points inside this shape (a ball, a cylinder, …; default:
+        /// the whole box).
+        #[serde(default)]
+        shape: Option<Shape>,
     },
+}
+
+/// A shape that selects the lattice points of a fluid block or a wall box:
+/// `Block(lo, hi, shape: Some(Sphere(center: [0.5, 0.5], radius: 0.2)))`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Shape {
+    /// `|x − center| ≤ radius`: a disc in 2D, a ball in 3D.
+    Sphere {
+        /// Centre (m).
+        center: Vec<f64>,
+        /// Radius (m).
+        radius: f64,
+    },
+    /// Within `radius` of the line through `center` along the coordinate axis `axis`
+    /// (0 = x, 1 = y, 2 = z): a cylinder in 3D, a strip in 2D.
+    Cylinder {
+        /// A point on the axis (m).
+        center: Vec<f64>,
+        /// The axis (0, 1 or 2).
+        axis: usize,
+        /// Radius (m).
+        radius: f64,
+    },
+    /// `inner ≤ |x − center| ≤ outer`: a spherical (circular) shell, e.g. a round container.
+    Shell {
+        /// Centre (m).
+        center: Vec<f64>,
+        /// Inner radius (m).
+        inner: f64,
+        /// Outer radius (m).
+        outer: f64,
+    },
+    /// The points not in the shape (a cavity in a block).
+    Outside(std::boxed::Box<Shape>),
+}
+
+impl Shape {
+    /// Whether the point `x` is in the shape.
+    pub fn contains(&self, x: &[f64]) -> bool {
+        let dist = |c: &[f64], skip: Option<usize>| {
+            x.iter()
+                .zip(c)
+                .enumerate()
+                .filter(|(k, _)| Some(*k) != skip)
+                .map(|(_, (a, b))| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        match self {
+            Shape::Sphere { center, radius } => dist(center, None) <= *radius,
+            Shape::Cylinder { center, axis, radius } => dist(center, Some(*axis)) <= *radius,
+            Shape::Shell { center, inner, outer } => (*inner..=*outer).contains(&dist(center, None)),
+            Shape::Outside(s) => !s.contains(x),
+        }
+    }
+
+    /// Checks the shape for a `d`-dimensional scene: the message says what is wrong.
+    pub fn check(&self, d: usize) -> Result<(), String> {
+        let point = |c: &Vec<f64>| c.len() == d && c.iter().all(|v| v.is_finite());
+        let positive = |r: f64| r.is_finite() && r > 0.0;
+        match self {
+            Shape::Sphere { center, radius } if !(point(center) && positive(*radius)) => Err(format!(
+                "Sphere needs a centre of {d} finite coordinates and a radius > 0, got {center:?}, {radius}"
+            )),
+            Shape::Cylinder { center, axis, radius } if !(point(center) && positive(*radius) && *axis < d) => {
+                Err(format!(
+                    "Cylinder needs a centre of {d} coordinates, an axis 0..{} and a radius > 0, got {center:?}, {axis}, {radius}",
+                    d - 1
+                ))
+            }
+            Shape::Shell { center, inner, outer }
+                if !(point(center) && inner.is_finite() && *inner >= 0.0 && positive(*outer) && inner < outer) =>
+            {
+                Err(format!(
+                    "Shell needs a centre of {d} coordinates and 0 ≤ inner < outer, got {center:?}, {inner}, {outer}"
+                ))
+            }
+            Shape::Outside(s) => s.check(d),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// An analytic initial flow for a fluid block.
@@ -278,7 +364,8 @@ pub enum WallSpec {
         #[serde(default)]
         temperature: Option<f64>,
     },
-    /// A solid box `[lo, hi]` of wall particles.
+    /// A solid box `[lo, hi]` of wall particles (or the part of it inside `shape`: a ball
+    /// obstacle, a cylinder, a round container as a `Shell`).
     Box {
         /// Lower corner (m).
         lo: Vec<f64>,
@@ -290,6 +377,9 @@ pub enum WallSpec {
         /// A fixed wall temperature (K) conducting with the material's k; none: adiabatic.
         #[serde(default)]
         temperature: Option<f64>,
+        /// Keep only the lattice points inside this shape (default: the whole box).
+        #[serde(default)]
+        shape: Option<Shape>,
     },
 }
 

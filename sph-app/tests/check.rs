@@ -38,3 +38,12 @@ fn a_near_miss_field_name_gets_a_suggestion() {
         sph_app::build::parse_scene(&GOOD.replace("WendlandC2", "WendlandC3"), "typo.ron").unwrap_err().to_string();
     assert!(err.contains("did you mean `WendlandC2`?"), "{err}");
 }
+
+#[test]
+fn every_example_scene_checks_and_an_unknown_one_is_refused() {
+    for (name, _, text) in sph_app::commands::scene::EXAMPLES {
+        sph_app::build::parse_scene(text, name).unwrap_or_else(|e| panic!("example {name}: {e}"));
+    }
+    assert_eq!(sph_app::main_with_args(["sph", "scene", "--example", "dam-break-2d"]), ExitCode::SUCCESS);
+    assert_eq!(sph_app::main_with_args(["sph", "scene", "--example", "dam-brake"]), ExitCode::from(2));
+}

@@ -3,4 +3,5 @@
 pub mod check;
 pub mod kernels;
 pub mod run;
+pub mod scene;
 pub mod validate;

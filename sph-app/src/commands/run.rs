@@ -33,6 +33,9 @@ pub struct RunArgs {
     /// Write `checkpoint.bin` every N steps (one is always written at the end or on Ctrl-C).
     #[arg(long)]
     pub checkpoint_every: Option<u64>,
+    /// Also write `checkpoint.bin` every S seconds of wall time.
+    #[arg(long)]
+    pub checkpoint_every_s: Option<f64>,
     /// Continue a run from its checkpoint, bit-identically to a run done in one go.
     #[arg(long, conflicts_with = "scene")]
     pub resume: Option<PathBuf>,
@@ -141,6 +144,7 @@ pub fn run(args: &RunArgs) -> u8 {
         out_dir: Some(out.clone()),
         progress,
         checkpoint_every: args.checkpoint_every,
+        checkpoint_every_s: args.checkpoint_every_s,
         resume,
         stop: Some(stop),
         ..Default::default()
