@@ -88,6 +88,25 @@ pub fn parse_scene(text: &str, path: &str) -> Result<Scene, SceneError> {
     if scene.name.is_empty() {
         scene.name = Path::new(path).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     }
+    // point files are relative to the scene file
+    let base = Path::new(path).parent().filter(|b| !b.as_os_str().is_empty());
+    let resolve = |file: &mut String| {
+        if let Some(b) = base
+            && Path::new(file.as_str()).is_relative()
+        {
+            *file = b.join(file.as_str()).display().to_string();
+        }
+    };
+    for f in &mut scene.fluid {
+        if let FluidSpec::Points { file, .. } = f {
+            resolve(file);
+        }
+    }
+    for w in &mut scene.walls {
+        if let WallSpec::Points { file, .. } = w {
+            resolve(file);
+        }
+    }
     check_scene(&scene, path)?;
     Ok(scene)
 }
@@ -161,7 +180,7 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
         return bad("material.temperature", format!("{} must be a finite temperature", m.temperature));
     }
     for (i, f) in s.fluid.iter().enumerate() {
-        let FluidSpec::Block { temperature, conductivity, heat_capacity, .. } = f;
+        let (temperature, conductivity, heat_capacity) = f.thermal();
         if temperature.is_some_and(|t| !t.is_finite()) {
             return bad(&format!("fluid[{i}].temperature"), "must be a finite temperature".into());
         }
@@ -176,7 +195,18 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
         return bad("fluid", "no fluid block: a scene needs at least one".into());
     }
     for (i, f) in s.fluid.iter().enumerate() {
-        let FluidSpec::Block { lo, hi, velocity, flow, shape, .. } = f;
+        let (lo, hi, velocity, flow, shape) = match f {
+            FluidSpec::Block { lo, hi, velocity, flow, shape, .. } => (lo, hi, velocity, flow, shape),
+            FluidSpec::Points { file, velocity, .. } => {
+                if let Err(e) = crate::points::read_points(file, d) {
+                    return bad(&format!("fluid[{i}].file"), e);
+                }
+                if !velocity.is_empty() && !vec_ok(velocity) {
+                    return bad(&format!("fluid[{i}].velocity"), format!("needs {d} components"));
+                }
+                continue;
+            }
+        };
         if let Some(Err(e)) = shape.as_ref().map(|sh| sh.check(d)) {
             return bad(&format!("fluid[{i}].shape"), e);
         }
@@ -232,6 +262,15 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
                     return bad(&format!("walls[{i}].shape"), e);
                 }
                 (lo, hi, velocity)
+            }
+            WallSpec::Points { file, velocity, .. } => {
+                if let Err(e) = crate::points::read_points(file, d) {
+                    return bad(&format!("walls[{i}].file"), e);
+                }
+                if !velocity.is_empty() && !vec_ok(velocity) {
+                    return bad(&format!("walls[{i}].velocity"), format!("needs {d} components"));
+                }
+                continue;
             }
         };
         if !vec_ok(lo) || !vec_ok(hi) || (0..d).any(|k| hi[k] <= lo[k]) {
@@ -408,6 +447,21 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
     let mut thermal: Vec<(f64, f64, f64)> = Vec::new();
     let mut colours: Vec<f64> = Vec::new();
     for f in &scene.fluid {
+        if let FluidSpec::Points { file, velocity, temperature, conductivity, heat_capacity, colour } = f {
+            let props = (
+                temperature.unwrap_or(ms.temperature),
+                conductivity.unwrap_or(ms.conductivity),
+                heat_capacity.unwrap_or(ms.heat_capacity),
+            );
+            let v = vec_of::<V>(velocity);
+            // checked by check_scene
+            for x in crate::points::read_points(file, d).unwrap_or_default() {
+                p.add_fluid(ParticleInit { x: vec_of(&x), v, m: mass, rho: V::Real::of(mat.rho0) });
+                thermal.push(props);
+                colours.push(*colour);
+            }
+            continue;
+        }
         let FluidSpec::Block {
             lo,
             hi,
@@ -420,7 +474,10 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
             heat_capacity,
             colour,
             shape,
-        } = f;
+        } = f
+        else {
+            continue; // point files were added above
+        };
         let props = (
             temperature.unwrap_or(ms.temperature),
             conductivity.unwrap_or(ms.conductivity),
@@ -485,6 +542,14 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
                         thermal.push(props);
                     }
                 });
+            }
+            WallSpec::Points { file, velocity, temperature } => {
+                let v = vec_of::<V>(velocity);
+                let props = wall_props(temperature);
+                for x in crate::points::read_points(file, d).unwrap_or_default() {
+                    p.add_boundary(ParticleInit { x: vec_of(&x), v, m: mass, rho: V::Real::of(mat.rho0) });
+                    thermal.push(props);
+                }
             }
             WallSpec::Box { lo, hi, velocity, temperature, shape } => {
                 let v = vec_of::<V>(velocity);

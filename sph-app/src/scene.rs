@@ -227,6 +227,39 @@ pub enum FluidSpec {
         #[serde(default)]
         shape: Option<Shape>,
     },
+    /// One particle at each point of a CSV file (see [`crate::points`]; a relative path is
+    /// relative to the scene file), of volume `dx^d` and the material's density.
+    Points {
+        /// The point file.
+        file: String,
+        /// Initial velocity (m/s, default 0).
+        #[serde(default)]
+        velocity: Vec<f64>,
+        /// Initial temperature (K; default the material's).
+        #[serde(default)]
+        temperature: Option<f64>,
+        /// Thermal conductivity (default the material's).
+        #[serde(default)]
+        conductivity: Option<f64>,
+        /// Heat capacity (default the material's).
+        #[serde(default)]
+        heat_capacity: Option<f64>,
+        /// Colour (phase indicator, default 0).
+        #[serde(default)]
+        colour: f64,
+    },
+}
+
+impl FluidSpec {
+    /// The block's optional thermal properties: (temperature, conductivity, heat capacity).
+    pub fn thermal(&self) -> (Option<f64>, Option<f64>, Option<f64>) {
+        match self {
+            FluidSpec::Block { temperature, conductivity, heat_capacity, .. }
+            | FluidSpec::Points { temperature, conductivity, heat_capacity, .. } => {
+                (*temperature, *conductivity, *heat_capacity)
+            }
+        }
+    }
 }
 
 /// A shape that selects the lattice points of a fluid block or a wall box:
@@ -380,6 +413,18 @@ pub enum WallSpec {
         /// Keep only the lattice points inside this shape (default: the whole box).
         #[serde(default)]
         shape: Option<Shape>,
+    },
+    /// One wall particle at each point of a CSV file (see [`crate::points`]; relative to the
+    /// scene file). Give at least as many layers as the kernel support needs.
+    Points {
+        /// The point file.
+        file: String,
+        /// Prescribed velocity (m/s, default 0).
+        #[serde(default)]
+        velocity: Vec<f64>,
+        /// A fixed wall temperature (K); none: adiabatic.
+        #[serde(default)]
+        temperature: Option<f64>,
     },
 }
 

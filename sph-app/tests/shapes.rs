@@ -103,3 +103,46 @@ fn a_bad_shape_is_refused() {
     let err = parse_scene(&text, "bad.ron").unwrap_err().to_string();
     assert!(err.contains("fluid[0].shape") && err.contains("Sphere needs"), "{err}");
 }
+
+/// Point files: a scene whose fluid and walls come from CSV files holding exactly the points
+/// of a block and a tank runs bit-identically to the scene with the block and the tank
+/// (the points are written with Rust's shortest round-trip formatting, so they parse back
+/// exactly; a relative file name is found beside the scene file).
+#[test]
+fn point_files_reproduce_a_block_and_a_tank() {
+    let dir = std::env::temp_dir().join(format!("sph-points-scene-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = scene(
+        2,
+        "Block(lo: [0.0, 0.0], hi: [0.2, 0.2], hydrostatic: false)",
+        "Tank(lo: [0.0, 0.0], hi: [0.4, 0.3], layers: 3, open_top: true)",
+        0.05,
+    );
+    let s = parse_scene(&base, "base.ron").unwrap_or_else(|e| panic!("{e}"));
+    let p = particles_of::<glam::DVec2>(&s);
+    let n = p.n_fluid();
+    let csv = |range: std::ops::Range<usize>| {
+        let mut t = String::from("# written by the test\nx,y\n");
+        for x in &p.x()[range] {
+            t.push_str(&format!("{},{}\n", x.x, x.y));
+        }
+        t
+    };
+    std::fs::write(dir.join("fluid.csv"), csv(0..n)).unwrap();
+    std::fs::write(dir.join("walls.csv"), csv(n..p.len())).unwrap();
+    let from_files = scene(2, r#"Points(file: "fluid.csv")"#, r#"Points(file: "walls.csv")"#, 0.05);
+    let scene_file = dir.join("from_files.ron");
+    std::fs::write(&scene_file, &from_files).unwrap();
+    let f = sph_app::build::load_scene(&scene_file).unwrap_or_else(|e| panic!("{e}"));
+    let a = run_scene(&s, "base.ron", &RunOptions::default()).unwrap();
+    let b = run_scene(&f, "from_files.ron", &RunOptions::default()).unwrap();
+    assert_eq!((a.fluid, a.boundary), (b.fluid, b.boundary));
+    assert!(a.steps > 10);
+    assert_eq!(a.final_state.x, b.final_state.x, "positions after {} steps", a.steps);
+    assert_eq!(a.final_state.p, b.final_state.p);
+    // a bad point file is a located error
+    std::fs::write(dir.join("fluid.csv"), "x,y\n0.1,0.1\n0.2,zero\n").unwrap();
+    let err = sph_app::build::load_scene(&scene_file).unwrap_err().to_string();
+    assert!(err.contains("fluid[0].file") && err.contains("fluid.csv:3: `zero` is not a number"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

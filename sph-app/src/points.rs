@@ -1,0 +1,89 @@
+//! Particles from a point file: CSV with one point per line.
+//!
+//! Lines starting with `#` and blank lines are skipped. The first other line may be a
+//! header naming the columns; the coordinates are then the columns `x`, `y` (and `z` in 3D),
+//! wherever they are, and other columns are ignored. Without a header the first `d` columns
+//! are the coordinates. Each point becomes one particle of volume `dx^d` (the scene's
+//! spacing), so the points should lie on a lattice of that spacing, or close to one.
+
+/// Reads the points of `file` for a `d`-dimensional scene. The error names the file and the
+/// line, and says what was expected.
+pub fn read_points(file: &str, d: usize) -> Result<Vec<Vec<f64>>, String> {
+    let text = std::fs::read_to_string(file).map_err(|e| format!("{file}: {e}"))?;
+    let axes = ["x", "y", "z"];
+    let mut columns: Option<Vec<usize>> = None;
+    let mut points = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if columns.is_none() && points.is_empty() && cells.iter().any(|c| c.parse::<f64>().is_err()) {
+            // a header: find x, y[, z]
+            let found: Option<Vec<usize>> =
+                axes[..d].iter().map(|a| cells.iter().position(|c| c.eq_ignore_ascii_case(a))).collect();
+            match found {
+                Some(cols) => {
+                    columns = Some(cols);
+                    continue;
+                }
+                None => {
+                    return Err(format!(
+                        "{file}:{}: the header `{line}` must name the columns {}",
+                        k + 1,
+                        axes[..d].join(", ")
+                    ));
+                }
+            }
+        }
+        let cols = columns.clone().unwrap_or_else(|| (0..d).collect());
+        let mut x = Vec::with_capacity(d);
+        for &c in &cols {
+            let cell = cells
+                .get(c)
+                .ok_or_else(|| format!("{file}:{}: needs at least {} columns, got {}", k + 1, c + 1, cells.len()))?;
+            let v: f64 = cell.parse().map_err(|_| format!("{file}:{}: `{cell}` is not a number", k + 1))?;
+            if !v.is_finite() {
+                return Err(format!("{file}:{}: coordinate `{cell}` is not finite", k + 1));
+            }
+            x.push(v);
+        }
+        points.push(x);
+    }
+    if points.is_empty() {
+        return Err(format!("{file}: no points"));
+    }
+    Ok(points)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn file(name: &str, text: &str) -> String {
+        let path = std::env::temp_dir().join(format!("sph-points-{}-{name}", std::process::id()));
+        std::fs::write(&path, text).unwrap();
+        path.display().to_string()
+    }
+
+    #[test]
+    fn points_are_read_by_header_or_position() {
+        let f = file("h.csv", "# a comment\nid,y,x,T\n1,0.5,0.25,300\n2,0.75,0.5,300\n");
+        assert_eq!(read_points(&f, 2).unwrap(), vec![vec![0.25, 0.5], vec![0.5, 0.75]]);
+        let f = file("n.csv", "0.1,0.2,0.3\n\n0.4,0.5,0.6\n");
+        assert_eq!(read_points(&f, 3).unwrap(), vec![vec![0.1, 0.2, 0.3], vec![0.4, 0.5, 0.6]]);
+    }
+
+    #[test]
+    fn bad_point_files_name_the_line() {
+        let f = file("bad.csv", "x,y\n0.1,0.2\n0.3,oops\n");
+        let e = read_points(&f, 2).unwrap_err();
+        assert!(e.ends_with(":3: `oops` is not a number"), "{e}");
+        let f = file("short.csv", "0.1\n");
+        assert!(read_points(&f, 2).unwrap_err().contains(":1: needs at least 2 columns"));
+        let f = file("hdr.csv", "a,b\n1,2\n");
+        assert!(read_points(&f, 2).unwrap_err().contains("must name the columns x, y"));
+        assert!(read_points("/nonexistent/points.csv", 2).is_err());
+    }
+}
