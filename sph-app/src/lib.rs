@@ -17,6 +17,7 @@ pub mod build;
 pub mod checkpoint;
 pub mod commands;
 pub mod output;
+pub mod plot;
 pub mod points;
 pub mod probes;
 pub mod runner;

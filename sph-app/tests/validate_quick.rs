@@ -15,6 +15,7 @@ const QUICK: CaseOptions = CaseOptions {
     kernel: None,
     shifting: None,
     surface_tension: None,
+    plots: false,
 };
 
 #[test]
@@ -134,4 +135,21 @@ fn laplace_droplet_3d_quick() {
     println!("{r:?}");
     assert_eq!(r.mass_error, 0.0);
     assert!(r.pass, "laplace-droplet-3d quick: error {} (tolerance {}), details {:?}", r.error, r.tolerance, r.details);
+}
+
+/// `sph validate --plots`: the Poiseuille case brings one plot, four sampled SPH profiles each
+/// beside its series solution, and it draws as a PNG.
+#[test]
+fn poiseuille_quick_plots_its_profiles() {
+    let case = cases().into_iter().find(|c| c.name == "poiseuille-2d").unwrap();
+    let r = run_case(&case, &CaseOptions { plots: true, ..QUICK }).unwrap();
+    assert_eq!(r.plots.len(), 1);
+    let plot = &r.plots[0];
+    assert_eq!(plot.series.len(), 8, "{:?}", plot.series.iter().map(|s| &s.name).collect::<Vec<_>>());
+    assert!(plot.series.iter().all(|s| !s.points.is_empty()));
+    let dir = std::env::temp_dir().join(format!("sph-plots-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = sph_app::plot::draw(plot, &dir).unwrap_or_else(|e| panic!("{e}"));
+    assert!(std::fs::metadata(&path).unwrap().len() > 10_000);
+    let _ = std::fs::remove_dir_all(&dir);
 }

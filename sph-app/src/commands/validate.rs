@@ -41,6 +41,9 @@ pub struct ValidateArgs {
     /// comparison of the models.
     #[arg(long, value_enum)]
     pub surface_tension: Option<SurfaceTensionChoice>,
+    /// Draw each case against its reference as PNG files in this folder.
+    #[arg(long)]
+    pub plots: Option<std::path::PathBuf>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -80,10 +83,23 @@ pub fn run(args: &ValidateArgs) -> u8 {
                 kernel: args.kernel,
                 shifting: args.shifting,
                 surface_tension: args.surface_tension,
+                plots: args.plots.is_some(),
             },
         ) {
             Ok(r) => {
                 ok &= r.pass;
+                if let Some(dir) = &args.plots {
+                    let _ = std::fs::create_dir_all(dir);
+                    for plot in &r.plots {
+                        match crate::plot::draw(plot, dir) {
+                            Ok(path) => eprintln!("plot: {}", path.display()),
+                            Err(e) => {
+                                eprintln!("error: {e}");
+                                ok = false;
+                            }
+                        }
+                    }
+                }
                 match args.format {
                     Format::Json => println!("{}", serde_json::to_string(&r).unwrap_or_default()),
                     Format::Table => {

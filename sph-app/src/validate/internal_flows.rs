@@ -38,7 +38,7 @@ fn profile_error(s: &FinalState, exact: impl Fn(f64) -> f64) -> f64 {
     (num / den).sqrt()
 }
 
-const POISEUILLE: (f64, f64, f64) = (1e-3, 1e-6, 2e-4); // L, ν, F of the shipped scene
+pub(super) const POISEUILLE: (f64, f64, f64) = (1e-3, 1e-6, 2e-4); // L, ν, F of the shipped scene
 pub(super) const POISEUILLE_TIMES: [f64; 4] = [0.0225, 0.045, 0.1125, 0.225];
 
 /// Poiseuille: the steady profile at t_end (the slowest mode has decayed to e^(−π²νt/L²)),

@@ -3,6 +3,7 @@
 mod free_surface;
 mod heat;
 mod internal_flows;
+mod plots;
 mod surface;
 
 use crate::build::{SceneError, check_scene, parse_scene};
@@ -82,6 +83,9 @@ pub struct Report {
     pub details: Vec<String>,
     /// Wall time per phase (neighbours, integration, each plugin), s.
     pub phases: Vec<(String, f64)>,
+    /// The case's plots against its reference (with [`CaseOptions::plots`]).
+    #[serde(skip)]
+    pub plots: Vec<crate::plot::Plot>,
 }
 
 /// Every validation case.
@@ -197,6 +201,8 @@ pub struct CaseOptions {
     pub shifting: Option<ShiftingChoice>,
     /// Surface-tension model override (cases that have surface tension).
     pub surface_tension: Option<SurfaceTensionChoice>,
+    /// Also make the case's plots against its reference ([`Report::plots`]).
+    pub plots: bool,
 }
 
 /// Replaces the scene's shifting / transport-velocity plugin by `choice`, placed where the
@@ -275,6 +281,7 @@ pub fn run_case(case: &Case, opts: &CaseOptions) -> Result<Report, SceneError> {
         particle_steps_per_s: r.particle_steps_per_s(),
         checks: ev.checks,
         details: ev.details,
-        phases: r.phases,
+        phases: r.phases.clone(),
+        plots: if opts.plots { plots::plots(case.name, &r) } else { Vec::new() },
     })
 }
