@@ -110,6 +110,25 @@ pub fn plots(case: &str, r: &RunResult) -> Vec<Plot> {
                 series,
             }]
         }
+        "taylor-green-2d" => {
+            // U = 1, L = 1, Re = 100: max|u| = e^(−8π² t/Re)
+            let b = -8.0 * std::f64::consts::PI.powi(2) / 100.0;
+            let end = r.gauges.last().map_or(0.0, |g| g.time);
+            vec![Plot {
+                file: case.into(),
+                title: "taylor-green-2d: decay of the largest speed at Re = 100".into(),
+                x_label: "t (s)".into(),
+                y_label: "max |u| / U".into(),
+                series: vec![
+                    line("SPH", r.gauges.iter().map(|g| (g.time, g.max_speed)).collect(), 0),
+                    line(
+                        "e^(−8π²t/Re)",
+                        (0..=100).map(|i| end * i as f64 / 100.0).map(|t| (t, (b * t).exp())).collect(),
+                        1,
+                    ),
+                ],
+            }]
+        }
         "laplace-droplet-2d" | "laplace-droplet-3d" => {
             let inside: Vec<usize> =
                 (0..s.x.len()).filter(|&i| s.colour.get(i).copied().unwrap_or(0.0) > 0.5).collect();
