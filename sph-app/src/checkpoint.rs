@@ -99,6 +99,12 @@ pub struct Checkpoint {
     values: Vec<f64>,
 }
 
+/// The f64 words per particle after the ids: x, v, a (d each), m, ρ, p, the scalars, the
+/// vectors (d each).
+fn floats_per_particle(dim: usize, scalars: usize, vectors: usize) -> usize {
+    3 * dim + 3 + scalars + dim * vectors
+}
+
 fn push_vectors<V: SphVector>(out: &mut Vec<u8>, v: &[V]) {
     for x in v {
         for k in 0..V::DIM {
@@ -136,7 +142,7 @@ pub fn save<V: SphVector>(
         runner,
     };
     let json = serde_json::to_vec(&header).expect("the header serialises");
-    let per_particle = 8 * (1 + 3 * V::DIM + 3 + header.scalars.len() + V::DIM * header.vectors.len());
+    let per_particle = 8 * (1 + floats_per_particle(V::DIM, header.scalars.len(), header.vectors.len()));
     let mut out = Vec::with_capacity(16 + json.len() + per_particle * p.len());
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&(json.len() as u64).to_le_bytes());
@@ -171,7 +177,7 @@ pub fn load(path: &Path) -> Result<Checkpoint, CheckpointError> {
     let body = 16usize.checked_add(len).filter(|&e| e <= bytes.len()).ok_or_else(|| bad("header cut short"))?;
     let header: Header = serde_json::from_slice(&bytes[16..body]).map_err(|e| bad(&format!("header: {e}")))?;
     let words = &bytes[body..];
-    let floats = header.n * (3 * header.dim + 3 + header.scalars.len() + header.dim * header.vectors.len());
+    let floats = header.n * floats_per_particle(header.dim, header.scalars.len(), header.vectors.len());
     if words.len() != 8 * (header.n + floats) {
         return Err(bad(&format!("{} data bytes, expected {}", words.len(), 8 * (header.n + floats))));
     }

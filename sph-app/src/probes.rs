@@ -107,17 +107,17 @@ pub fn check_probes(probes: &[ProbeSpec], dim: usize, path: &str) -> Result<(), 
         }
         let point = |v: &Vec<f64>, n: usize| v.len() == n && v.iter().all(|x| x.is_finite());
         match p {
-            Self_::Point { at, .. } if !point(at, dim) => {
+            ProbeSpec::Point { at, .. } if !point(at, dim) => {
                 return bad(i, "at", format!("{at:?} must be {dim} finite coordinates"));
             }
-            Self_::Line { from, .. } if !point(from, dim) => {
+            ProbeSpec::Line { from, .. } if !point(from, dim) => {
                 return bad(i, "from", format!("{from:?} must be {dim} finite coordinates"));
             }
-            Self_::Line { to, .. } if !point(to, dim) => {
+            ProbeSpec::Line { to, .. } if !point(to, dim) => {
                 return bad(i, "to", format!("{to:?} must be {dim} finite coordinates"));
             }
-            Self_::Line { points, .. } if *points < 2 => return bad(i, "points", format!("{points} must be ≥ 2")),
-            Self_::WaterHeight { at, .. } if !point(at, dim - 1) => {
+            ProbeSpec::Line { points, .. } if *points < 2 => return bad(i, "points", format!("{points} must be ≥ 2")),
+            ProbeSpec::WaterHeight { at, .. } if !point(at, dim - 1) => {
                 return bad(i, "at", format!("{at:?} must be {} finite horizontal coordinates", dim - 1));
             }
             _ => {}
@@ -125,8 +125,6 @@ pub fn check_probes(probes: &[ProbeSpec], dim: usize, path: &str) -> Result<(), 
     }
     Ok(())
 }
-
-use ProbeSpec as Self_;
 
 /// One interpolated quantity: a named column and where its value comes from.
 #[derive(Clone, Debug)]
@@ -173,14 +171,13 @@ fn columns<V: SphVector>(
     Ok(out)
 }
 
-/// The Shepard-normalised kernel interpolation of `cols` at `at`, or NaN without fluid within
-/// the support.
-fn interpolate<V: SphVector, K: Kernel>(
+/// `(Σ_b V_b W, Σ_b V_b W A_b for each column)` over the fluid neighbours of the point `at`.
+fn kernel_sums<V: SphVector, K: Kernel>(
     sim: &Simulation<V, K>,
     at: V,
     cols: &[(String, Source)],
     buf: &mut Vec<Neighbor<V>>,
-) -> Vec<f64> {
+) -> (f64, Vec<f64>) {
     let p = sim.particles();
     let n = p.n_fluid();
     sim.search().neighbors_of_point(at, p.x(), buf);
@@ -201,6 +198,18 @@ fn interpolate<V: SphVector, K: Kernel>(
             *s += wv * value;
         }
     }
+    (norm, sum)
+}
+
+/// The Shepard-normalised kernel interpolation of `cols` at `at`, or NaN without fluid within
+/// the support.
+fn interpolate<V: SphVector, K: Kernel>(
+    sim: &Simulation<V, K>,
+    at: V,
+    cols: &[(String, Source)],
+    buf: &mut Vec<Neighbor<V>>,
+) -> Vec<f64> {
+    let (norm, sum) = kernel_sums(sim, at, cols, buf);
     if norm > 0.0 { sum.iter().map(|s| s / norm).collect() } else { vec![f64::NAN; cols.len()] }
 }
 
@@ -396,13 +405,7 @@ fn water_height<V: SphVector, K: Kernel>(sim: &Simulation<V, K>, at: &[f64], buf
     while z <= hi + 2.0 * h {
         let mut c: Vec<f64> = at.to_vec();
         c.push(z);
-        sim.search().neighbors_of_point(vec_of::<V>(&c), p.x(), buf);
-        let sum: f64 = buf
-            .iter()
-            .filter(|nb| (nb.j as usize) < n)
-            .map(|nb| (p.m()[nb.j as usize] / p.rho()[nb.j as usize] * sim.kernel().w(nb.r)).as_f64())
-            .sum();
-        if sum >= 0.5 {
+        if kernel_sums(sim, vec_of::<V>(&c), &[], buf).0 >= 0.5 {
             best = z;
         }
         z += step;

@@ -23,12 +23,10 @@ struct Array {
 }
 
 fn real_bytes<R: Real>(values: impl Iterator<Item = R>, out: &mut Vec<u8>) {
-    for v in values {
-        if R::NAME == "f32" {
-            out.extend_from_slice(&(v.as_f64() as f32).to_le_bytes());
-        } else {
-            out.extend_from_slice(&v.as_f64().to_le_bytes());
-        }
+    if R::NAME == "f32" {
+        values.for_each(|v| out.extend_from_slice(&(v.as_f64() as f32).to_le_bytes()));
+    } else {
+        values.for_each(|v| out.extend_from_slice(&v.as_f64().to_le_bytes()));
     }
 }
 
