@@ -227,8 +227,9 @@ pub enum FluidSpec {
         #[serde(default)]
         shape: Option<Shape>,
     },
-    /// One particle at each point of a CSV file (see [`crate::points`]; a relative path is
-    /// relative to the scene file), of volume `dx^d` and the material's density.
+    /// One particle at each point of a point file: CSV, VTK XML (`.vtp`, `.vtu`) or legacy
+    /// VTK (`.vtk`) (see [`crate::points`]; a relative path is relative to the scene file),
+    /// of volume `dx^d` and the material's density.
     Points {
         /// The point file.
         file: String,
@@ -414,8 +415,8 @@ pub enum WallSpec {
         #[serde(default)]
         shape: Option<Shape>,
     },
-    /// One wall particle at each point of a CSV file (see [`crate::points`]; relative to the
-    /// scene file). Give at least as many layers as the kernel support needs.
+    /// One wall particle at each point of a CSV or VTK point file (see [`crate::points`];
+    /// relative to the scene file). Give at least as many layers as the kernel support needs.
     Points {
         /// The point file.
         file: String,

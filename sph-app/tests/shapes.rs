@@ -104,8 +104,8 @@ fn a_bad_shape_is_refused() {
     assert!(err.contains("fluid[0].shape") && err.contains("Sphere needs"), "{err}");
 }
 
-/// Point files: a scene whose fluid and walls come from CSV files holding exactly the points
-/// of a block and a tank runs bit-identically to the scene with the block and the tank
+/// Point files: a scene whose fluid and walls come from CSV files, or from `.vtp` files,
+/// holding exactly the points of a block and a tank runs bit-identically to the scene with the block and the tank
 /// (the points are written with Rust's shortest round-trip formatting, so they parse back
 /// exactly; a relative file name is found beside the scene file).
 #[test]
@@ -140,6 +140,15 @@ fn point_files_reproduce_a_block_and_a_tank() {
     assert!(a.steps > 10);
     assert_eq!(a.final_state.x, b.final_state.x, "positions after {} steps", a.steps);
     assert_eq!(a.final_state.p, b.final_state.p);
+    // the same points as VTK frames written by `sph` itself (raw appended Float64)
+    sph_app::output::write_vtp(&dir.join("fluid.vtp"), 0.0, &p, 0..n).unwrap();
+    sph_app::output::write_vtp(&dir.join("walls.vtp"), 0.0, &p, n..p.len()).unwrap();
+    let vtk_scene = dir.join("from_vtk.ron");
+    std::fs::write(&vtk_scene, scene(2, r#"Points(file: "fluid.vtp")"#, r#"Points(file: "walls.vtp")"#, 0.05)).unwrap();
+    let v = sph_app::build::load_scene(&vtk_scene).unwrap_or_else(|e| panic!("{e}"));
+    let c = run_scene(&v, "from_vtk.ron", &RunOptions::default()).unwrap();
+    assert_eq!((a.fluid, a.boundary), (c.fluid, c.boundary));
+    assert_eq!(a.final_state.x, c.final_state.x, "VTK points: positions after {} steps", a.steps);
     // a bad point file is a located error
     std::fs::write(dir.join("fluid.csv"), "x,y\n0.1,0.1\n0.2,zero\n").unwrap();
     let err = sph_app::build::load_scene(&scene_file).unwrap_err().to_string();

@@ -1,4 +1,4 @@
-//! Particles from a point file: CSV with one point per line.
+//! Points from a CSV file, one point per line.
 //!
 //! Lines starting with `#` and blank lines are skipped. The first other line may be a
 //! header naming the columns; the coordinates are then the columns `x`, `y` (and `z` in 3D),
@@ -6,9 +6,9 @@
 //! are the coordinates. Each point becomes one particle of volume `dx^d` (the scene's
 //! spacing), so the points should lie on a lattice of that spacing, or close to one.
 
-/// Reads the points of `file` for a `d`-dimensional scene. The error names the file and the
-/// line, and says what was expected.
-pub fn read_points(file: &str, d: usize) -> Result<Vec<Vec<f64>>, String> {
+/// Reads the points of the CSV file `file` for a `d`-dimensional scene. The error names the
+/// file and the line, and says what was expected.
+pub fn read_csv(file: &str, d: usize) -> Result<Vec<Vec<f64>>, String> {
     let text = std::fs::read_to_string(file).map_err(|e| format!("{file}: {e}"))?;
     let axes = ["x", "y", "z"];
     let mut columns: Option<Vec<usize>> = None;
@@ -70,20 +70,20 @@ mod tests {
     #[test]
     fn points_are_read_by_header_or_position() {
         let f = file("h.csv", "# a comment\nid,y,x,T\n1,0.5,0.25,300\n2,0.75,0.5,300\n");
-        assert_eq!(read_points(&f, 2).unwrap(), vec![vec![0.25, 0.5], vec![0.5, 0.75]]);
+        assert_eq!(read_csv(&f, 2).unwrap(), vec![vec![0.25, 0.5], vec![0.5, 0.75]]);
         let f = file("n.csv", "0.1,0.2,0.3\n\n0.4,0.5,0.6\n");
-        assert_eq!(read_points(&f, 3).unwrap(), vec![vec![0.1, 0.2, 0.3], vec![0.4, 0.5, 0.6]]);
+        assert_eq!(read_csv(&f, 3).unwrap(), vec![vec![0.1, 0.2, 0.3], vec![0.4, 0.5, 0.6]]);
     }
 
     #[test]
     fn bad_point_files_name_the_line() {
         let f = file("bad.csv", "x,y\n0.1,0.2\n0.3,oops\n");
-        let e = read_points(&f, 2).unwrap_err();
+        let e = read_csv(&f, 2).unwrap_err();
         assert!(e.ends_with(":3: `oops` is not a number"), "{e}");
         let f = file("short.csv", "0.1\n");
-        assert!(read_points(&f, 2).unwrap_err().contains(":1: needs at least 2 columns"));
+        assert!(read_csv(&f, 2).unwrap_err().contains(":1: needs at least 2 columns"));
         let f = file("hdr.csv", "a,b\n1,2\n");
-        assert!(read_points(&f, 2).unwrap_err().contains("must name the columns x, y"));
-        assert!(read_points("/nonexistent/points.csv", 2).is_err());
+        assert!(read_csv(&f, 2).unwrap_err().contains("must name the columns x, y"));
+        assert!(read_csv("/nonexistent/points.csv", 2).is_err());
     }
 }
