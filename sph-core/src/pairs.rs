@@ -6,9 +6,11 @@ use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
 use sph_neighbors::{Neighbor, NeighborSearch};
 
-/// Which neighbours a loop visits. Neighbour lists are sorted by id and boundary ids sort
-/// after fluid ids ([`crate::BOUNDARY_ID_BIT`]), so each subset is one contiguous part of the
-/// list: choosing a subset costs one binary search per particle, not a test per neighbour.
+/// Which neighbours a loop visits. The fluid are the indices `0..n_fluid` and the walls the
+/// rest, so a subset is an index range that the search applies to each candidate before the
+/// distance test and the sort ([`NeighborSearch::neighbors_in`]); boundary ids sort after
+/// fluid ids ([`crate::BOUNDARY_ID_BIT`]), so a subset's list is the matching part of the
+/// full one, in the same order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Sources {
     /// Fluid and boundary neighbours.
@@ -119,15 +121,15 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         self.search
     }
 
-    /// The part of a sorted neighbour list that `sources` selects.
+    /// Writes the neighbours of `a` that `sources` selects into `buf`, in id order: the
+    /// fluid are the indices `0..n_fluid`, the walls the rest, and the search drops the
+    /// others before testing distances.
     #[inline(always)]
-    fn select<'n>(&self, nbrs: &'n [Neighbor<V>], sources: Sources) -> &'n [Neighbor<V>] {
+    fn query(&self, a: usize, sources: Sources, buf: &mut Vec<Neighbor<V>>) {
         match sources {
-            Sources::All => nbrs,
-            Sources::Fluid | Sources::Boundary => {
-                let split = nbrs.partition_point(|n| (n.j as usize) < self.n_fluid);
-                if sources == Sources::Fluid { &nbrs[..split] } else { &nbrs[split..] }
-            }
+            Sources::All => self.search.neighbors(a, self.x, buf),
+            Sources::Fluid => self.search.neighbors_in(a, self.x, 0..self.n_fluid, buf),
+            Sources::Boundary => self.search.neighbors_in(a, self.x, self.n_fluid..self.x.len(), buf),
         }
     }
 
@@ -208,9 +210,9 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
             || Vec::with_capacity(64),
             |buf, (k, o)| {
                 let a = first + k;
-                self.search.neighbors(a, self.x, buf);
+                self.query(a, sources, buf);
                 let mut acc = start(a, o);
-                for n in self.select(buf, sources) {
+                for n in buf.iter() {
                     let pair = Pair { a, b: n.j as usize, r_ab: n.r_ab, r: n.r, kernel: &self.kernel };
                     body(&mut acc, &pair);
                 }

@@ -1,7 +1,7 @@
 //! [`BruteForce`]: the O(N²) oracle every strategy is tested against.
 
 use crate::domain::check_search_radius;
-use crate::search::{sort_by_key, within};
+use crate::search::{OrderKeys, within};
 use crate::{Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
 use sph_kernels::prelude::*;
 
@@ -11,14 +11,14 @@ use sph_kernels::prelude::*;
 pub struct BruteForce<V: SphVector> {
     radius: V::Real,
     domain: Option<Domain<V>>,
-    ids: Vec<u64>,
+    ids: OrderKeys,
 }
 
 impl<V: SphVector> BruteForce<V> {
     /// A brute-force search with the given radius and optional (periodic) domain.
     pub fn new(radius: V::Real, domain: Option<Domain<V>>) -> Result<Self, NeighborError> {
         check_search_radius(radius.as_f64(), domain.as_ref())?;
-        Ok(Self { radius, domain, ids: Vec::new() })
+        Ok(Self { radius, domain, ids: OrderKeys::default() })
     }
 }
 
@@ -31,8 +31,7 @@ impl<V: SphVector> NeighborSearch<V> for BruteForce<V> {
     }
     fn update(&mut self, x: &[V], ids: &[u64]) -> Result<UpdateInfo, NeighborError> {
         check_positions(x, ids, self.domain.as_ref())?;
-        self.ids.clear();
-        self.ids.extend_from_slice(ids);
+        self.ids.set(ids);
         Ok(UpdateInfo { rebuilt: true })
     }
     fn neighbors(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>) {
@@ -46,10 +45,10 @@ impl<V: SphVector> NeighborSearch<V> for BruteForce<V> {
             let d = self.domain.map_or(p - xb, |dom| dom.min_image(p - xb));
             out.extend(within(j as u32, d, r2));
         }
-        sort_by_key(out, &self.ids);
+        self.ids.sort(out);
     }
     fn memory_bytes(&self) -> usize {
-        self.ids.capacity() * 8
+        self.ids.memory_bytes()
     }
     fn domain(&self) -> Option<Domain<V>> {
         self.domain

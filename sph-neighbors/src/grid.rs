@@ -1,7 +1,7 @@
 //! [`CellGrid`]: a uniform cell list built by a counting sort each update.
 
 use crate::domain::check_search_radius;
-use crate::search::{sort_by_key, within};
+use crate::search::{OrderKeys, within};
 use crate::{Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
@@ -39,7 +39,7 @@ pub struct CellGrid<V: SphVector> {
     cell_start: Vec<u32>,
     order: Vec<u32>,
     pos: Vec<V>,
-    ids: Vec<u64>,
+    ids: OrderKeys,
     cell_of: Vec<u32>,
     cursor: Vec<u32>,
 }
@@ -65,7 +65,7 @@ impl<V: SphVector> CellGrid<V> {
             cell_start: Vec::new(),
             order: Vec::new(),
             pos: Vec::new(),
-            ids: Vec::new(),
+            ids: OrderKeys::default(),
             cell_of: Vec::new(),
             cursor: Vec::new(),
         })
@@ -249,8 +249,33 @@ impl<V: SphVector> CellGrid<V> {
         self.domain
     }
 
+    /// The particles within the radius of `p` whose index passes `keep`, sorted by id:
+    /// candidates from the 3^d stencil, tested by index first (cheap), then by distance.
+    #[inline(always)]
+    fn query(&self, p: V, out: &mut Vec<Neighbor<V>>, keep: impl Fn(u32) -> bool) {
+        out.clear();
+        let p = self.domain.map_or(p, |d| d.wrap(p));
+        let r2 = self.radius * self.radius;
+        let periodic = self.domain.is_some_and(|d| d.any_periodic());
+        self.for_each_run(p, |range| {
+            let (pos, order) = (&self.pos[range.clone()], &self.order[range]);
+            if periodic {
+                out.extend(
+                    pos.iter()
+                        .zip(order)
+                        .filter_map(|(&xb, &j)| if keep(j) { within(j, self.min_image(p - xb), r2) } else { None }),
+                );
+            } else {
+                out.extend(
+                    pos.iter().zip(order).filter_map(|(&xb, &j)| if keep(j) { within(j, p - xb, r2) } else { None }),
+                );
+            }
+        });
+        self.ids.sort(out);
+    }
+
     /// The ordering keys given to the last update, by particle index.
-    pub(crate) fn ids(&self) -> &[u64] {
+    pub(crate) fn keys(&self) -> &OrderKeys {
         &self.ids
     }
 
@@ -286,8 +311,7 @@ impl<V: SphVector> CellGrid<V> {
             self.pos[slot] = x[i];
         }
         self.cell_of = cell_of;
-        self.ids.clear();
-        self.ids.extend_from_slice(ids);
+        self.ids.set(ids);
     }
 }
 
@@ -304,28 +328,20 @@ impl<V: SphVector> NeighborSearch<V> for CellGrid<V> {
         Ok(UpdateInfo { rebuilt: true })
     }
     fn neighbors(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>) {
-        self.neighbors_of_point(x[a], x, out);
+        self.query(x[a], out, |_| true);
+    }
+    fn neighbors_in(&self, a: usize, x: &[V], subset: std::ops::Range<usize>, out: &mut Vec<Neighbor<V>>) {
+        let (lo, hi) = (subset.start as u32, subset.end.min(u32::MAX as usize) as u32);
+        self.query(x[a], out, |j| j >= lo && j < hi);
     }
     fn neighbors_of_point(&self, p: V, _x: &[V], out: &mut Vec<Neighbor<V>>) {
-        out.clear();
-        let p = self.domain.map_or(p, |d| d.wrap(p));
-        let r2 = self.radius * self.radius;
-        let periodic = self.domain.is_some_and(|d| d.any_periodic());
-        self.for_each_run(p, |range| {
-            let (pos, order) = (&self.pos[range.clone()], &self.order[range]);
-            if periodic {
-                out.extend(pos.iter().zip(order).filter_map(|(&xb, &j)| within(j, self.min_image(p - xb), r2)));
-            } else {
-                out.extend(pos.iter().zip(order).filter_map(|(&xb, &j)| within(j, p - xb, r2)));
-            }
-        });
-        sort_by_key(out, &self.ids);
+        self.query(p, out, |_| true);
     }
     fn memory_bytes(&self) -> usize {
         self.cell_start.capacity() * 4
             + self.order.capacity() * 4
             + self.pos.capacity() * std::mem::size_of::<V>()
-            + self.ids.capacity() * 8
+            + self.ids.memory_bytes()
             + self.cell_of.capacity() * 4
             + self.cursor.capacity() * 4
     }

@@ -1,7 +1,7 @@
 //! [`KdTree`]: an R*-tree (rstar) bulk-loaded at each update, queried by radius.
 
 use crate::domain::check_search_radius;
-use crate::search::{sort_by_key, within};
+use crate::search::{OrderKeys, within};
 use crate::{Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
 use rstar::RTree;
 use rstar::primitives::GeomWithData;
@@ -33,7 +33,7 @@ pub struct KdTree<V: SphVector> {
     radius: V::Real,
     domain: Option<Domain<V>>,
     tree: RTree<Point>,
-    ids: Vec<u64>,
+    ids: OrderKeys,
     points: usize,
 }
 
@@ -41,7 +41,7 @@ impl<V: SphVector> KdTree<V> {
     /// A tree for search radius `radius` over an optional (periodic) domain.
     pub fn new(radius: V::Real, domain: Option<Domain<V>>) -> Result<Self, NeighborError> {
         check_search_radius(radius.as_f64(), domain.as_ref())?;
-        Ok(Self { radius, domain, tree: RTree::new(), ids: Vec::new(), points: 0 })
+        Ok(Self { radius, domain, tree: RTree::new(), ids: OrderKeys::default(), points: 0 })
     }
 }
 
@@ -60,8 +60,7 @@ impl<V: SphVector> NeighborSearch<V> for KdTree<V> {
         check_positions(x, ids, self.domain.as_ref())?;
         let pts: Vec<Point> = x.iter().enumerate().map(|(i, &p)| Point::new(to3(p), i as u32)).collect();
         self.tree = RTree::bulk_load(pts);
-        self.ids.clear();
-        self.ids.extend_from_slice(ids);
+        self.ids.set(ids);
         self.points = x.len();
         Ok(UpdateInfo { rebuilt: true })
     }
@@ -108,14 +107,14 @@ impl<V: SphVector> NeighborSearch<V> for KdTree<V> {
                 }
             }
         }
-        sort_by_key(out, &self.ids);
+        self.ids.sort(out);
         out.dedup_by_key(|n| n.j);
     }
     fn memory_bytes(&self) -> usize {
         // rstar does not report its allocation; estimate the leaves (point + index) plus
         // inner nodes (~1/6 of the leaves at the default fan-out of 6).
         let leaf = std::mem::size_of::<Point>() + 8;
-        self.points * leaf * 7 / 6 + self.ids.capacity() * 8
+        self.points * leaf * 7 / 6 + self.ids.memory_bytes()
     }
     fn domain(&self) -> Option<Domain<V>> {
         self.domain

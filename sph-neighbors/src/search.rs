@@ -3,6 +3,7 @@
 use crate::{Domain, NeighborError};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
+use std::ops::Range;
 
 /// One neighbour `b` of a particle (or point) `a`: its index, the minimum-image displacement
 /// `r_ab = r_a − r_b` and the distance `r = |r_ab|` (`r <` the search radius).
@@ -50,6 +51,15 @@ pub trait NeighborSearch<V: SphVector>: Send + Sync {
     fn update(&mut self, x: &[V], ids: &[u64]) -> Result<UpdateInfo, NeighborError>;
     /// Writes the neighbours of particle `a` (itself included), sorted by id, into `out`.
     fn neighbors(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>);
+    /// Writes the neighbours of particle `a` whose index lies in `subset` (the fluid
+    /// `0..n_fluid`, or the walls after it), sorted by id, into `out`: the same list as
+    /// [`NeighborSearch::neighbors`] with the others left out. Strategies override it to
+    /// drop the others before the distance test and the sort, which makes a wall particle far
+    /// from the fluid nearly free in a loop over its fluid neighbours.
+    fn neighbors_in(&self, a: usize, x: &[V], subset: Range<usize>, out: &mut Vec<Neighbor<V>>) {
+        self.neighbors(a, x, out);
+        out.retain(|n| subset.contains(&(n.j as usize)));
+    }
     /// Writes the particles within the radius of an arbitrary point `p` (probes, other
     /// particle sets), sorted by id, into `out`; `r_ab = p − r_b`.
     fn neighbors_of_point(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>);
@@ -132,10 +142,40 @@ pub fn neighbor_stats<V: SphVector, S: NeighborSearch<V> + ?Sized>(search: &S, x
     }
 }
 
-/// Sorts a neighbour buffer by the ordering keys (`ids[j]`, unique, so the order is total).
-#[inline]
-pub(crate) fn sort_by_key<V: SphVector>(out: &mut [Neighbor<V>], ids: &[u64]) {
-    out.sort_unstable_by_key(|n| ids[n.j as usize]);
+/// The ordering keys of the last update (`ids[b]`, unique), and whether they ascend with the
+/// index: then the index itself orders the list and the sort needs no key lookup (the usual
+/// case until particles are reordered in memory).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct OrderKeys {
+    ids: Vec<u64>,
+    ascending: bool,
+}
+
+impl OrderKeys {
+    /// Keeps a copy of `ids` (reusing the allocation) and notes whether they ascend.
+    pub(crate) fn set(&mut self, ids: &[u64]) {
+        self.ids.clear();
+        self.ids.extend_from_slice(ids);
+        self.ascending = ids.par_windows(2).with_min_len(4096).all(|w| w[0] < w[1]);
+    }
+    /// The keys.
+    pub(crate) fn ids(&self) -> &[u64] {
+        &self.ids
+    }
+    /// Heap bytes held.
+    pub(crate) fn memory_bytes(&self) -> usize {
+        self.ids.capacity() * 8
+    }
+    /// Sorts a neighbour buffer by key (the keys are unique, so the order is total and the
+    /// same as sorting by `ids[j]` in every case).
+    #[inline]
+    pub(crate) fn sort<V: SphVector>(&self, out: &mut [Neighbor<V>]) {
+        if self.ascending {
+            out.sort_unstable_by_key(|n| n.j);
+        } else {
+            out.sort_unstable_by_key(|n| self.ids[n.j as usize]);
+        }
+    }
 }
 
 /// Returns the neighbour record for `b` at displacement `d` if `|d|² < radius²`.

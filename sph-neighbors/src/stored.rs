@@ -1,6 +1,6 @@
 //! [`StoredList`]: explicit per-particle neighbour lists (CSR) with a skin, reused for k steps.
 
-use crate::search::{sort_by_key, within};
+use crate::search::within;
 use crate::{CellGrid, Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
@@ -94,11 +94,25 @@ impl<V: SphVector> StoredList<V> {
         self.blocks.iter().map(|b| b.list.len()).sum()
     }
 
+    /// The stored candidates of `a` that pass `keep` and are within the radius now, in the
+    /// stored (id) order.
+    #[inline(always)]
+    fn copy_list(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>, keep: impl Fn(u32) -> bool) {
+        out.clear();
+        let r2 = self.radius * self.radius;
+        let p = x[a];
+        let block = &self.blocks[a / BLOCK];
+        let k = a % BLOCK;
+        for &j in block.list[block.offsets[k] as usize..block.offsets[k + 1] as usize].iter().filter(|j| keep(**j)) {
+            out.extend(within(j, self.grid.min_image(p - x[j as usize]), r2));
+        }
+    }
+
     fn needs_rebuild(&self, x: &[V], ids: &[u64]) -> bool {
         if !self.built || self.updates_since_build >= self.rebuild_every || x.len() != self.x_built.len() {
             return true;
         }
-        if ids != self.grid.ids() {
+        if ids != self.grid.keys().ids() {
             return true; // reordered or relabelled: indices mean other particles now
         }
         // half the skin, less a margin for rounding in the distance tests
@@ -115,6 +129,7 @@ impl<V: SphVector> StoredList<V> {
         self.grid.rebuild_checked(x, ids);
         let outer2 = self.grid.radius() * self.grid.radius();
         let grid = &self.grid;
+        let keys = grid.keys();
         self.blocks.resize_with(x.len().div_ceil(BLOCK), CsrBlock::default);
         self.blocks.par_iter_mut().enumerate().for_each_init(
             || Vec::with_capacity(64),
@@ -125,7 +140,7 @@ impl<V: SphVector> StoredList<V> {
                 for p in &x[c * BLOCK..((c + 1) * BLOCK).min(x.len())] {
                     buf.clear();
                     grid.for_each_candidate(*p, |j, xb| buf.extend(within(j, grid.min_image(*p - xb), outer2)));
-                    sort_by_key(buf, ids);
+                    keys.sort(buf);
                     block.list.extend(buf.iter().map(|n| n.j));
                     block.offsets.push(block.list.len() as u32);
                 }
@@ -157,14 +172,11 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
         }
     }
     fn neighbors(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>) {
-        out.clear();
-        let r2 = self.radius * self.radius;
-        let p = x[a];
-        let block = &self.blocks[a / BLOCK];
-        let k = a % BLOCK;
-        for &j in &block.list[block.offsets[k] as usize..block.offsets[k + 1] as usize] {
-            out.extend(within(j, self.grid.min_image(p - x[j as usize]), r2));
-        }
+        self.copy_list(a, x, out, |_| true);
+    }
+    fn neighbors_in(&self, a: usize, x: &[V], subset: std::ops::Range<usize>, out: &mut Vec<Neighbor<V>>) {
+        let (lo, hi) = (subset.start as u32, subset.end.min(u32::MAX as usize) as u32);
+        self.copy_list(a, x, out, |j| j >= lo && j < hi);
     }
     fn neighbors_of_point(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>) {
         // Candidates come from the grid of the last build at the enlarged radius: a particle
@@ -173,7 +185,7 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
         let r2 = self.radius * self.radius;
         let p = self.grid.domain().map_or(p, |d| d.wrap(p));
         self.grid.for_each_candidate(p, |j, _| out.extend(within(j, self.grid.min_image(p - x[j as usize]), r2)));
-        sort_by_key(out, self.grid.ids());
+        self.grid.keys().sort(out);
     }
     fn memory_bytes(&self) -> usize {
         self.grid.memory_bytes()
