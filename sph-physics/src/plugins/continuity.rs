@@ -119,11 +119,8 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity {
         let coef = V::Real::of(self.diffusion.delta() * mat.c0) * h;
         let eta2 = V::Real::of(0.01) * h * h;
         let two = V::Real::of(2.0);
-        let rho0 = V::Real::of(mat.rho0);
         let g = ctx.gravity;
-        let (b_tait, inv_gamma) = (V::Real::of(mat.tait_b()), V::Real::of(1.0 / mat.gamma));
-        let c2 = V::Real::of(mat.c0 * mat.c0);
-        let tait = matches!(mat.eos, crate::EosKind::Tait);
+        let hydrostatic = HydrostaticDensity::new(mat);
         let diffusion = self.diffusion;
         // one sweep: the continuity term over every neighbour, the diffusion over fluid ones
         nh.accumulate_pairs(0..n, Sources::All, drho, |acc, p| {
@@ -145,16 +142,104 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity {
                 DensityDiffusion::Fourtakas { .. } => {
                     // hydrostatic density difference ρ^H_b − ρ^H_a for the depth difference
                     // ĝ·(r_b − r_a), consistent with the equation of state
-                    let gz = g.dot(-p.r_ab);
-                    let rho_h = if tait {
-                        rho0 * ((V::Real::one() + rho0 * gz / b_tait).max(V::Real::of(1e-6)).powf(inv_gamma)
-                            - V::Real::one())
-                    } else {
-                        rho0 * gz / c2
-                    };
+                    let rho_h = hydrostatic.difference(g.dot(-p.r_ab));
                     *acc += coef * (rho[p.b] - rho[p.a] - rho_h) * w;
                 }
             }
         });
+    }
+}
+
+/// The hydrostatic density difference `ρ^H_ba` of Fourtakas et al. 2019 (eq. 12) for a depth
+/// difference `g·(r_b − r_a)`, consistent with the equation of state: Tait,
+/// `ρ^H = ρ0 ((1 + ρ0 g·r_ba / B)^(1/γ) − 1)`; linear, `ρ^H = ρ0 g·r_ba / c0²`.
+///
+/// Within a kernel support `x = ρ0 g·r_ba / B` is small (|x| ≈ 2e-3 for a 1 m column at
+/// c0 = 10 √(2gH)), so the power is evaluated by its binomial series to x⁸,
+/// `Σ_k C(1/γ, k) x^k`, whose remainder below |x| = 0.01 is under 1e-16 of the sum: the
+/// f64 value of `powf` at a fraction of its cost. Larger |x| falls back to `powf`.
+#[derive(Clone, Copy, Debug)]
+pub struct HydrostaticDensity<R: Real> {
+    rho0: R,
+    /// `ρ0 / B` (Tait) or `1 / c0²` (linear).
+    scale: R,
+    inv_gamma: R,
+    /// `C(1/γ, k)` for k = 1..8; `None` for the linear equation of state.
+    binomial: Option<[R; 8]>,
+}
+
+impl<R: Real> HydrostaticDensity<R> {
+    /// For the material's equation of state.
+    pub fn new(mat: &crate::Material) -> Self {
+        let inv_gamma = 1.0 / mat.gamma;
+        match mat.eos {
+            crate::EosKind::Tait => {
+                let mut c = [0.0f64; 8];
+                let mut term = 1.0;
+                for (k, c) in c.iter_mut().enumerate() {
+                    term *= (inv_gamma - k as f64) / (k + 1) as f64;
+                    *c = term;
+                }
+                Self {
+                    rho0: R::of(mat.rho0),
+                    scale: R::of(mat.rho0 / mat.tait_b()),
+                    inv_gamma: R::of(inv_gamma),
+                    binomial: Some(c.map(R::of)),
+                }
+            }
+            crate::EosKind::Linear => Self {
+                rho0: R::of(mat.rho0),
+                scale: R::of(1.0 / (mat.c0 * mat.c0)),
+                inv_gamma: R::of(inv_gamma),
+                binomial: None,
+            },
+        }
+    }
+
+    /// `ρ^H_ba` for `gz = g·(r_b − r_a)` (m²/s²).
+    #[inline(always)]
+    pub fn difference(&self, gz: R) -> R {
+        let x = self.scale * gz;
+        match self.binomial {
+            None => self.rho0 * x,
+            Some(c) if x.abs() <= R::of(0.01) => {
+                let tail = c[4] + x * (c[5] + x * (c[6] + x * c[7]));
+                self.rho0 * x * (c[0] + x * (c[1] + x * (c[2] + x * (c[3] + x * tail))))
+            }
+            Some(_) => self.rho0 * ((R::one() + x).max(R::of(1e-6)).powf(self.inv_gamma) - R::one()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{EosKind, Material};
+
+    fn water(eos: EosKind) -> Material {
+        Material { rho0: 1000.0, c0: 44.3, gamma: 7.0, background_pressure: 0.0, eos, nu: 1e-6 }
+    }
+
+    /// The series agrees with `ρ0((1 + x)^(1/γ) − 1)`, evaluated without cancellation as
+    /// `ρ0 expm1(ln1p(x)/γ)`, to f64 round-off below the switch at |x| = 0.01, and within the
+    /// cancellation error of `powf` (≈ 1e-15/|x| relative) above it; the linear form is
+    /// `ρ0 g z / c0²`.
+    #[test]
+    fn hydrostatic_density_difference_matches_the_closed_form() {
+        let mat = water(EosKind::Tait);
+        let rho_h = HydrostaticDensity::<f64>::new(&mat);
+        let scale = mat.rho0 / mat.tait_b();
+        for k in -200..=200 {
+            let x = 2e-4 * k as f64; // |x| up to 0.04, across the switch
+            let gz = x / scale;
+            // (1 + x)^(1/γ) − 1 without the cancellation of the closed form near x = 0
+            let exact = mat.rho0 * (x.ln_1p() / mat.gamma).exp_m1();
+            let got = rho_h.difference(gz);
+            let tol = if x.abs() <= 0.01 { 1e-15 } else { 1e-15 / x.abs() };
+            assert!((got - exact).abs() <= tol * exact.abs() + 1e-300, "x = {x}: {got} vs {exact}");
+        }
+        let lin = HydrostaticDensity::<f64>::new(&water(EosKind::Linear));
+        let want = 1000.0 * 9.81 * 0.05 / (44.3f64 * 44.3);
+        assert!((lin.difference(9.81 * 0.05) - want).abs() <= 1e-15 * want);
     }
 }
