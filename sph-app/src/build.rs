@@ -6,7 +6,7 @@ use glam::{DVec2, DVec3, Vec2, Vec3};
 use sph_core::{ParticleInit, Particles};
 use sph_kernels::prelude::*;
 use sph_kernels::{KernelVisitor, SmoothingKernel};
-use sph_neighbors::Domain;
+use sph_neighbors::{Domain, NeighborKind};
 use sph_physics::plugins::{
     AdamiWall, AkinciSurfaceTension, ArtificialViscosity, BodyForce, Buoyancy, ContinuityDensity,
     ContinuumSurfaceForce, DynamicBoundary, EquationOfState, HeatConduction, LaminarViscosity, ParticleShifting,
@@ -147,6 +147,11 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
                 s.kernel.h_over_dx_range()
             ),
         );
+    }
+    if let NeighborKind::AutoWithin { memory_budget_mb } = s.neighbors
+        && !(memory_budget_mb.is_finite() && memory_budget_mb >= 0.0)
+    {
+        return bad("neighbors.memory_budget_mb", format!("{memory_budget_mb} must be a memory size in MB, ≥ 0"));
     }
     if !s.gravity.is_empty() && !vec_ok(&s.gravity) {
         return bad("gravity", format!("needs {d} finite components, got {:?}", s.gravity));
@@ -683,16 +688,23 @@ pub fn build_simulation<V: SphVector, K: Kernel>(
                 })?)
             }
         };
-    let search = scene
-        .neighbors
-        .build::<V>(smoothing.support_radius().as_f64(), domain)
-        .map_err(|e| SceneError::Invalid { path: path.into(), field: "neighbors".into(), message: e.to_string() })?;
+    let particles = particles_of::<V>(scene);
+    let radius = smoothing.support_radius().as_f64();
+    let (kind, why) = scene.neighbors.resolve(particles.len(), V::DIM, scene.spacing, radius);
+    if matches!(scene.neighbors, NeighborKind::Auto | NeighborKind::AutoWithin { .. }) {
+        tracing::info!("neighbors: Auto chose the {why}");
+    }
+    let search = kind.build::<V>(radius, domain).map_err(|e| SceneError::Invalid {
+        path: path.into(),
+        field: "neighbors".into(),
+        message: e.to_string(),
+    })?;
     let mut pipeline = pipeline_of::<V, K>(scene);
     for p in extra {
         pipeline.push(p);
     }
     Simulation::new(SimulationSetup {
-        particles: particles_of::<V>(scene),
+        particles,
         search,
         pipeline,
         kernel: smoothing,

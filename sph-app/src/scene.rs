@@ -19,6 +19,9 @@ pub enum Precision {
 fn default_dimension() -> usize {
     2
 }
+fn default_neighbors() -> NeighborKind {
+    NeighborKind::Auto
+}
 fn default_h_over_dx() -> f64 {
     1.3
 }
@@ -77,8 +80,8 @@ pub struct Scene {
     /// h/dx (default 1.3).
     #[serde(default = "default_h_over_dx")]
     pub h_over_dx: f64,
-    /// Neighbour strategy (default Grid).
-    #[serde(default)]
+    /// Neighbour strategy (default `Auto`: the stored list when it fits 2 GB, else the grid).
+    #[serde(default = "default_neighbors")]
     pub neighbors: NeighborKind,
     /// Bounding box; particles leaving it stop the run (default: none).
     #[serde(default)]
