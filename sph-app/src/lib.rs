@@ -10,6 +10,8 @@
 //! - `sph scene --example NAME`: prints a commented example scene (`--list` for the names).
 //! - `sph validate [CASE…] [--quick] [--format table|json]`: validation cases against their
 //!   references.
+//! - `sph bench [SCENE.ron] [--particles N] [--steps K | --sim-time T] [--threads N]
+//!   [--format table|json]`: particle-steps per second, memory and the time per phase.
 //! - `sph kernels [--dim D] [--format table|csv]`: the kernel table — normalisation, support,
 //!   W and dW/dq at sample q, and the lattice Shepard error per h/dx.
 
@@ -50,6 +52,8 @@ pub enum Command {
     Scene(commands::scene::SceneArgs),
     /// Run validation cases against their references.
     Validate(commands::validate::ValidateArgs),
+    /// Measure how fast a scene steps (default: the 3D dam break), its memory and phases.
+    Bench(commands::bench::BenchArgs),
 }
 
 /// Parses `args` (including the program name) and runs the command; the exit code is 0 on
@@ -72,6 +76,7 @@ where
         Command::Check(args) => return ExitCode::from(commands::check::run(&args)),
         Command::Scene(args) => return ExitCode::from(commands::scene::run(&args)),
         Command::Validate(args) => return ExitCode::from(commands::validate::run(&args)),
+        Command::Bench(args) => return ExitCode::from(commands::bench::run(&args)),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -71,6 +71,14 @@ pub struct RunResult {
     pub stopped: bool,
     /// Each probe's CSV text (name, text), as written to `OUT/probes/NAME.csv`.
     pub probes: Vec<(String, String)>,
+    /// The neighbour strategy that ran (`Auto` resolved).
+    pub neighbor_strategy: String,
+    /// Heap bytes of the neighbour structure at the end.
+    pub neighbor_bytes: usize,
+    /// Mean neighbours per particle (self included) at the end, fluid and walls.
+    pub mean_neighbors: f64,
+    /// Heap bytes of the particle store (every field, fluid and walls).
+    pub particle_bytes: usize,
 }
 
 impl RunResult {
@@ -103,6 +111,8 @@ pub struct RunOptions {
     /// Set (e.g. by Ctrl-C) to stop after the current step, writing a final frame and a
     /// checkpoint.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Stop after this many steps (benchmarks), even before the end time.
+    pub max_steps: Option<u64>,
 }
 
 fn pad<V: SphVector>(v: V) -> [f64; 3] {
@@ -264,7 +274,8 @@ impl SceneVisitor for Runner<'_> {
                 checkpoint(&sim, frame, next_frame, &collection)?;
                 last_checkpoint = Instant::now();
             }
-            if self.opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
+            let step_limit = self.opts.max_steps.is_some_and(|k| sim.steps() - res.steps_before >= k);
+            if step_limit || self.opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
                 res.stopped = sim.time() < end - 1e-12;
                 break;
             }
@@ -286,6 +297,11 @@ impl SceneVisitor for Runner<'_> {
         res.phases =
             vec![("neighbors".into(), t.neighbors.as_secs_f64()), ("integrate".into(), t.integrate.as_secs_f64())];
         res.phases.extend(sim.plugin_times().into_iter().map(|(n, d)| (n.to_string(), d.as_secs_f64())));
+        let search = sim.search();
+        res.neighbor_strategy = search.name().to_string();
+        res.neighbor_bytes = search.memory_bytes();
+        res.mean_neighbors = sph_neighbors::neighbor_stats(search, p.x()).mean;
+        res.particle_bytes = p.memory_bytes();
         Ok(res)
     }
 }

@@ -1,5 +1,6 @@
 //! One module per `sph` subcommand.
 
+pub mod bench;
 pub mod check;
 pub mod kernels;
 pub mod run;

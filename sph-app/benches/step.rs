@@ -1,0 +1,62 @@
+//! One full WCSPH step (neighbour update, every plugin, the integrator) of the shipped dam
+//! breaks, rescaled to 10k and 100k fluid particles (1M with `SPH_BENCH_1M=1`), in 2D and 3D,
+//! f32 and f64, with the grid and with the stored list: the per-step cost behind
+//! `sph bench`. Throughput is in fluid particles, so criterion's elements/s are fluid
+//! particle-steps per second.
+//! Run: `cargo bench -p sph-app --bench step` (one case: `-- step/3D/f32/100000/grid`).
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use glam::{DVec2, DVec3, Vec2, Vec3};
+use sph_app::build::{build_simulation, parse_scene};
+use sph_app::commands::bench::rescale_to;
+use sph_app::commands::scene::EXAMPLES;
+use sph_app::scene::{OutputFormat, Precision, Scene};
+use sph_kernels::WendlandC2;
+use sph_kernels::prelude::*;
+use sph_neighbors::{AUTO_STORED_LIST, NeighborKind};
+use std::time::Duration;
+
+fn scene(name: &str, precision: Precision, particles: usize, neighbors: NeighborKind) -> Scene {
+    let text = EXAMPLES.iter().find(|(n, _, _)| *n == name).expect("a shipped scene").2;
+    let mut s = parse_scene(text, name).expect("the shipped scene parses");
+    s.precision = precision;
+    s.neighbors = neighbors;
+    s.output.format = OutputFormat::None;
+    s.probes.clear();
+    rescale_to(&mut s, particles);
+    s
+}
+
+fn bench_case<V: SphVector>(c: &mut Criterion, name: &str, precision: Precision, particles: usize) {
+    for (label, kind) in [("grid", NeighborKind::Grid), ("stored_list", AUTO_STORED_LIST)] {
+        let s = scene(name, precision, particles, kind);
+        assert_eq!(s.kernel, sph_kernels::KernelKind::WendlandC2, "the shipped dam breaks use Wendland C2");
+        let mut sim = build_simulation::<V, WendlandC2>(&s, WendlandC2, name, Vec::new()).expect("builds");
+        let n = sim.particles().n_fluid();
+        let mut g = c.benchmark_group(format!("step/{}D/{}/{particles}", V::DIM, V::Real::NAME));
+        g.throughput(Throughput::Elements(n as u64));
+        if particles >= 1_000_000 {
+            g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(10));
+        } else {
+            g.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
+        }
+        g.bench_function(label, |b| b.iter(|| sim.step().expect("a dam break steps")));
+        g.finish();
+    }
+}
+
+fn step(c: &mut Criterion) {
+    let mut sizes = vec![10_000, 100_000];
+    if std::env::var_os("SPH_BENCH_1M").is_some() {
+        sizes.push(1_000_000);
+    }
+    for &n in &sizes {
+        bench_case::<Vec3>(c, "dam-break-3d", Precision::F32, n);
+        bench_case::<DVec3>(c, "dam-break-3d", Precision::F64, n);
+        bench_case::<Vec2>(c, "dam-break-2d", Precision::F32, n);
+        bench_case::<DVec2>(c, "dam-break-2d", Precision::F64, n);
+    }
+}
+
+criterion_group!(benches, step);
+criterion_main!(benches);

@@ -1,0 +1,231 @@
+//! `sph bench [SCENE.ron] [--particles N] [--steps K | --sim-time T] [--threads N]
+//! [--neighbors KIND] [--format table|json]`: how fast a scene steps, and where the time and
+//! the memory go.
+
+use crate::build::{check_scene, load_scene, parse_scene, particles_of};
+use crate::commands::scene::EXAMPLES;
+use crate::runner::{RunOptions, RunResult, run_scene};
+use crate::scene::{OutputFormat, Scene};
+use clap::{Args, ValueEnum};
+use sph_neighbors::NeighborKind;
+use std::path::PathBuf;
+
+/// The scene `sph bench` runs without one: the 3D dam break of `../shared/peers`.
+pub const DEFAULT_SCENE: &str = "dam-break-3d";
+
+/// Output format of `sph bench`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// A table.
+    #[default]
+    Table,
+    /// One JSON object.
+    Json,
+}
+
+/// Arguments of `sph bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// The scene file (RON); default the built-in 3D dam break (`sph scene --example
+    /// dam-break-3d`).
+    pub scene: Option<PathBuf>,
+    /// Rescale the spacing so that the fluid has about this many particles.
+    #[arg(long)]
+    pub particles: Option<usize>,
+    /// Steps to run (default 20).
+    #[arg(long, conflicts_with = "sim_time")]
+    pub steps: Option<u64>,
+    /// Simulated time to run (s) instead of a step count.
+    #[arg(long)]
+    pub sim_time: Option<f64>,
+    /// Rayon worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Override the scene's neighbour strategy, in scene syntax: `Grid`, `KdTree`,
+    /// `"StoredList(rebuild_every: 10)"`, `Auto`.
+    #[arg(long)]
+    pub neighbors: Option<String>,
+    /// `table` or `json` (one object with the keys `particles`, `steps`, `sim_time`,
+    /// `wall_s`, `particle_steps_per_s`, `peak_rss_bytes`, `neighbor_bytes`, `phases`, …).
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+/// The peak resident set size of this process (`VmHWM` of `/proc/self/status`, Linux), in
+/// bytes; `None` where the kernel does not report it.
+pub fn peak_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// The fluid particle count of `scene` (its lattice, without running anything).
+fn fluid_count(scene: &Scene) -> usize {
+    match scene.dimension {
+        1 => particles_of::<f64>(scene).n_fluid(),
+        2 => particles_of::<glam::DVec2>(scene).n_fluid(),
+        _ => particles_of::<glam::DVec3>(scene).n_fluid(),
+    }
+}
+
+/// Rescales the spacing (h/dx fixed) so that the fluid has about `target` particles: two
+/// passes of `dx ← dx (n/target)^(1/d)`, each recounting the lattice, then the closest count
+/// among spacings within ±5% of that (a lattice grows by whole layers, so a count is only
+/// reachable to about one layer, `d/N^(1/d)` relative).
+pub fn rescale_to(scene: &mut Scene, target: usize) {
+    let target = target.max(1);
+    for _ in 0..2 {
+        let n = fluid_count(scene).max(1);
+        scene.spacing *= (n as f64 / target as f64).powf(1.0 / scene.dimension as f64);
+    }
+    let dx = scene.spacing;
+    let miss = |n: usize| (n as f64 - target as f64).abs();
+    let mut best = (miss(fluid_count(scene)), dx);
+    for k in 1..=10 {
+        for sign in [-1.0, 1.0] {
+            scene.spacing = dx * (1.0 + sign * 0.005 * k as f64);
+            let m = miss(fluid_count(scene));
+            if m < best.0 {
+                best = (m, scene.spacing);
+            }
+        }
+    }
+    scene.spacing = best.1;
+}
+
+/// The benchmark's result as one JSON object.
+pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u64>) -> serde_json::Value {
+    let phases: serde_json::Map<String, serde_json::Value> =
+        r.phases.iter().map(|(n, s)| (n.clone(), serde_json::json!(s))).collect();
+    serde_json::json!({
+        "scene": scene.name,
+        "dimension": scene.dimension,
+        "precision": format!("{:?}", scene.precision),
+        "spacing": scene.spacing,
+        "threads": threads,
+        "particles": r.fluid,
+        "wall_particles": r.boundary,
+        "steps": r.steps - r.steps_before,
+        "sim_time": r.sim_time,
+        "wall_s": r.wall_s,
+        "particle_steps_per_s": r.particle_steps_per_s(),
+        "mean_neighbors": r.mean_neighbors,
+        "neighbor_strategy": r.neighbor_strategy,
+        "neighbor_bytes": r.neighbor_bytes,
+        "particle_bytes": r.particle_bytes,
+        "peak_rss_bytes": peak_rss,
+        "phases": phases,
+    })
+}
+
+/// The benchmark's result as a table.
+pub fn to_table(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u64>) -> String {
+    let all = (r.fluid + r.boundary).max(1) as f64;
+    let mb = |b: f64| b / 1e6;
+    let mut t = format!(
+        "sph bench: {} ({}D, {:?}, {:?}, dx = {:.4} m, h/dx = {}), {threads} threads\n",
+        scene.name, scene.dimension, scene.precision, scene.kernel, scene.spacing, scene.h_over_dx
+    );
+    t += &format!("particles         {} fluid + {} wall\n", r.fluid, r.boundary);
+    t += &format!("steps             {} to t = {:.5} s\n", r.steps - r.steps_before, r.sim_time);
+    t += &format!("wall time         {:.3} s\n", r.wall_s);
+    t += &format!("particle-steps/s  {:.3e} (fluid)\n", r.particle_steps_per_s());
+    t += &format!(
+        "neighbours        {}, mean {:.1} per particle, {:.1} MB ({:.0} bytes/particle)\n",
+        r.neighbor_strategy,
+        r.mean_neighbors,
+        mb(r.neighbor_bytes as f64),
+        r.neighbor_bytes as f64 / all
+    );
+    t += &format!(
+        "particle store    {:.1} MB ({:.0} bytes/particle)\n",
+        mb(r.particle_bytes as f64),
+        r.particle_bytes as f64 / all
+    );
+    match peak_rss {
+        Some(b) => t += &format!("peak RSS          {:.1} MB ({:.0} bytes/particle)\n", mb(b as f64), b as f64 / all),
+        None => t += "peak RSS          (not reported on this system)\n",
+    }
+    let total: f64 = r.phases.iter().map(|(_, s)| s).sum::<f64>().max(1e-12);
+    t += "phase                                      s   share   µs/step\n";
+    let steps = (r.steps - r.steps_before).max(1) as f64;
+    for (name, s) in &r.phases {
+        t += &format!("  {name:<36} {s:>8.3} {:>6.1}% {:>9.0}\n", 100.0 * s / total, 1e6 * s / steps);
+    }
+    t
+}
+
+/// Runs the benchmark; returns the exit code (0 success, 1 failed run, 2 bad scene or usage).
+pub fn run(args: &BenchArgs) -> u8 {
+    let loaded = match &args.scene {
+        Some(file) => load_scene(file),
+        None => {
+            let text = EXAMPLES.iter().find(|(n, _, _)| *n == DEFAULT_SCENE).expect("shipped").2;
+            parse_scene(text, "dam_break_3d.ron (built in)")
+        }
+    };
+    let mut scene = match loaded {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    if let Some(kind) = &args.neighbors {
+        match ron::from_str::<NeighborKind>(kind) {
+            Ok(k) => scene.neighbors = k,
+            Err(e) => {
+                eprintln!(
+                    "error: --neighbors `{kind}`: {e}; valid: Grid, KdTree, StoredList(skin: 0.1, rebuild_every: 10), \
+                     Auto, AutoWithin(memory_budget_mb: 500), BruteForce"
+                );
+                return 2;
+            }
+        }
+    }
+    if let Some(n) = args.particles {
+        if n == 0 {
+            eprintln!("error: --particles must be at least 1");
+            return 2;
+        }
+        rescale_to(&mut scene, n);
+    }
+    scene.output.format = OutputFormat::None;
+    scene.probes.clear();
+    if let Err(e) = check_scene(&scene, "the benchmark scene") {
+        eprintln!("error: {e}");
+        return 2;
+    }
+    if let Some(t) = args.threads
+        && let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(t).build_global()
+    {
+        eprintln!("error: --threads {t}: {e}");
+        return 2;
+    }
+    let opts = RunOptions {
+        end_time: Some(args.sim_time.unwrap_or(f64::INFINITY)),
+        max_steps: if args.sim_time.is_some() { None } else { Some(args.steps.unwrap_or(20)) },
+        ..Default::default()
+    };
+    if let Some(t) = args.sim_time
+        && !(t.is_finite() && t > 0.0)
+    {
+        eprintln!("error: --sim-time {t} must be a positive time in s");
+        return 2;
+    }
+    let result = match run_scene(&scene, "the benchmark scene", &opts) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 1;
+        }
+    };
+    let threads = rayon::current_num_threads();
+    let rss = peak_rss_bytes();
+    match args.format {
+        Format::Table => print!("{}", to_table(&scene, &result, threads, rss)),
+        Format::Json => println!("{}", to_json(&scene, &result, threads, rss)),
+    }
+    0
+}

@@ -1,0 +1,56 @@
+//! `sph bench` and the `Auto` neighbour choice: Auto picks the stored list within its memory
+//! budget and the grid beyond it, and either way the run ends in exactly the state of the
+//! grid run (every strategy gives the same lists in the same order); `sph bench --format
+//! json` prints the documented keys, rescales to the requested particle count, and refuses
+//! a bad strategy with exit code 2.
+
+use sph_app::build::parse_scene;
+use sph_app::commands::scene::EXAMPLES;
+use sph_app::runner::{RunOptions, run_scene};
+use sph_neighbors::NeighborKind;
+use std::process::Command;
+
+#[test]
+fn auto_picks_by_memory_and_changes_nothing_but_speed() {
+    let text = EXAMPLES.iter().find(|(n, _, _)| *n == "dam-break-2d").unwrap().2;
+    let mut s = parse_scene(text, "dam_break_2d.ron").unwrap();
+    assert_eq!(s.neighbors, NeighborKind::Auto, "the shipped scenes choose automatically");
+    s.spacing = 0.05;
+    s.output.format = sph_app::scene::OutputFormat::None;
+    s.probes.clear();
+    let opts = RunOptions { max_steps: Some(40), ..Default::default() };
+    let auto = run_scene(&s, "auto", &opts).unwrap();
+    assert_eq!(auto.neighbor_strategy, "stored_list");
+    assert_eq!(auto.steps, 40);
+    s.neighbors = NeighborKind::Grid;
+    let grid = run_scene(&s, "grid", &opts).unwrap();
+    assert_eq!(grid.neighbor_strategy, "grid");
+    assert!(auto.final_state.x == grid.final_state.x && auto.final_state.rho == grid.final_state.rho);
+    assert!(auto.mean_neighbors > 10.0 && auto.mean_neighbors == grid.mean_neighbors);
+    // a budget below the lists' estimate falls back to the grid
+    s.neighbors = NeighborKind::AutoWithin { memory_budget_mb: 0.01 };
+    assert_eq!(run_scene(&s, "small budget", &opts).unwrap().neighbor_strategy, "grid");
+}
+
+#[test]
+fn bench_prints_the_documented_json() {
+    let out = Command::new(env!("CARGO_BIN_EXE_sph"))
+        .args(["bench", "--particles", "3000", "--steps", "3", "--format", "json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in
+        ["particles", "steps", "sim_time", "wall_s", "particle_steps_per_s", "peak_rss_bytes", "neighbor_bytes", "phases"]
+    {
+        assert!(j.get(key).is_some(), "missing `{key}` in {j}");
+    }
+    let n = j["particles"].as_u64().unwrap() as f64;
+    assert!((n / 3000.0 - 1.0).abs() < 0.1, "asked for 3000 fluid particles, got {n}");
+    assert_eq!(j["steps"], 3);
+    assert!(j["particle_steps_per_s"].as_f64().unwrap() > 0.0);
+    assert!(j["phases"]["neighbors"].as_f64().is_some() && j["phases"]["continuity_density"].as_f64().is_some());
+    let bad = Command::new(env!("CARGO_BIN_EXE_sph")).args(["bench", "--neighbors", "Gird"]).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("valid: Grid"));
+}
