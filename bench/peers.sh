@@ -40,12 +40,12 @@ if p and s and w:
                  int(p.group(1)) * int(s.group(1)) / float(w.group(1))))
 base = rows[0][4]
 print(f"\n3D dam break, dx = 0.02 m, {sim} s simulated, one run:\n")
-print("| code | fluid particles | steps | stepping wall s | fluid particle-steps/s | sph (Auto) / this |")
+print("| code | fluid particles | steps | stepping wall s | fluid particle-steps/s | sph (Auto) ÷ this, particle-steps/s |")
 print("|---|---|---|---|---|---|")
 for name, fl, st, wa, pss in rows:
     print(f"| {name} | {fl} | {st} | {wa:.1f} | {pss:.3g} | {base / pss:.2f} |")
 # time to reach the simulated time is what a user waits for: steps differ by solver
-print("\n| code | stepping wall s for the same simulated time | sph (Auto) time / this |")
+print("\n| code | stepping wall s for the same simulated time | sph (Auto) time ÷ this |")
 print("|---|---|---|")
 for name, fl, st, wa, pss in rows:
     print(f"| {name} | {wa:.1f} | {rows[0][3] / wa:.2f} |")

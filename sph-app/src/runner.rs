@@ -63,7 +63,8 @@ pub struct RunResult {
     pub samples: Vec<(f64, FinalState)>,
     /// Plugin names in pipeline order.
     pub plugins: Vec<String>,
-    /// Seconds per phase: neighbours, integration, then each plugin.
+    /// Seconds per phase of this run's steps (not the set-up): neighbours, integration, then
+    /// each plugin.
     pub phases: Vec<(String, f64)>,
     /// Steps taken before this run started (a resumed run's checkpoint).
     pub steps_before: u64,
@@ -140,6 +141,15 @@ fn gauges<V: SphVector>(time: f64, x: &[V], v: &[V]) -> GaugeSample {
     let front_x = x.par_iter().map(|p| p.component(0).as_f64()).reduce(|| f64::NEG_INFINITY, f64::max);
     let max_speed = v.par_iter().map(|u| u.length_squared().as_f64()).reduce(|| 0.0, f64::max).sqrt();
     GaugeSample { time, front_x, max_speed }
+}
+
+/// Seconds spent so far per phase: neighbours, integration, then each plugin.
+fn phase_seconds<V: SphVector, K: Kernel>(sim: &sph_physics::Simulation<V, K>) -> Vec<(String, f64)> {
+    let t = sim.phase_times();
+    let mut phases =
+        vec![("neighbors".to_string(), t.neighbors.as_secs_f64()), ("integrate".to_string(), t.integrate.as_secs_f64())];
+    phases.extend(sim.plugin_times().into_iter().map(|(n, d)| (n.to_string(), d.as_secs_f64())));
+    phases
 }
 
 struct Runner<'a> {
@@ -243,6 +253,8 @@ impl SceneVisitor for Runner<'_> {
         }
         let p = sim.particles();
         res.gauges.push(gauges(sim.time(), &p.x()[..n], &p.v()[..n]));
+        // phases of this run's steps only (not the set-up evaluation, not a resumed run's past)
+        let phases_before = phase_seconds(&sim);
         let start = Instant::now();
         let mut last_checkpoint = start;
         let mut progress = Progress::new(&self.opts.progress, sim.time(), end, n);
@@ -293,10 +305,7 @@ impl SceneVisitor for Runner<'_> {
         let p = sim.particles();
         res.mass = (mass0, p.m()[..n].iter().map(|m| m.as_f64()).sum());
         res.final_state = state_of(p);
-        let t = sim.phase_times();
-        res.phases =
-            vec![("neighbors".into(), t.neighbors.as_secs_f64()), ("integrate".into(), t.integrate.as_secs_f64())];
-        res.phases.extend(sim.plugin_times().into_iter().map(|(n, d)| (n.to_string(), d.as_secs_f64())));
+        res.phases = phase_seconds(&sim).into_iter().zip(phases_before).map(|((n, s), (_, s0))| (n, s - s0)).collect();
         let search = sim.search();
         res.neighbor_strategy = search.name().to_string();
         res.neighbor_bytes = search.memory_bytes();
