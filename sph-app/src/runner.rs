@@ -146,8 +146,10 @@ fn gauges<V: SphVector>(time: f64, x: &[V], v: &[V]) -> GaugeSample {
 /// Seconds spent so far per phase: neighbours, integration, then each plugin.
 fn phase_seconds<V: SphVector, K: Kernel>(sim: &sph_physics::Simulation<V, K>) -> Vec<(String, f64)> {
     let t = sim.phase_times();
-    let mut phases =
-        vec![("neighbors".to_string(), t.neighbors.as_secs_f64()), ("integrate".to_string(), t.integrate.as_secs_f64())];
+    let mut phases = vec![
+        ("neighbors".to_string(), t.neighbors.as_secs_f64()),
+        ("integrate".to_string(), t.integrate.as_secs_f64()),
+    ];
     phases.extend(sim.plugin_times().into_iter().map(|(n, d)| (n.to_string(), d.as_secs_f64())));
     phases
 }

@@ -40,9 +40,16 @@ fn bench_prints_the_documented_json() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for key in
-        ["particles", "steps", "sim_time", "wall_s", "particle_steps_per_s", "peak_rss_bytes", "neighbor_bytes", "phases"]
-    {
+    for key in [
+        "particles",
+        "steps",
+        "sim_time",
+        "wall_s",
+        "particle_steps_per_s",
+        "peak_rss_bytes",
+        "neighbor_bytes",
+        "phases",
+    ] {
         assert!(j.get(key).is_some(), "missing `{key}` in {j}");
     }
     let n = j["particles"].as_u64().unwrap() as f64;

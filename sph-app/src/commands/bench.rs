@@ -2,26 +2,17 @@
 //! [--neighbors KIND] [--format table|json]`: how fast a scene steps, and where the time and
 //! the memory go.
 
+use super::Format;
 use crate::build::{check_scene, load_scene, parse_scene, particles_of};
 use crate::commands::scene::EXAMPLES;
 use crate::runner::{RunOptions, RunResult, run_scene};
 use crate::scene::{OutputFormat, Scene};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use sph_neighbors::NeighborKind;
 use std::path::PathBuf;
 
 /// The scene `sph bench` runs without one: the 3D dam break of `../shared/peers`.
 pub const DEFAULT_SCENE: &str = "dam-break-3d";
-
-/// Output format of `sph bench`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
-pub enum Format {
-    /// A table.
-    #[default]
-    Table,
-    /// One JSON object.
-    Json,
-}
 
 /// Arguments of `sph bench`.
 #[derive(Debug, Args)]
@@ -197,10 +188,8 @@ pub fn run(args: &BenchArgs) -> u8 {
         eprintln!("error: {e}");
         return 2;
     }
-    if let Some(t) = args.threads
-        && let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(t).build_global()
-    {
-        eprintln!("error: --threads {t}: {e}");
+    if let Err(e) = super::set_threads(args.threads) {
+        eprintln!("error: {e}");
         return 2;
     }
     let opts = RunOptions {

@@ -111,10 +111,8 @@ pub fn run(args: &RunArgs) -> u8 {
             (scene, file.display().to_string(), None, out)
         }
     };
-    if let Some(t) = args.threads
-        && let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(t).build_global()
-    {
-        eprintln!("error: --threads {t}: {e}");
+    if let Err(e) = super::set_threads(args.threads) {
+        eprintln!("error: {e}");
         return 2;
     }
     if let Err(e) = std::fs::create_dir_all(&out) {
@@ -200,6 +198,11 @@ fn write_run_json(out: &Path, r: &RunResult, started: std::time::SystemTime) -> 
         "fluid_particle_steps_per_s": r.particle_steps_per_s(),
         "mass_start": r.mass.0,
         "mass_end": r.mass.1,
+        "neighbor_strategy": r.neighbor_strategy,
+        "neighbor_bytes": r.neighbor_bytes,
+        "mean_neighbors": r.mean_neighbors,
+        "particle_bytes": r.particle_bytes,
+        "peak_rss_bytes": super::bench::peak_rss_bytes(),
         "phases_s": r.phases.iter().map(|(n, s)| (n.clone(), serde_json::json!(s))).collect::<serde_json::Map<_, _>>(),
     });
     write_atomic(&out.join("run.json"), serde_json::to_string_pretty(&json).unwrap_or_default().as_bytes())

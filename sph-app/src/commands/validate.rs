@@ -1,17 +1,8 @@
 //! `sph validate [CASE…] [--quick] [--format table|json]`.
 
+use super::Format;
 use crate::validate::{CaseOptions, ShiftingChoice, SurfaceTensionChoice, cases, run_case};
-use clap::{Args, ValueEnum};
-
-/// Output format of `sph validate`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
-pub enum Format {
-    /// A table.
-    #[default]
-    Table,
-    /// One JSON object per line.
-    Json,
-}
+use clap::Args;
 
 /// Arguments of `sph validate`.
 #[derive(Debug, Args)]
