@@ -12,6 +12,8 @@
 //!   references.
 //! - `sph bench [SCENE.ron] [--particles N] [--steps K | --sim-time T] [--threads N]
 //!   [--format table|json]`: particle-steps per second, memory and the time per phase.
+//! - `sph tradeoff CASE [--quick] [--kernel K]… [--h-over-dx R,…] [--spacing DX,…]
+//!   [--neighbors KIND]… [--precision f32,f64]`: the speed/accuracy trade of a case.
 //! - `sph kernels [--dim D] [--format table|csv]`: the kernel table — normalisation, support,
 //!   W and dW/dq at sample q, and the lattice Shepard error per h/dx.
 
@@ -54,6 +56,8 @@ pub enum Command {
     Validate(commands::validate::ValidateArgs),
     /// Measure how fast a scene steps (default: the 3D dam break), its memory and phases.
     Bench(commands::bench::BenchArgs),
+    /// Run a validation case over a grid of knobs: error against wall time, Pareto front.
+    Tradeoff(commands::tradeoff::TradeoffArgs),
 }
 
 /// Parses `args` (including the program name) and runs the command; the exit code is 0 on
@@ -77,6 +81,7 @@ where
         Command::Scene(args) => return ExitCode::from(commands::scene::run(&args)),
         Command::Validate(args) => return ExitCode::from(commands::validate::run(&args)),
         Command::Bench(args) => return ExitCode::from(commands::bench::run(&args)),
+        Command::Tradeoff(args) => return ExitCode::from(commands::tradeoff::run(&args)),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -16,6 +16,8 @@ const QUICK: CaseOptions = CaseOptions {
     shifting: None,
     surface_tension: None,
     plots: false,
+    neighbors: None,
+    precision: None,
 };
 
 #[test]

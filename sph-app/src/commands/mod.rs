@@ -5,6 +5,7 @@ pub mod check;
 pub mod kernels;
 pub mod run;
 pub mod scene;
+pub mod tradeoff;
 pub mod validate;
 
 /// How a command prints its results (`--format table|json`).

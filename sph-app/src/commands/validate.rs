@@ -75,6 +75,7 @@ pub fn run(args: &ValidateArgs) -> u8 {
                 shifting: args.shifting,
                 surface_tension: args.surface_tension,
                 plots: args.plots.is_some(),
+                ..Default::default()
             },
         ) {
             Ok(r) => {

@@ -5,6 +5,7 @@ mod heat;
 mod internal_flows;
 mod plots;
 mod surface;
+pub mod tradeoff;
 
 use crate::build::{SceneError, check_scene, parse_scene};
 use crate::runner::{RunOptions, RunResult, run_scene};
@@ -77,6 +78,10 @@ pub struct Report {
     pub mass_error: f64,
     /// Fluid particle-steps per second.
     pub particle_steps_per_s: f64,
+    /// The neighbour strategy that ran (`Auto` resolved).
+    pub neighbor_strategy: String,
+    /// Bytes of the neighbour structure at the end of the run.
+    pub neighbor_bytes: usize,
     /// Extra checks: name → passed (with details).
     pub checks: Vec<(String, bool, String)>,
     /// Per-point details.
@@ -203,6 +208,10 @@ pub struct CaseOptions {
     pub surface_tension: Option<SurfaceTensionChoice>,
     /// Also make the case's plots against its reference ([`Report::plots`]).
     pub plots: bool,
+    /// Neighbour-strategy override.
+    pub neighbors: Option<sph_neighbors::NeighborKind>,
+    /// Precision override.
+    pub precision: Option<crate::scene::Precision>,
 }
 
 /// Replaces the scene's shifting / transport-velocity plugin by `choice`, placed where the
@@ -238,6 +247,12 @@ pub fn run_case(case: &Case, opts: &CaseOptions) -> Result<Report, SceneError> {
     }
     if let Some(k) = opts.kernel {
         scene.kernel = k;
+    }
+    if let Some(k) = opts.neighbors {
+        scene.neighbors = k;
+    }
+    if let Some(p) = opts.precision {
+        scene.precision = p;
     }
     if let Some(choice) = opts.shifting {
         apply_shifting(&mut scene.physics, choice);
@@ -279,6 +294,8 @@ pub fn run_case(case: &Case, opts: &CaseOptions) -> Result<Report, SceneError> {
         quick,
         mass_error: (r.mass.1 - r.mass.0).abs() / r.mass.0,
         particle_steps_per_s: r.particle_steps_per_s(),
+        neighbor_strategy: r.neighbor_strategy.clone(),
+        neighbor_bytes: r.neighbor_bytes,
         checks: ev.checks,
         details: ev.details,
         phases: r.phases.clone(),
