@@ -20,8 +20,8 @@ fn a_small_sweep_writes_its_table_and_plot() {
     assert_eq!(rows.len(), 4, "{csv}");
     // columns: kernel,h_over_dx,spacing,neighbors,precision,particles,error,wall_s,…,pareto
     let error = |nb: &str, prec: &str| rows.iter().find(|r| r[3] == nb && r[4] == prec).map(|r| r[6]).unwrap();
-    assert_eq!(error("grid", "F64"), error("stored_list", "F64"));
-    assert_eq!(error("grid", "F32"), error("stored_list", "F32"));
+    assert_eq!(error("grid", "F64"), error("Auto: stored_list", "F64"));
+    assert_eq!(error("grid", "F32"), error("Auto: stored_list", "F32"));
     assert_ne!(error("grid", "F64"), error("grid", "F32"));
     let front: Vec<&Vec<&str>> = rows.iter().filter(|r| r[11] == "true").collect();
     assert!(!front.is_empty());

@@ -33,7 +33,8 @@ pub struct TradeoffPoint {
     pub h_over_dx: String,
     /// Spacing used (m).
     pub spacing: f64,
-    /// The neighbour strategy that ran.
+    /// The neighbour strategy that ran (a stored list with its skin and rebuild interval; `Auto:`
+    /// and its choice where Auto chose).
     pub neighbors: String,
     /// Precision, or `scene`.
     pub precision: String,
@@ -123,7 +124,13 @@ pub fn sweep(
         match run_case(case, &opts) {
             Ok(r) => {
                 point.spacing = r.spacing;
-                point.neighbors = r.neighbor_strategy.clone();
+                point.neighbors = match opts.neighbors {
+                    Some(NeighborKind::Auto | NeighborKind::AutoWithin { .. }) => {
+                        format!("Auto: {}", r.neighbor_strategy)
+                    }
+                    Some(k @ NeighborKind::StoredList { .. }) => format!("{k:?}"),
+                    _ => r.neighbor_strategy.clone(),
+                };
                 point.particles = r.particles;
                 point.error = r.error;
                 point.wall_s = r.wall_s;
@@ -143,6 +150,11 @@ pub fn sweep(
     points
 }
 
+/// A CSV field, quoted (RFC 4180) when it holds a comma or a quote.
+fn field(s: &str) -> String {
+    if s.contains(',') || s.contains('"') { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
+}
+
 /// The sweep as CSV, one row per run.
 pub fn csv(points: &[TradeoffPoint]) -> String {
     let mut s = String::from(
@@ -150,11 +162,11 @@ pub fn csv(points: &[TradeoffPoint]) -> String {
     );
     for p in points {
         s += &format!(
-            "{},{},{},{},{},{},{:e},{},{:e},{},{},{},\"{}\"\n",
-            p.kernel,
+            "{},{},{},{},{},{},{:e},{},{:e},{},{},{},{}\n",
+            field(&p.kernel),
             p.h_over_dx,
             p.spacing,
-            p.neighbors,
+            field(&p.neighbors),
             p.precision,
             p.particles,
             p.error,
@@ -163,7 +175,7 @@ pub fn csv(points: &[TradeoffPoint]) -> String {
             p.neighbor_bytes,
             p.pass,
             p.pareto,
-            p.failure.replace('"', "'")
+            field(&p.failure)
         );
     }
     s
