@@ -47,3 +47,12 @@ fn every_example_scene_checks_and_an_unknown_one_is_refused() {
     assert_eq!(sph_app::main_with_args(["sph", "scene", "--example", "dam-break-2d"]), ExitCode::SUCCESS);
     assert_eq!(sph_app::main_with_args(["sph", "scene", "--example", "dam-brake"]), ExitCode::from(2));
 }
+
+#[test]
+fn check_says_which_neighbour_strategy_auto_chose() {
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/dam_break_2d.ron");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sph")).arg("check").arg(&scene).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("neighbours: stored_list ("), "{text}");
+}

@@ -23,14 +23,18 @@ impl SceneVisitor for Build<'_> {
     fn visit<V: SphVector, K: Kernel>(self, kernel: K) -> Self::Output {
         let sim = build_simulation::<V, K>(self.scene, kernel, self.path, Vec::new())?;
         let p = sim.particles();
+        let search = sim.search();
         Ok(format!(
-            "{} fluid + {} wall particles, h = {} m, first dt = {:.3e} s, {} steps ≈ end {} s / dt; plugins: {}",
+            "{} fluid + {} wall particles, h = {} m, first dt = {:.3e} s, {} steps ≈ end {} s / dt; \
+             neighbours: {} ({:.1} MB); plugins: {}",
             p.n_fluid(),
             p.n_boundary(),
             sim.kernel().h(),
             sim.dt(),
             (self.scene.end_time / sim.dt()).ceil(),
             self.scene.end_time,
+            search.name(),
+            search.memory_bytes() as f64 / 1e6,
             sim.plugin_names().join(", ")
         ))
     }
