@@ -123,6 +123,14 @@ pub fn speed_of_sound(scene: &Scene) -> Option<f64> {
     scene.material.c0.or(scene.material.expected_max_speed.map(|u| 10.0 * u))
 }
 
+/// Checks a `Points` entry of fluid or walls: its file reads as `d`-dimensional points and its
+/// velocity, if given, has `d` finite components; the error names the sub-field.
+fn point_file_ok(file: &str, velocity: &[f64], d: usize) -> Result<(), (&'static str, String)> {
+    crate::points::read_points(file, d).map_err(|e| ("file", e))?;
+    let velocity_ok = velocity.is_empty() || (velocity.len() == d && velocity.iter().all(|c| c.is_finite()));
+    if velocity_ok { Ok(()) } else { Err(("velocity", format!("needs {d} components"))) }
+}
+
 /// Checks every value that parses but cannot run; errors name the field and what is valid.
 pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
     let bad =
@@ -203,11 +211,8 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
         let (lo, hi, velocity, flow, shape) = match f {
             FluidSpec::Block { lo, hi, velocity, flow, shape, .. } => (lo, hi, velocity, flow, shape),
             FluidSpec::Points { file, velocity, .. } => {
-                if let Err(e) = crate::points::read_points(file, d) {
-                    return bad(&format!("fluid[{i}].file"), e);
-                }
-                if !velocity.is_empty() && !vec_ok(velocity) {
-                    return bad(&format!("fluid[{i}].velocity"), format!("needs {d} components"));
+                if let Err((field, e)) = point_file_ok(file, velocity, d) {
+                    return bad(&format!("fluid[{i}].{field}"), e);
                 }
                 continue;
             }
@@ -269,11 +274,8 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
                 (lo, hi, velocity)
             }
             WallSpec::Points { file, velocity, .. } => {
-                if let Err(e) = crate::points::read_points(file, d) {
-                    return bad(&format!("walls[{i}].file"), e);
-                }
-                if !velocity.is_empty() && !vec_ok(velocity) {
-                    return bad(&format!("walls[{i}].velocity"), format!("needs {d} components"));
+                if let Err((field, e)) = point_file_ok(file, velocity, d) {
+                    return bad(&format!("walls[{i}].{field}"), e);
                 }
                 continue;
             }

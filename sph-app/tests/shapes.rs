@@ -48,8 +48,8 @@ fn shapes_select_the_lattice_points_inside() {
         "",
         0.01,
     );
-    let s = parse_scene(&disc, "disc.ron").unwrap_or_else(|e| panic!("{e}"));
-    let n = particles_of::<glam::DVec2>(&s).n_fluid() as f64;
+    let n_disc = n_of_2d(&disc);
+    let n = n_disc as f64;
     let exact = PI * 0.1 * 0.1 / 1e-4;
     println!("disc: {n} particles, π R²/dx² = {exact:.1}");
     assert!((n / exact - 1.0).abs() < 0.03, "{n} vs {exact}");
@@ -65,7 +65,6 @@ fn shapes_select_the_lattice_points_inside() {
     println!("cylinder: {n} particles, π R² L/dx³ = {exact:.1}");
     assert!((n / exact - 1.0).abs() < 0.05, "{n} vs {exact}");
     // a cavity: the 20 × 20 box minus the disc
-    let n_disc = n_of_2d(&disc);
     let holed =
         disc.replace("shape: Some(Sphere(", "shape: Some(Outside(Sphere(").replace("radius: 0.1)))", "radius: 0.1))))");
     assert_eq!(n_of_2d(&holed), 400 - n_disc, "Outside keeps exactly the complement");

@@ -1,7 +1,7 @@
 //! [`CellGrid`]: a uniform cell list built by a counting sort each update.
 
 use crate::domain::check_search_radius;
-use crate::search::{OrderKeys, within};
+use crate::search::{OrderKeys, in_subset, within};
 use crate::{Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
@@ -331,8 +331,7 @@ impl<V: SphVector> NeighborSearch<V> for CellGrid<V> {
         self.query(x[a], out, |_| true);
     }
     fn neighbors_in(&self, a: usize, x: &[V], subset: std::ops::Range<usize>, out: &mut Vec<Neighbor<V>>) {
-        let (lo, hi) = (subset.start as u32, subset.end.min(u32::MAX as usize) as u32);
-        self.query(x[a], out, |j| j >= lo && j < hi);
+        self.query(x[a], out, in_subset(subset));
     }
     fn neighbors_of_point(&self, p: V, _x: &[V], out: &mut Vec<Neighbor<V>>) {
         self.query(p, out, |_| true);

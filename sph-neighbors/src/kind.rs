@@ -14,9 +14,11 @@ fn default_budget_mb() -> f64 {
     2048.0
 }
 
+const AUTO_SKIN: f64 = 0.2;
+
 /// The stored list that [`NeighborKind::Auto`] picks: a 20% skin, rebuilt at least every 20
 /// updates (and sooner when a particle moves half the skin).
-pub const AUTO_STORED_LIST: NeighborKind = NeighborKind::StoredList { skin: 0.2, rebuild_every: 20 };
+pub const AUTO_STORED_LIST: NeighborKind = NeighborKind::StoredList { skin: AUTO_SKIN, rebuild_every: 20 };
 
 /// The neighbour strategy of a scene, e.g. in RON `neighbors: Grid` or
 /// `neighbors: StoredList(skin: 0.1, rebuild_every: 10)`.
@@ -86,13 +88,12 @@ impl NeighborKind {
             NeighborKind::AutoWithin { memory_budget_mb } => memory_budget_mb,
             other => return (other, "as the scene names it".into()),
         };
-        let NeighborKind::StoredList { skin, .. } = AUTO_STORED_LIST else { unreachable!("a stored list") };
         let ball = match dim {
             1 => 2.0,
             2 => std::f64::consts::PI,
             _ => 4.0 / 3.0 * std::f64::consts::PI,
         };
-        let candidates = ball * ((1.0 + skin) * radius / dx).powi(dim.clamp(1, 3) as i32);
+        let candidates = ball * ((1.0 + AUTO_SKIN) * radius / dx).powi(dim.clamp(1, 3) as i32);
         let mb = particles as f64 * (4.0 * candidates + 28.0) / 1e6;
         if mb <= memory_budget_mb {
             (

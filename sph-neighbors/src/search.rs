@@ -178,6 +178,13 @@ impl OrderKeys {
     }
 }
 
+/// The index test of [`NeighborSearch::neighbors_in`]: whether `j` lies in `subset`.
+#[inline(always)]
+pub(crate) fn in_subset(subset: Range<usize>) -> impl Fn(u32) -> bool {
+    let (lo, hi) = (subset.start.min(u32::MAX as usize) as u32, subset.end.min(u32::MAX as usize) as u32);
+    move |j| j >= lo && j < hi
+}
+
 /// Returns the neighbour record for `b` at displacement `d` if `|d|² < radius²`.
 #[inline(always)]
 pub(crate) fn within<V: SphVector>(j: u32, d: V, radius2: V::Real) -> Option<Neighbor<V>> {

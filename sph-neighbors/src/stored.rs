@@ -1,6 +1,6 @@
 //! [`StoredList`]: explicit per-particle neighbour lists (CSR) with a skin, reused for k steps.
 
-use crate::search::within;
+use crate::search::{in_subset, within};
 use crate::{CellGrid, Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
@@ -175,8 +175,7 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
         self.copy_list(a, x, out, |_| true);
     }
     fn neighbors_in(&self, a: usize, x: &[V], subset: std::ops::Range<usize>, out: &mut Vec<Neighbor<V>>) {
-        let (lo, hi) = (subset.start as u32, subset.end.min(u32::MAX as usize) as u32);
-        self.copy_list(a, x, out, |j| j >= lo && j < hi);
+        self.copy_list(a, x, out, in_subset(subset));
     }
     fn neighbors_of_point(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>) {
         // Candidates come from the grid of the last build at the enlarged radius: a particle

@@ -149,6 +149,12 @@ pub fn to_table(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u
 
 /// Runs the benchmark; returns the exit code (0 success, 1 failed run, 2 bad scene or usage).
 pub fn run(args: &BenchArgs) -> u8 {
+    if let Some(t) = args.sim_time
+        && !(t.is_finite() && t > 0.0)
+    {
+        eprintln!("error: --sim-time {t} must be a positive time in s");
+        return 2;
+    }
     let loaded = match &args.scene {
         Some(file) => load_scene(file),
         None => {
@@ -197,12 +203,6 @@ pub fn run(args: &BenchArgs) -> u8 {
         max_steps: if args.sim_time.is_some() { None } else { Some(args.steps.unwrap_or(20)) },
         ..Default::default()
     };
-    if let Some(t) = args.sim_time
-        && !(t.is_finite() && t > 0.0)
-    {
-        eprintln!("error: --sim-time {t} must be a positive time in s");
-        return 2;
-    }
     let result = match run_scene(&scene, "the benchmark scene", &opts) {
         Ok(r) => r,
         Err(e) => {

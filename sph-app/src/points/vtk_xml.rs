@@ -305,7 +305,8 @@ fn compressed_bytes(stream: Stream, enc: &Encoding) -> Result<Vec<u8>, String> {
             }
             let header = base64_prefix(chars, (3 + nb) * enc.word)?;
             let rest = &chars[((3 + nb) * enc.word).div_ceil(3) * 4..];
-            (header.clone(), base64_prefix(rest, block_bytes(&header, nb, enc)?)?)
+            let blocks = base64_prefix(rest, block_bytes(&header, nb, enc)?)?;
+            (header, blocks)
         }
     };
     let nb = word(&header, 0, enc);
