@@ -161,6 +161,9 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
     {
         return bad("neighbors.memory_budget_mb", format!("{memory_budget_mb} must be a memory size in MB, ≥ 0"));
     }
+    if s.reorder_every == Some(0) {
+        return bad("reorder_every", "0 steps: give a number of steps ≥ 1 (e.g. Some(100)), or None".into());
+    }
     if !s.gravity.is_empty() && !vec_ok(&s.gravity) {
         return bad("gravity", format!("needs {d} finite components, got {:?}", s.gravity));
     }
@@ -714,6 +717,10 @@ pub fn build_simulation<V: SphVector, K: Kernel>(
         gravity: if scene.gravity.is_empty() { V::ZERO } else { vec_of::<V>(&scene.gravity) },
         integrator: scene.integrator,
         time_step: scene.time_step,
+    })
+    .map(|mut sim| {
+        sim.set_reorder_every(scene.reorder_every);
+        sim
     })
     .map_err(setup_err)
 }

@@ -204,7 +204,13 @@ impl Checkpoint {
             )));
         }
         if self.ids != p.ids() {
-            return Err(mismatch("the particle ids differ".into()));
+            // a run that reorders its particles (reorder_every) saves them in another order
+            // than the scene builds them: bring the store into the checkpoint's order
+            let index: std::collections::HashMap<u64, usize> =
+                p.ids().iter().enumerate().map(|(i, &id)| (id, i)).collect();
+            let perm: Option<Vec<usize>> = self.ids.iter().map(|id| index.get(id).copied()).collect();
+            let perm = perm.ok_or_else(|| mismatch("the particle ids differ".into()))?;
+            p.permute(&perm).map_err(|e| mismatch(format!("the particle ids differ: {e}")))?;
         }
         let scalars: Vec<String> = p.extra().scalar_names().map(String::from).collect();
         let vectors: Vec<String> = p.extra().vector_names().map(String::from).collect();
@@ -241,6 +247,11 @@ impl Checkpoint {
             vectors_into(f.extra.vector_mut(hv), &mut it);
         }
         Ok(())
+    }
+
+    /// The particle ids, in the order the run held the particles when it saved.
+    pub fn ids(&self) -> &[u64] {
+        &self.ids
     }
 
     /// The clock: (time, steps taken, next dt).

@@ -23,7 +23,8 @@ pub struct GaugeSample {
     pub max_speed: f64,
 }
 
-/// The fluid's final state in f64, for metrics.
+/// The fluid's final state in f64, for metrics, in id order (the order the scene creates the
+/// particles, whatever order the store holds them in).
 #[derive(Clone, Debug, Default)]
 pub struct FinalState {
     /// Positions, padded to 3 components.
@@ -122,13 +123,16 @@ fn pad<V: SphVector>(v: V) -> [f64; 3] {
 
 fn state_of<V: SphVector>(p: &sph_core::Particles<V>) -> FinalState {
     let n = p.n_fluid();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_unstable_by_key(|&i| p.ids()[i]);
+    let by_id = |values: Vec<f64>| if values.is_empty() { values } else { order.iter().map(|&i| values[i]).collect() };
     FinalState {
-        x: p.x()[..n].iter().map(|&x| pad(x)).collect(),
-        v: p.v()[..n].iter().map(|&v| pad(v)).collect(),
-        p: p.p()[..n].iter().map(|v| v.as_f64()).collect(),
-        rho: p.rho()[..n].iter().map(|v| v.as_f64()).collect(),
-        temperature: fluid_scalar(p, sph_core::fields::names::TEMPERATURE),
-        colour: fluid_scalar(p, sph_core::fields::names::COLOUR),
+        x: order.iter().map(|&i| pad(p.x()[i])).collect(),
+        v: order.iter().map(|&i| pad(p.v()[i])).collect(),
+        p: order.iter().map(|&i| p.p()[i].as_f64()).collect(),
+        rho: order.iter().map(|&i| p.rho()[i].as_f64()).collect(),
+        temperature: by_id(fluid_scalar(p, sph_core::fields::names::TEMPERATURE)),
+        colour: by_id(fluid_scalar(p, sph_core::fields::names::COLOUR)),
     }
 }
 
@@ -150,6 +154,9 @@ fn phase_seconds<V: SphVector, K: Kernel>(sim: &sph_physics::Simulation<V, K>) -
         ("neighbors".to_string(), t.neighbors.as_secs_f64()),
         ("integrate".to_string(), t.integrate.as_secs_f64()),
     ];
+    if sim.reorder_every().is_some() {
+        phases.push(("reorder".to_string(), t.reorder.as_secs_f64()));
+    }
     phases.extend(sim.plugin_times().into_iter().map(|(n, d)| (n.to_string(), d.as_secs_f64())));
     phases
 }

@@ -103,6 +103,11 @@ pub struct Scene {
     /// neighbour sweep (default true; false runs one sweep each, for comparison).
     #[serde(default = "default_true")]
     pub fuse_forces: bool,
+    /// Sort the particles in memory into Morton order of cells of edge h before every
+    /// `reorder_every`-th step, for cache-friendly neighbour loops (default: never). Results
+    /// are bit-identical either way; only the order of the points in the output changes.
+    #[serde(default)]
+    pub reorder_every: Option<u64>,
     /// The integrator (default PredictorCorrector).
     #[serde(default)]
     pub integrator: IntegratorKind,

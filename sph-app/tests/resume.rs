@@ -39,8 +39,51 @@ fn dir(name: &str) -> std::path::PathBuf {
 }
 
 fn run(opts: RunOptions) -> RunResult {
-    let scene = parse_scene(SCENE, "resume.ron").unwrap_or_else(|e| panic!("{e}"));
+    run_text(SCENE, opts)
+}
+
+fn run_text(text: &str, opts: RunOptions) -> RunResult {
+    let scene = parse_scene(text, "resume.ron").unwrap_or_else(|e| panic!("{e}"));
     run_scene(&scene, "resume.ron", &opts).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn assert_same_state(a: &RunResult, b: &RunResult, what: &str) {
+    assert_eq!(a.steps, b.steps, "{what}: step count");
+    assert_eq!(a.sim_time.to_bits(), b.sim_time.to_bits(), "{what}: end time");
+    let (a, b) = (&a.final_state, &b.final_state);
+    assert_eq!(a.x, b.x, "{what}: positions");
+    assert_eq!(a.v, b.v, "{what}: velocities");
+    assert_eq!(a.rho, b.rho, "{what}: densities");
+    assert_eq!(a.p, b.p, "{what}: pressures");
+    assert!(!a.temperature.is_empty());
+    assert_eq!(a.temperature, b.temperature, "{what}: temperatures");
+}
+
+/// Sorting the particles into Morton order every 7 steps moves every field together and
+/// neighbour sums run in id order, so the run ends bit-identical to one that never reorders;
+/// a checkpoint saved in the reordered order resumes bit-identically too.
+#[test]
+fn reordering_the_particles_changes_no_result_and_resumes() {
+    let reordering = SCENE.replace("integrator:", "reorder_every: Some(7),\n    integrator:");
+    let (plain, one, half) = (dir("plain"), dir("reorder-one"), dir("reorder-half"));
+    let without = run(RunOptions { out_dir: Some(plain.clone()), ..Default::default() });
+    let with = run_text(&reordering, RunOptions { out_dir: Some(one.clone()), ..Default::default() });
+    assert!(with.phases.iter().any(|(n, s)| n == "reorder" && *s > 0.0), "the run reordered: {:?}", with.phases);
+    assert_same_state(&without, &with, "reordered vs not");
+    let first =
+        run_text(&reordering, RunOptions { out_dir: Some(half.clone()), end_time: Some(0.035), ..Default::default() });
+    let path = half.join("checkpoint.bin");
+    let ck = checkpoint::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(ck.clock().1, first.steps);
+    assert!(ck.ids().windows(2).any(|w| w[0] > w[1]), "the checkpoint holds the particles out of id order");
+    let second = run_text(
+        &reordering,
+        RunOptions { out_dir: Some(half.clone()), resume: Some((path, ck)), ..Default::default() },
+    );
+    assert_same_state(&with, &second, "resumed vs one go, reordering");
+    for d in [plain, one, half] {
+        let _ = std::fs::remove_dir_all(&d);
+    }
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! Cache-friendly particle order: the Morton (Z-order) permutation.
 
+use rayon::prelude::*;
 use sph_kernels::prelude::*;
 
 /// Spreads the low 21 bits of `v` to every third bit (for 3D Morton codes).
@@ -39,15 +40,29 @@ pub fn morton_code<V: SphVector>(p: V, origin: V, cell: f64) -> u64 {
 /// index, so it is deterministic), leaving indices outside `range` in place. Apply it with
 /// [`crate::Particles::permute`]; particles close in space then sit close in memory, so the
 /// neighbour loops hit the cache (Springel 2005, §5; SPlisHSPlasH's z-sort).
+///
+/// Each code is computed once and the `(code, index)` pairs are sorted in parallel; the
+/// result is the same whatever the thread count (the keys are unique).
+///
+/// ```
+/// use sph_core::morton_permutation;
+/// let x = [3.0f64, 0.0, 2.0, 1.0];
+/// assert_eq!(morton_permutation(&x, 0..4, 1.0), vec![1, 3, 2, 0]);
+/// assert_eq!(morton_permutation(&x, 1..3, 1.0), vec![0, 1, 2, 3]); // 0.0 before 2.0 already
+/// ```
 pub fn morton_permutation<V: SphVector>(x: &[V], range: std::ops::Range<usize>, cell: f64) -> Vec<usize> {
     let mut perm: Vec<usize> = (0..x.len()).collect();
     if range.is_empty() {
         return perm;
     }
-    let mut origin = x[range.start];
-    for p in &x[range.clone()] {
-        origin = V::from_fn(|i| origin.component(i).min(p.component(i)));
-    }
-    perm[range.clone()].sort_by_key(|&i| (morton_code(x[i], origin, cell), i));
+    let lo = range.start;
+    let origin = x[range.clone()].par_iter().with_min_len(4096).copied().reduce(
+        || V::from_fn(|_| V::Real::of(f64::INFINITY)),
+        |a, b| V::from_fn(|i| a.component(i).min(b.component(i))),
+    );
+    let mut keys: Vec<(u64, usize)> =
+        x[range.clone()].par_iter().enumerate().map(|(k, p)| (morton_code(*p, origin, cell), lo + k)).collect();
+    keys.par_sort_unstable();
+    perm[range].par_iter_mut().zip(&keys).for_each(|(p, k)| *p = k.1);
     perm
 }

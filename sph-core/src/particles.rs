@@ -1,6 +1,7 @@
 //! [`Particles`]: the structure-of-arrays particle store.
 
 use crate::fields::{FieldError, FieldSet, ScalarField, VectorField};
+use rayon::prelude::*;
 use sph_kernels::prelude::*;
 use thiserror::Error;
 
@@ -50,7 +51,7 @@ trait ColumnOps {
     fn permute(&mut self, perm: &[usize]);
 }
 
-impl<T: Copy + Send> ColumnOps for Vec<T> {
+impl<T: Copy + Send + Sync> ColumnOps for Vec<T> {
     fn swap(&mut self, i: usize, j: usize) {
         self.as_mut_slice().swap(i, j);
     }
@@ -58,7 +59,7 @@ impl<T: Copy + Send> ColumnOps for Vec<T> {
         Vec::truncate(self, len);
     }
     fn permute(&mut self, perm: &[usize]) {
-        let permuted: Vec<T> = perm.iter().map(|&old| self[old]).collect();
+        let permuted: Vec<T> = perm.par_iter().with_min_len(4096).map(|&old| self[old]).collect();
         *self = permuted;
     }
 }

@@ -65,8 +65,12 @@ pub struct PhaseTimes {
     pub neighbors: Duration,
     /// Integration (state updates, dt).
     pub integrate: Duration,
+    /// Reordering the particles in memory ([`Simulation::set_reorder_every`]).
+    pub reorder: Duration,
     /// Rates evaluations.
     pub evaluations: u64,
+    /// Reorderings done.
+    pub reorders: u64,
 }
 
 /// A running simulation.
@@ -93,6 +97,7 @@ pub struct Simulation<V: SphVector, K: Kernel> {
     x0: Vec<V>,
     v0: Vec<V>,
     rho0: Vec<V::Real>,
+    reorder_every: Option<u64>,
     times: PhaseTimes,
 }
 
@@ -135,6 +140,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             x0: Vec::new(),
             v0: Vec::new(),
             rho0: Vec::new(),
+            reorder_every: None,
             times: PhaseTimes::default(),
         };
         sim.evaluate()?;
@@ -181,6 +187,41 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     /// The neighbour search (updated for the current positions).
     pub fn search(&self) -> &dyn NeighborSearch<V> {
         self.search.as_ref()
+    }
+    /// Sorts the particles in memory into Morton (Z-) order of cells of edge `h`, the fluid
+    /// and the walls each in their own range, before every step whose number is a multiple of
+    /// `every` (`None`, the default, or 0 never reorders). Neighbours then sit close in memory,
+    /// so the neighbour loops gather from cache instead of main memory once the flow has
+    /// stirred the initial order (Springel 2005, §5; SPlisHSPlasH's z-sort).
+    ///
+    /// Results are bit-identical with and without reordering: every field moves together and
+    /// neighbour sums run in id order. Only the order of the arrays (and so of the output
+    /// files' points) changes. Per-particle state that a plugin keeps between steps must live
+    /// in the store's fields to follow the particles.
+    pub fn set_reorder_every(&mut self, every: Option<u64>) {
+        self.reorder_every = every.filter(|&k| k > 0);
+    }
+    /// The reordering interval in steps, if any.
+    pub fn reorder_every(&self) -> Option<u64> {
+        self.reorder_every
+    }
+    /// Sorts the particles into Morton order now (see [`Simulation::set_reorder_every`]).
+    /// Returns whether the order changed (an already sorted store is left alone, so the
+    /// neighbour search keeps its lists).
+    pub fn reorder(&mut self) -> bool {
+        let t0 = Instant::now();
+        let p = &self.particles;
+        let (n, cell) = (p.n_fluid(), self.kernel.h().as_f64());
+        let mut perm = sph_core::morton_permutation(p.x(), p.fluid(), cell);
+        let walls = sph_core::morton_permutation(p.x(), p.boundary(), cell);
+        perm[n..].copy_from_slice(&walls[n..]);
+        let changed = perm.par_iter().enumerate().with_min_len(4096).any(|(k, &old)| k != old);
+        if changed {
+            self.particles.permute(&perm).expect("a Morton permutation keeps the fluid and wall ranges");
+        }
+        self.times.reorder += t0.elapsed();
+        self.times.reorders += 1;
+        changed
     }
     /// Time per phase so far.
     pub fn phase_times(&self) -> &PhaseTimes {
@@ -310,6 +351,9 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
 
     /// Advances by one time step with the configured integrator, then chooses the next step.
     pub fn step(&mut self) -> Result<(), SimError> {
+        if self.reorder_every.is_some_and(|k| self.step % k == 0) {
+            self.reorder();
+        }
         let dt = self.dt;
         match self.integrator {
             IntegratorKind::KickDriftKick => {

@@ -36,6 +36,10 @@ pub struct BenchArgs {
     /// `"StoredList(rebuild_every: 10)"`, `Auto`.
     #[arg(long)]
     pub neighbors: Option<String>,
+    /// Override the scene's `reorder_every`: sort the particles into Morton order every K
+    /// steps (0: never).
+    #[arg(long, value_name = "K")]
+    pub reorder_every: Option<u64>,
     /// `table` or `json` (one object with the keys `particles`, `steps`, `sim_time`,
     /// `wall_s`, `particle_steps_per_s`, `peak_rss_bytes`, `neighbor_bytes`, `phases`, …).
     #[arg(long, value_enum, default_value_t = Format::Table)]
@@ -103,6 +107,7 @@ pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u6
         "particle_steps_per_s": r.particle_steps_per_s(),
         "mean_neighbors": r.mean_neighbors,
         "neighbor_strategy": r.neighbor_strategy,
+        "reorder_every": scene.reorder_every,
         "neighbor_bytes": r.neighbor_bytes,
         "particle_bytes": r.particle_bytes,
         "peak_rss_bytes": peak_rss,
@@ -119,6 +124,9 @@ pub fn to_table(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u
         scene.name, scene.dimension, scene.precision, scene.kernel, scene.spacing, scene.h_over_dx
     );
     t += &format!("particles         {} fluid + {} wall\n", r.fluid, r.boundary);
+    if let Some(k) = scene.reorder_every {
+        t += &format!("reorder           Morton order every {k} steps\n");
+    }
     t += &format!("steps             {} to t = {:.5} s\n", r.steps - r.steps_before, r.sim_time);
     t += &format!("wall time         {:.3} s\n", r.wall_s);
     t += &format!("particle-steps/s  {:.3e} (fluid)\n", r.particle_steps_per_s());
@@ -180,6 +188,9 @@ pub fn run(args: &BenchArgs) -> u8 {
                 return 2;
             }
         }
+    }
+    if let Some(k) = args.reorder_every {
+        scene.reorder_every = (k > 0).then_some(k);
     }
     if let Some(n) = args.particles {
         if n == 0 {
