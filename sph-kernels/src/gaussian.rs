@@ -57,7 +57,11 @@ impl Kernel for Gaussian {
         if q < R::of(self.cutoff) { (-q * q).exp() } else { R::zero() }
     }
     #[inline(always)]
-    fn df<R: Real>(&self, q: R, _dim: usize) -> R {
-        if q < R::of(self.cutoff) { R::of(-2.0) * q * (-q * q).exp() } else { R::zero() }
+    fn df<R: Real>(&self, q: R, dim: usize) -> R {
+        q * self.df_over_q(q, dim)
+    }
+    #[inline(always)]
+    fn df_over_q<R: Real>(&self, q: R, _dim: usize) -> R {
+        if q < R::of(self.cutoff) { R::of(-2.0) * (-q * q).exp() } else { R::zero() }
     }
 }

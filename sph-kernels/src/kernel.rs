@@ -36,4 +36,12 @@ pub trait Kernel: Copy + Send + Sync + std::fmt::Debug + 'static {
     fn f<R: Real>(&self, q: R, dim: usize) -> R;
     /// Its derivative `f'(q) = df/dq`; zero for `q ≥ κ`.
     fn df<R: Real>(&self, q: R, dim: usize) -> R;
+    /// `f'(q) / q`, finite at `q = 0` (any finite value there: it multiplies `r_ab = 0`), for
+    /// the gradient `∇_a W_ab = σ_d / h^(d+2) · (f'(q)/q) · r_ab` without a division by `r`.
+    /// The default divides; kernels whose `f'` has a factor `q` (the Wendland functions, the
+    /// Gaussian) give the quotient in closed form, which is cheaper and exact at `q = 0`.
+    #[inline(always)]
+    fn df_over_q<R: Real>(&self, q: R, dim: usize) -> R {
+        if q > R::zero() { self.df(q, dim) / q } else { R::zero() }
+    }
 }

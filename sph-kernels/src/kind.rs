@@ -165,4 +165,14 @@ impl Kernel for KernelKind {
             KernelKind::Gaussian { cutoff } => Gaussian::new(cutoff).df(q, dim),
         }
     }
+    fn df_over_q<R: Real>(&self, q: R, dim: usize) -> R {
+        match *self {
+            KernelKind::CubicSpline => CubicSpline.df_over_q(q, dim),
+            KernelKind::QuinticSpline => QuinticSpline.df_over_q(q, dim),
+            KernelKind::WendlandC2 => WendlandC2.df_over_q(q, dim),
+            KernelKind::WendlandC4 => WendlandC4.df_over_q(q, dim),
+            KernelKind::WendlandC6 => WendlandC6.df_over_q(q, dim),
+            KernelKind::Gaussian { cutoff } => Gaussian::new(cutoff).df_over_q(q, dim),
+        }
+    }
 }

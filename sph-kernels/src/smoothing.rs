@@ -1,13 +1,13 @@
 //! [`SmoothingKernel`]: a kernel bound to a smoothing length `h`, for the hot loops.
 
 use crate::{Kernel, Real, SphVector};
-use num_traits::Zero as _;
 
 /// A [`Kernel`] bound to one smoothing length `h` in `V::DIM` dimensions, with its constant
 /// factors precomputed, so that each evaluation is one shape polynomial and a multiply:
 ///
 /// `W(r) = σ_d h^(−d) f(r/h)`, `dW/dr = σ_d h^(−d−1) f'(r/h)`,
-/// `∇_a W_ab = dW/dr(|r_ab|) · r_ab / |r_ab|` with `r_ab = r_a − r_b` (zero at `r_ab = 0`).
+/// `∇_a W_ab = dW/dr(|r_ab|) · r_ab / |r_ab| = σ_d h^(−d−2) (f'(q)/q) r_ab` with
+/// `r_ab = r_a − r_b` (zero at `r_ab = 0`; [`Kernel::df_over_q`], no division by `r`).
 ///
 /// Kernels are values that own `h` and their normalisation (no global state, unlike
 /// SPlisHSPlasH's static kernel radius).
@@ -30,6 +30,7 @@ pub struct SmoothingKernel<V: SphVector, K: Kernel> {
     support: V::Real,
     w_factor: V::Real,
     dw_factor: V::Real,
+    grad_factor: V::Real,
 }
 
 impl<V: SphVector, K: Kernel> SmoothingKernel<V, K> {
@@ -50,6 +51,7 @@ impl<V: SphVector, K: Kernel> SmoothingKernel<V, K> {
             support: V::Real::of(kernel.kappa() * hf),
             w_factor: V::Real::of(sigma / hf.powi(d)),
             dw_factor: V::Real::of(sigma / hf.powi(d + 1)),
+            grad_factor: V::Real::of(sigma / hf.powi(d + 2)),
         }
     }
     /// The underlying kernel.
@@ -77,10 +79,11 @@ impl<V: SphVector, K: Kernel> SmoothingKernel<V, K> {
     pub fn dw_dr(&self, r: V::Real) -> V::Real {
         self.dw_factor * self.kernel.df(r * self.inv_h, V::DIM)
     }
-    /// `∇_a W_ab = dW/dr · r_ab/|r_ab|` for `r_ab = r_a − r_b` and `r = |r_ab|`; zero at `r = 0`.
+    /// `∇_a W_ab = dW/dr · r_ab/|r_ab| = σ_d h^(−d−2) (f'(q)/q) r_ab` for `r_ab = r_a − r_b`
+    /// and `r = |r_ab|`, `q = r/h`; zero at `r = 0`.
     #[inline(always)]
     pub fn grad_w(&self, r_ab: V, r: V::Real) -> V {
-        if r > V::Real::zero() { r_ab * (self.dw_dr(r) / r) } else { V::ZERO }
+        r_ab * (self.grad_factor * self.kernel.df_over_q(r * self.inv_h, V::DIM))
     }
     /// `W_ab` and `∇_a W_ab` together (one shape evaluation of `q`).
     #[inline(always)]

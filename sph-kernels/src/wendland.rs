@@ -64,8 +64,12 @@ impl Kernel for WendlandC2 {
     }
     #[inline(always)]
     fn df<R: Real>(&self, q: R, dim: usize) -> R {
+        q * self.df_over_q(q, dim)
+    }
+    #[inline(always)]
+    fn df_over_q<R: Real>(&self, q: R, dim: usize) -> R {
         let t = t(q);
-        if dim == 1 { R::of(-3.0) * q * t * t } else { R::of(-5.0) * q * t * t * t }
+        if dim == 1 { R::of(-3.0) * t * t } else { R::of(-5.0) * t * t * t }
     }
 }
 
@@ -97,12 +101,16 @@ impl Kernel for WendlandC4 {
     }
     #[inline(always)]
     fn df<R: Real>(&self, q: R, dim: usize) -> R {
+        q * self.df_over_q(q, dim)
+    }
+    #[inline(always)]
+    fn df_over_q<R: Real>(&self, q: R, dim: usize) -> R {
         let t = t(q);
         let t2 = t * t;
         if dim == 1 {
-            R::of(-3.5) * q * (R::one() + R::of(2.0) * q) * t2 * t2
+            R::of(-3.5) * (R::one() + R::of(2.0) * q) * t2 * t2
         } else {
-            R::of(-14.0 / 3.0) * q * (R::one() + R::of(2.5) * q) * t2 * t2 * t
+            R::of(-14.0 / 3.0) * (R::one() + R::of(2.5) * q) * t2 * t2 * t
         }
     }
 }
@@ -138,15 +146,19 @@ impl Kernel for WendlandC6 {
     }
     #[inline(always)]
     fn df<R: Real>(&self, q: R, dim: usize) -> R {
+        q * self.df_over_q(q, dim)
+    }
+    #[inline(always)]
+    fn df_over_q<R: Real>(&self, q: R, dim: usize) -> R {
         let t = t(q);
         let t2 = t * t;
         let t4 = t2 * t2;
         if dim == 1 {
             let p = R::one() + q * (R::of(3.0) + R::of(35.0 / 12.0) * q);
-            R::of(-4.5) * q * p * t4 * t2
+            R::of(-4.5) * p * t4 * t2
         } else {
             let p = R::one() + q * (R::of(3.5) + R::of(4.0) * q);
-            R::of(-5.5) * q * p * t4 * t2 * t
+            R::of(-5.5) * p * t4 * t2 * t
         }
     }
 }

@@ -88,6 +88,20 @@ macro_rules! kernel_props {
                         "q = {}: finite difference {} vs dW/dr {}", q, fd, sk.dw_dr(r));
                 }
 
+                /// The division-free gradient `σ h^(−d−2) (f'(q)/q) r_ab` is the textbook
+                /// `dW/dr · r_ab / r` to round-off.
+                #[test]
+                fn grad_w_is_dw_dr_along_r_ab(x in unit_box::<V>(), h in 0.1f64..2.0) {
+                    let sk = SmoothingKernel::<V, _>::new(k(), h);
+                    let r = x.length();
+                    prop_assume!(r > 1e-9);
+                    let want = x * (sk.dw_dr(r) / r);
+                    let scale = sk.w(0.0) / h;
+                    prop_assert!((sk.grad_w(x, r) - want).length() <= 1e-12 * scale,
+                        "r = {}: {:?} vs {:?}", r, sk.grad_w(x, r), want);
+                    prop_assert!((k().df_over_q(r / h, V::DIM) * (r / h) - k().df(r / h, V::DIM)).abs() <= 1e-12);
+                }
+
                 #[test]
                 fn f32_agrees_with_f64(q in 0.0f64..3.5) {
                     let f64v = k().f(q, V::DIM);
@@ -140,15 +154,15 @@ fn kernel_kind_dispatch_matches_the_concrete_kernels() {
         for dim in 1..=3 {
             for i in 0..40 {
                 let q = i as f64 * 0.09;
-                let (a, b) = (kind.f(q, dim), kind.df(q, dim));
+                let (a, b, c) = (kind.f(q, dim), kind.df(q, dim), kind.df_over_q(q, dim));
                 struct Eval(f64, usize);
                 impl sph_kernels::KernelVisitor for Eval {
-                    type Output = (f64, f64);
-                    fn visit<K: Kernel>(self, k: K) -> (f64, f64) {
-                        (k.f(self.0, self.1), k.df(self.0, self.1))
+                    type Output = (f64, f64, f64);
+                    fn visit<K: Kernel>(self, k: K) -> (f64, f64, f64) {
+                        (k.f(self.0, self.1), k.df(self.0, self.1), k.df_over_q(self.0, self.1))
                     }
                 }
-                assert_eq!((a, b), kind.visit(Eval(q, dim)));
+                assert_eq!((a, b, c), kind.visit(Eval(q, dim)));
             }
         }
         let text = ron::to_string(&kind).unwrap();

@@ -1,8 +1,9 @@
 use crate::{Access, FieldUse, Plugin, Stage, StepContext};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sph_core::fields::names::{DRHO_DT, GRAD_RHO};
 use sph_core::operators::{self, Selection};
-use sph_core::{FieldError, Particles, ScalarField, Sources, VectorField};
+use sph_core::{FieldError, Neighborhood, Pair, Particles, ScalarField, Sources, VectorField};
 use sph_kernels::prelude::*;
 
 /// Density diffusion added to the continuity equation (δ-SPH), as a scene names it.
@@ -62,22 +63,24 @@ impl Default for DensityDiffusion {
 ///
 /// over fluid and wall neighbours (the diffusion over fluid neighbours only). Writes the
 /// optional field `drho_dt` of the fluid particles; the integrator advances `ρ`.
-#[derive(Clone, Copy, Debug)]
-pub struct ContinuityDensity {
+#[derive(Clone, Debug)]
+pub struct ContinuityDensity<V: SphVector> {
     /// The diffusion term.
     pub diffusion: DensityDiffusion,
     drho: Option<ScalarField>,
     grad_rho: Option<VectorField>,
+    /// `V_b = m_b / ρ_b` of the fluid, recomputed each evaluation (kept for its allocation).
+    volume: Vec<V::Real>,
 }
 
-impl ContinuityDensity {
+impl<V: SphVector> ContinuityDensity<V> {
     /// The continuity equation with the given diffusion.
     pub fn new(diffusion: DensityDiffusion) -> Self {
-        Self { diffusion, drho: None, grad_rho: None }
+        Self { diffusion, drho: None, grad_rho: None, volume: Vec::new() }
     }
 }
 
-impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity {
+impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity<V> {
     fn name(&self) -> &'static str {
         "continuity_density"
     }
@@ -118,34 +121,61 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity {
         let h = ctx.h();
         let coef = V::Real::of(self.diffusion.delta() * mat.c0) * h;
         let eta2 = V::Real::of(0.01) * h * h;
-        let two = V::Real::of(2.0);
         let g = ctx.gravity;
         let hydrostatic = HydrostaticDensity::new(mat);
-        let diffusion = self.diffusion;
-        // one sweep: the continuity term over every neighbour, the diffusion over fluid ones
+        // V_b = m_b/ρ_b once per particle, not once per pair
+        self.volume.resize(n, V::Real::zero());
+        self.volume.par_iter_mut().zip(&m[..n]).zip(&rho[..n]).with_min_len(4096).for_each(|((vol, m), rho)| {
+            *vol = *m / *rho;
+        });
+        let c = ContinuitySweep { n, m, v, rho, volume: &self.volume, coef, eta2 };
+        match self.diffusion {
+            DensityDiffusion::None => c.run(&nh, drho, |_, _, _, _| V::Real::zero()),
+            DensityDiffusion::MolteniColagrossi { .. } => c.run(&nh, drho, |d_rho, _, _, w| d_rho * w),
+            DensityDiffusion::Antuono { .. } => c.run(&nh, drho, |d_rho, p, grad_w, w| {
+                let first_order = (grad_rho[p.a] + grad_rho[p.b]).dot(grad_w) * self.volume[p.b];
+                d_rho * w - first_order
+            }),
+            // hydrostatic density difference ρ^H_b − ρ^H_a for the depth difference
+            // ĝ·(r_b − r_a), consistent with the equation of state
+            DensityDiffusion::Fourtakas { .. } => {
+                c.run(&nh, drho, |d_rho, p, _, w| (d_rho - hydrostatic.difference(g.dot(-p.r_ab))) * w)
+            }
+        }
+    }
+}
+
+/// What the continuity sweep reads.
+struct ContinuitySweep<'a, V: SphVector> {
+    n: usize,
+    m: &'a [V::Real],
+    v: &'a [V],
+    rho: &'a [V::Real],
+    volume: &'a [V::Real],
+    coef: V::Real,
+    eta2: V::Real,
+}
+
+impl<V: SphVector> ContinuitySweep<'_, V> {
+    /// One sweep: the continuity term over every neighbour, the diffusion over fluid ones.
+    /// `psi(ρ_b − ρ_a, pair, ∇W, V_b 2 r_ba·∇W / (r² + η²))` is the diffusion variant's share
+    /// of the pair, monomorphised so that the pair loop has no branch on the variant.
+    fn run<K: Kernel>(
+        &self,
+        nh: &Neighborhood<'_, V, K>,
+        drho: &mut [V::Real],
+        psi: impl Fn(V::Real, &Pair<'_, V, K>, V, V::Real) -> V::Real + Sync,
+    ) {
+        let Self { n, m, v, rho, volume, coef, eta2 } = *self;
+        let two = V::Real::of(2.0);
         nh.accumulate_pairs(0..n, Sources::All, drho, |acc, p| {
             let grad_w = p.grad_w();
             *acc += m[p.b] * (v[p.a] - v[p.b]).dot(grad_w);
             if p.b >= n || p.b == p.a {
                 return;
             }
-            // V_b ψ_ab·∇_a W_ab with ψ_ab = 2 (ρ_b − ρ_a) r_ba / (r² + η²)
-            let vol = m[p.b] / rho[p.b];
-            let w = two * (-p.r_ab).dot(grad_w) / (p.r * p.r + eta2) * vol;
-            match diffusion {
-                DensityDiffusion::None => {}
-                DensityDiffusion::MolteniColagrossi { .. } => *acc += coef * (rho[p.b] - rho[p.a]) * w,
-                DensityDiffusion::Antuono { .. } => {
-                    let first_order = (grad_rho[p.a] + grad_rho[p.b]).dot(grad_w) * vol;
-                    *acc += coef * ((rho[p.b] - rho[p.a]) * w - first_order);
-                }
-                DensityDiffusion::Fourtakas { .. } => {
-                    // hydrostatic density difference ρ^H_b − ρ^H_a for the depth difference
-                    // ĝ·(r_b − r_a), consistent with the equation of state
-                    let rho_h = hydrostatic.difference(g.dot(-p.r_ab));
-                    *acc += coef * (rho[p.b] - rho[p.a] - rho_h) * w;
-                }
-            }
+            let w = two * (-p.r_ab).dot(grad_w) / (p.r * p.r + eta2) * volume[p.b];
+            *acc += coef * psi(rho[p.b] - rho[p.a], p, grad_w, w);
         });
     }
 }
