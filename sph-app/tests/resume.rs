@@ -108,15 +108,7 @@ fn a_resumed_run_ends_bit_identical_to_one_done_in_one_go() {
     let second = run(RunOptions { out_dir: Some(half.clone()), resume: Some((path, ck)), ..Default::default() });
     println!("one go: {} steps; resumed: {} + {} steps", whole.steps, first.steps, second.steps - second.steps_before);
     assert_eq!(second.steps_before, first.steps, "the second run started from the checkpoint, not from t = 0");
-    assert_eq!(second.steps, whole.steps, "step count");
-    assert_eq!(second.sim_time.to_bits(), whole.sim_time.to_bits(), "end time");
-    let (a, b) = (&whole.final_state, &second.final_state);
-    assert_eq!(a.x, b.x, "positions");
-    assert_eq!(a.v, b.v, "velocities");
-    assert_eq!(a.rho, b.rho, "densities");
-    assert_eq!(a.p, b.p, "pressures");
-    assert!(!a.temperature.is_empty());
-    assert_eq!(a.temperature, b.temperature, "temperatures");
+    assert_same_state(&whole, &second, "resumed vs one go");
     // the resumed run appended to the collection of the first half
     let pvd = std::fs::read_to_string(half.join("run.pvd")).unwrap();
     assert!(pvd.matches("<DataSet").count() > 4, "frames before and after the resume: {pvd}");
