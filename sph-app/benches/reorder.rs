@@ -13,24 +13,15 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
-use sph_app::build::{build_simulation, parse_scene};
-use sph_app::commands::bench::rescale_to;
-use sph_app::commands::scene::EXAMPLES;
-use sph_app::scene::{OutputFormat, Scene};
+mod common;
+
+use common::shipped_scene;
+use sph_app::build::build_simulation;
+use sph_app::scene::Precision;
 use sph_kernels::WendlandC2;
 use sph_neighbors::{AUTO_STORED_LIST, NeighborKind};
 use sph_physics::Simulation;
 use std::time::Duration;
-
-fn scene(particles: usize, neighbors: NeighborKind) -> Scene {
-    let text = EXAMPLES.iter().find(|(n, _, _)| *n == "dam-break-3d").expect("shipped").2;
-    let mut s = parse_scene(text, "dam-break-3d").expect("the shipped scene parses");
-    s.neighbors = neighbors;
-    s.output.format = OutputFormat::None;
-    s.probes.clear();
-    rescale_to(&mut s, particles);
-    s
-}
 
 /// A random permutation (xorshift Fisher–Yates, fixed seed) of the fluid range and of the wall
 /// range, each within itself.
@@ -56,7 +47,7 @@ fn shuffle(sim: &mut Simulation<Vec3, WendlandC2>) {
 
 fn bench_order(c: &mut Criterion, particles: usize) {
     for (label, kind) in [("grid", NeighborKind::Grid), ("stored_list", AUTO_STORED_LIST)] {
-        let s = scene(particles, kind);
+        let s = shipped_scene("dam-break-3d", Precision::F32, particles, kind);
         let mut g = c.benchmark_group(format!("reorder/3D/f32/{particles}/{label}"));
         if particles >= 1_000_000 {
             g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(15));

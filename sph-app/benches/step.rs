@@ -7,29 +7,19 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{DVec2, DVec3, Vec2, Vec3};
-use sph_app::build::{build_simulation, parse_scene};
-use sph_app::commands::bench::rescale_to;
-use sph_app::commands::scene::EXAMPLES;
-use sph_app::scene::{OutputFormat, Precision, Scene};
+mod common;
+
+use common::shipped_scene;
+use sph_app::build::build_simulation;
+use sph_app::scene::Precision;
 use sph_kernels::WendlandC2;
 use sph_kernels::prelude::*;
 use sph_neighbors::{AUTO_STORED_LIST, NeighborKind};
 use std::time::Duration;
 
-fn scene(name: &str, precision: Precision, particles: usize, neighbors: NeighborKind) -> Scene {
-    let text = EXAMPLES.iter().find(|(n, _, _)| *n == name).expect("a shipped scene").2;
-    let mut s = parse_scene(text, name).expect("the shipped scene parses");
-    s.precision = precision;
-    s.neighbors = neighbors;
-    s.output.format = OutputFormat::None;
-    s.probes.clear();
-    rescale_to(&mut s, particles);
-    s
-}
-
 fn bench_case<V: SphVector>(c: &mut Criterion, name: &str, precision: Precision, particles: usize) {
     for (label, kind) in [("grid", NeighborKind::Grid), ("stored_list", AUTO_STORED_LIST)] {
-        let s = scene(name, precision, particles, kind);
+        let s = shipped_scene(name, precision, particles, kind);
         assert_eq!(s.kernel, sph_kernels::KernelKind::WendlandC2, "the shipped dam breaks use Wendland C2");
         let mut sim = build_simulation::<V, WendlandC2>(&s, WendlandC2, name, Vec::new()).expect("builds");
         let n = sim.particles().n_fluid();

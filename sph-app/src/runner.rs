@@ -122,23 +122,20 @@ fn pad<V: SphVector>(v: V) -> [f64; 3] {
 }
 
 fn state_of<V: SphVector>(p: &sph_core::Particles<V>) -> FinalState {
-    let n = p.n_fluid();
-    let mut order: Vec<usize> = (0..n).collect();
+    let mut order: Vec<usize> = (0..p.n_fluid()).collect();
     order.sort_unstable_by_key(|&i| p.ids()[i]);
-    let by_id = |values: Vec<f64>| if values.is_empty() { values } else { order.iter().map(|&i| values[i]).collect() };
+    let vectors = |f: &[V]| order.iter().map(|&i| pad(f[i])).collect();
+    let scalars = |f: &[V::Real]| order.iter().map(|&i| f[i].as_f64()).collect();
+    // an optional field's fluid values (empty if it is not registered)
+    let optional = |name: &str| p.scalar_handle(name).map(|h| scalars(p.scalar(h))).unwrap_or_default();
     FinalState {
-        x: order.iter().map(|&i| pad(p.x()[i])).collect(),
-        v: order.iter().map(|&i| pad(p.v()[i])).collect(),
-        p: order.iter().map(|&i| p.p()[i].as_f64()).collect(),
-        rho: order.iter().map(|&i| p.rho()[i].as_f64()).collect(),
-        temperature: by_id(fluid_scalar(p, sph_core::fields::names::TEMPERATURE)),
-        colour: by_id(fluid_scalar(p, sph_core::fields::names::COLOUR)),
+        x: vectors(p.x()),
+        v: vectors(p.v()),
+        p: scalars(p.p()),
+        rho: scalars(p.rho()),
+        temperature: optional(sph_core::fields::names::TEMPERATURE),
+        colour: optional(sph_core::fields::names::COLOUR),
     }
-}
-
-/// The fluid's values of an optional scalar field in f64 (empty if it is not registered).
-fn fluid_scalar<V: SphVector>(p: &sph_core::Particles<V>, name: &str) -> Vec<f64> {
-    p.scalar_handle(name).map(|h| p.scalar(h)[..p.n_fluid()].iter().map(|t| t.as_f64()).collect()).unwrap_or_default()
 }
 
 fn gauges<V: SphVector>(time: f64, x: &[V], v: &[V]) -> GaugeSample {

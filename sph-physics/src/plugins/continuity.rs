@@ -123,23 +123,25 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity<V> {
         let eta2 = V::Real::of(0.01) * h * h;
         let g = ctx.gravity;
         let hydrostatic = HydrostaticDensity::new(mat);
-        // V_b = m_b/ρ_b once per particle, not once per pair
-        self.volume.resize(n, V::Real::zero());
-        self.volume.par_iter_mut().zip(&m[..n]).zip(&rho[..n]).with_min_len(4096).for_each(|((vol, m), rho)| {
-            *vol = *m / *rho;
-        });
+        // V_b = m_b/ρ_b once per particle, not once per pair; only the diffusion reads it
+        if self.diffusion != DensityDiffusion::None {
+            self.volume.resize(n, V::Real::zero());
+            self.volume.par_iter_mut().zip(&m[..n]).zip(&rho[..n]).with_min_len(4096).for_each(|((vol, m), rho)| {
+                *vol = *m / *rho;
+            });
+        }
         let c = ContinuitySweep { n, m, v, rho, volume: &self.volume, coef, eta2 };
         match self.diffusion {
-            DensityDiffusion::None => c.run(&nh, drho, |_, _, _, _| V::Real::zero()),
-            DensityDiffusion::MolteniColagrossi { .. } => c.run(&nh, drho, |d_rho, _, _, w| d_rho * w),
-            DensityDiffusion::Antuono { .. } => c.run(&nh, drho, |d_rho, p, grad_w, w| {
+            DensityDiffusion::None => c.run::<K, false>(&nh, drho, |_, _, _, _| V::Real::zero()),
+            DensityDiffusion::MolteniColagrossi { .. } => c.run::<K, true>(&nh, drho, |d_rho, _, _, w| d_rho * w),
+            DensityDiffusion::Antuono { .. } => c.run::<K, true>(&nh, drho, |d_rho, p, grad_w, w| {
                 let first_order = (grad_rho[p.a] + grad_rho[p.b]).dot(grad_w) * self.volume[p.b];
                 d_rho * w - first_order
             }),
             // hydrostatic density difference ρ^H_b − ρ^H_a for the depth difference
             // ĝ·(r_b − r_a), consistent with the equation of state
             DensityDiffusion::Fourtakas { .. } => {
-                c.run(&nh, drho, |d_rho, p, _, w| (d_rho - hydrostatic.difference(g.dot(-p.r_ab))) * w)
+                c.run::<K, true>(&nh, drho, |d_rho, p, _, w| (d_rho - hydrostatic.difference(g.dot(-p.r_ab))) * w)
             }
         }
     }
@@ -159,8 +161,9 @@ struct ContinuitySweep<'a, V: SphVector> {
 impl<V: SphVector> ContinuitySweep<'_, V> {
     /// One sweep: the continuity term over every neighbour, the diffusion over fluid ones.
     /// `psi(ρ_b − ρ_a, pair, ∇W, V_b 2 r_ba·∇W / (r² + η²))` is the diffusion variant's share
-    /// of the pair, monomorphised so that the pair loop has no branch on the variant.
-    fn run<K: Kernel>(
+    /// of the pair, monomorphised so that the pair loop has no branch on the variant; without
+    /// diffusion (`DIFFUSE = false`) the loop is the continuity term alone.
+    fn run<K: Kernel, const DIFFUSE: bool>(
         &self,
         nh: &Neighborhood<'_, V, K>,
         drho: &mut [V::Real],
@@ -171,7 +174,7 @@ impl<V: SphVector> ContinuitySweep<'_, V> {
         nh.accumulate_pairs(0..n, Sources::All, drho, |acc, p| {
             let grad_w = p.grad_w();
             *acc += m[p.b] * (v[p.a] - v[p.b]).dot(grad_w);
-            if p.b >= n || p.b == p.a {
+            if !DIFFUSE || p.b >= n || p.b == p.a {
                 return;
             }
             let w = two * (-p.r_ab).dot(grad_w) / (p.r * p.r + eta2) * volume[p.b];
