@@ -62,20 +62,43 @@ pub enum FieldError {
     },
 }
 
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub(crate) struct Column<T> {
     pub(crate) name: String,
     pub(crate) data: Vec<T>,
     pub(crate) default: T,
 }
 
+impl<T: Clone> Clone for Column<T> {
+    fn clone(&self) -> Self {
+        Self { name: self.name.clone(), data: self.data.clone(), default: self.default.clone() }
+    }
+    /// Reuses the allocations: a snapshot taken every step allocates nothing once sized.
+    fn clone_from(&mut self, src: &Self) {
+        self.name.clone_from(&src.name);
+        self.data.clone_from(&src.data);
+        self.default.clone_from(&src.default);
+    }
+}
+
 /// The optional fields of a particle store: named scalar and vector columns, each one value
 /// per particle, kept in step with the core fields by [`crate::Particles`] (adding, removing,
 /// permuting). Allocated only when registered.
-#[derive(Clone, Debug, Default)]
+#[derive(Debug, Default)]
 pub struct FieldSet<V: SphVector> {
     pub(crate) scalars: Vec<Column<V::Real>>,
     pub(crate) vectors: Vec<Column<V>>,
+}
+
+impl<V: SphVector> Clone for FieldSet<V> {
+    fn clone(&self) -> Self {
+        Self { scalars: self.scalars.clone(), vectors: self.vectors.clone() }
+    }
+    /// Reuses the allocations of every column ([`crate::Particles::clone_from`]).
+    fn clone_from(&mut self, src: &Self) {
+        self.scalars.clone_from(&src.scalars);
+        self.vectors.clone_from(&src.vectors);
+    }
 }
 
 fn names_of<T>(cols: &[Column<T>]) -> String {
@@ -187,6 +210,14 @@ impl<V: SphVector> FieldSet<V> {
     /// The names of the registered vector fields, in registration order.
     pub fn vector_names(&self) -> impl Iterator<Item = &str> {
         self.vectors.iter().map(|c| c.name.as_str())
+    }
+    /// Every scalar field: (name, values), in registration order.
+    pub fn scalar_columns(&self) -> impl Iterator<Item = (&str, &[V::Real])> {
+        self.scalars.iter().map(|c| (c.name.as_str(), c.data.as_slice()))
+    }
+    /// Every vector field: (name, values), in registration order.
+    pub fn vector_columns(&self) -> impl Iterator<Item = (&str, &[V])> {
+        self.vectors.iter().map(|c| (c.name.as_str(), c.data.as_slice()))
     }
     /// Whether no optional field is registered.
     pub fn is_empty(&self) -> bool {

@@ -98,7 +98,7 @@ impl<T: Copy + Send + Sync> ColumnOps for Vec<T> {
 /// assert_eq!(p.scalar(t), &[293.0, 293.0, 293.0]);
 /// assert!(p.scalar_handle("temprature").is_err()); // a typo is an error, not a new field
 /// ```
-#[derive(Clone, Debug, Default)]
+#[derive(Debug, Default)]
 pub struct Particles<V: SphVector> {
     n_fluid: usize,
     id: Vec<u64>,
@@ -111,6 +111,29 @@ pub struct Particles<V: SphVector> {
     extra: FieldSet<V>,
     next_fluid_id: u64,
     next_boundary_id: u64,
+}
+
+impl<V: SphVector> Clone for Particles<V> {
+    fn clone(&self) -> Self {
+        let mut copy = Self::new();
+        copy.clone_from(self);
+        copy
+    }
+    /// Copies every field into `self`'s existing arrays: a snapshot of the state taken every
+    /// step (the last good state a guard rewinds to) allocates nothing once sized.
+    fn clone_from(&mut self, src: &Self) {
+        self.n_fluid = src.n_fluid;
+        self.id.clone_from(&src.id);
+        self.x.clone_from(&src.x);
+        self.v.clone_from(&src.v);
+        self.a.clone_from(&src.a);
+        self.m.clone_from(&src.m);
+        self.rho.clone_from(&src.rho);
+        self.p.clone_from(&src.p);
+        self.extra.clone_from(&src.extra);
+        self.next_fluid_id = src.next_fluid_id;
+        self.next_boundary_id = src.next_boundary_id;
+    }
 }
 
 /// Mutable views of every field at once, for loops that read some fields and write others

@@ -18,6 +18,7 @@
 
 mod context;
 mod fused;
+pub mod guards;
 mod integrator;
 mod material;
 mod pipeline;
@@ -27,6 +28,7 @@ mod simulation;
 
 pub use context::StepContext;
 pub use fused::{AccelerationTerm, Sweep, SweepFields};
+pub use guards::{Excluded, ExclusionReason, GuardViolation, Guards};
 pub use integrator::{IntegratorKind, TimeStepControl};
 pub use material::{EosKind, Material};
 pub use pipeline::Pipeline;

@@ -1,5 +1,6 @@
 //! [`Simulation`]: particles + neighbour search + pipeline + integrator, stepped in time.
 
+use crate::guards::{Excluded, ExclusionReason, GuardViolation, Guards};
 use crate::{IntegratorKind, Material, Pipeline, Stage, StepContext, TimeStepControl};
 use rayon::prelude::*;
 use sph_core::fields::names::{CONDUCTIVITY, DRHO_DT, DTEMPERATURE_DT, HEAT_CAPACITY, SHIFT_VELOCITY, TEMPERATURE};
@@ -35,6 +36,16 @@ pub enum SimError {
         time: f64,
         /// The offending step.
         dt: f64,
+    },
+    /// A guard found a bad state after a step ([`Guards`]).
+    #[error("step {step}, t = {time:.6} s: {violation}")]
+    Guard {
+        /// The step that produced the state (steps taken, this one included).
+        step: u64,
+        /// The time reached.
+        time: f64,
+        /// What is wrong.
+        violation: GuardViolation,
     },
 }
 
@@ -99,6 +110,52 @@ pub struct Simulation<V: SphVector, K: Kernel> {
     rho0: Vec<V::Real>,
     reorder_every: Option<u64>,
     times: PhaseTimes,
+    guards: Guards,
+    /// The search's domain (exclusion across its non-periodic faces).
+    domain: Option<Domain<V>>,
+    excluded: Vec<Excluded>,
+    /// The state before the current step, kept when [`Simulation::set_keep_last_good`].
+    last_good: Option<Box<LastGood<V>>>,
+    /// Whether a step is under way (errors then name the step being taken).
+    stepping: bool,
+}
+
+/// The state at the start of a step, to rewind to when the step fails a guard.
+struct LastGood<V: SphVector> {
+    particles: Particles<V>,
+    clock: (f64, u64, f64),
+    excluded: usize,
+}
+
+/// What the guard pass over the particles found: the largest fluid speed and acceleration
+/// (for the next step) and the bad particle of lowest id, if any.
+#[derive(Clone)]
+struct Scan {
+    v_max2: f64,
+    fastest: u64,
+    a_max2: f64,
+    bad: Option<(u64, GuardViolation)>,
+}
+
+impl Scan {
+    const EMPTY: Scan = Scan { v_max2: 0.0, fastest: 0, a_max2: 0.0, bad: None };
+    /// Combines two partial scans; ties go to the lower id, so the result does not depend
+    /// on how rayon splits the range.
+    fn merge(a: Scan, b: Scan) -> Scan {
+        let (v_max2, fastest) = match a.v_max2.total_cmp(&b.v_max2).then(b.fastest.cmp(&a.fastest)) {
+            std::cmp::Ordering::Less => (b.v_max2, b.fastest),
+            _ => (a.v_max2, a.fastest),
+        };
+        let bad = match (a.bad, b.bad) {
+            (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
+            (x, y) => x.or(y),
+        };
+        Scan { v_max2, fastest, a_max2: a.a_max2.max(b.a_max2), bad }
+    }
+}
+
+fn pad<V: SphVector>(v: V) -> [f64; 3] {
+    std::array::from_fn(|i| if i < V::DIM { v.component(i).as_f64() } else { 0.0 })
 }
 
 impl<V: SphVector, K: Kernel> Simulation<V, K> {
@@ -118,7 +175,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             }
             _ => 0.0,
         };
-        let periodic = search.domain().filter(|d| d.any_periodic());
+        let domain = search.domain();
+        let periodic = domain.filter(|d| d.any_periodic());
         let mut sim = Self {
             particles,
             search,
@@ -142,9 +200,14 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             rho0: Vec::new(),
             reorder_every: None,
             times: PhaseTimes::default(),
+            guards: Guards::default(),
+            domain,
+            excluded: Vec::new(),
+            last_good: None,
+            stepping: false,
         };
         sim.evaluate()?;
-        sim.dt = sim.next_dt()?;
+        sim.dt = sim.next_dt(None)?;
         Ok(sim)
     }
 
@@ -223,6 +286,54 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         self.times.reorders += 1;
         changed
     }
+    /// Sets the guards checked after every step and the exclusion limits ([`Guards`]). The
+    /// initial state is checked by [`Simulation::check_state`].
+    pub fn set_guards(&mut self, guards: Guards) {
+        self.guards = guards;
+    }
+    /// The guards.
+    pub fn guards(&self) -> &Guards {
+        &self.guards
+    }
+    /// Checks the current state against the guards (every field finite, fluid densities in
+    /// their band), as every step does after it: e.g. the initial state, once the guards are
+    /// set.
+    pub fn check_state(&self) -> Result<(), SimError> {
+        match self.scan().bad {
+            Some((_, violation)) => Err(SimError::Guard { step: self.step, time: self.time, violation }),
+            None => Ok(()),
+        }
+    }
+    /// Keep a copy of the state at the start of every step (one copy of every field, reused),
+    /// so that a step that fails can be undone with [`Simulation::rewind`].
+    pub fn set_keep_last_good(&mut self, keep: bool) {
+        if !keep {
+            self.last_good = None;
+        } else if self.last_good.is_none() {
+            let clock = (self.time, self.step, self.dt);
+            let particles = self.particles.clone();
+            self.last_good = Some(Box::new(LastGood { particles, clock, excluded: self.excluded.len() }));
+        }
+    }
+    /// Restores the state at the start of the last step (kept with
+    /// [`Simulation::set_keep_last_good`]): particles, clock and exclusions. Returns whether
+    /// there was one to restore. The neighbour search is updated by the next evaluation.
+    pub fn rewind(&mut self) -> bool {
+        let Some(last) = self.last_good.as_mut() else { return false };
+        std::mem::swap(&mut self.particles, &mut last.particles);
+        (self.time, self.step, self.dt) = last.clock;
+        self.excluded.truncate(last.excluded);
+        true
+    }
+    /// The particles excluded so far (leaving the domain, too fast), in the order excluded.
+    pub fn excluded(&self) -> &[Excluded] {
+        &self.excluded
+    }
+    /// Sets the record of excluded particles, as when restoring a checkpoint (the particles
+    /// themselves are already absent from the restored store).
+    pub fn restore_excluded(&mut self, excluded: Vec<Excluded>) {
+        self.excluded = excluded;
+    }
     /// Time per phase so far.
     pub fn phase_times(&self) -> &PhaseTimes {
         &self.times
@@ -240,6 +351,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     /// afterwards `a` and `drho_dt` hold the rates.
     fn evaluate(&mut self) -> Result<(), SimError> {
         let t0 = Instant::now();
+        self.exclude()?;
         self.search.update(self.particles.x(), self.particles.ids()).map_err(|source| SimError::Neighbors {
             step: self.step,
             time: self.time,
@@ -270,27 +382,150 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         Ok(())
     }
 
-    fn next_dt(&self) -> Result<f64, SimError> {
-        let n = self.particles.n_fluid();
-        let (v_max2, a_max2) = self.particles.v()[..n]
-            .par_iter()
-            .zip(&self.particles.a()[..n])
+    /// The guard pass: every field of every particle finite, fluid densities in their band,
+    /// and the largest fluid speed and acceleration, in one parallel pass.
+    fn scan(&self) -> Scan {
+        let p = &self.particles;
+        let (n, ids, extra) = (p.n_fluid(), p.ids(), p.extra());
+        let rho0 = self.material.rho0;
+        let band = self.guards.density_ratio.map(|r| r * rho0);
+        let non_finite = |i: usize, field: &str, value: String| GuardViolation::NonFinite {
+            id: ids[i],
+            wall: i >= n,
+            field: field.to_string(),
+            value,
+        };
+        let violation = |i: usize| -> Option<GuardViolation> {
+            let vectors = [("x", p.x()[i]), ("v", p.v()[i]), ("a", p.a()[i])];
+            if let Some((name, x)) = vectors.into_iter().find(|(_, x)| !x.all_finite()) {
+                return Some(non_finite(i, name, format!("{x:?}")));
+            }
+            let scalars = [("m", p.m()[i]), ("rho", p.rho()[i]), ("p", p.p()[i])];
+            if let Some((name, x)) = scalars.into_iter().find(|(_, x)| !x.as_f64().is_finite()) {
+                return Some(non_finite(i, name, format!("{x:?}")));
+            }
+            if let Some((name, c)) = extra.scalar_columns().find(|(_, c)| !c[i].as_f64().is_finite()) {
+                return Some(non_finite(i, name, format!("{:?}", c[i])));
+            }
+            if let Some((name, c)) = extra.vector_columns().find(|(_, c)| !c[i].all_finite()) {
+                return Some(non_finite(i, name, format!("{:?}", c[i])));
+            }
+            let rho = p.rho()[i].as_f64();
+            (i < n && !(band[0]..=band[1]).contains(&rho)).then_some(GuardViolation::Density { id: ids[i], rho, band })
+        };
+        (0..p.len())
+            .into_par_iter()
             .with_min_len(4096)
-            .map(|(v, a)| (v.length_squared().as_f64(), a.length_squared().as_f64()))
-            .reduce(|| (0.0, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1)));
+            .map(|i| {
+                let mut s = Scan { bad: violation(i).map(|v| (ids[i], v)), ..Scan::EMPTY };
+                if i < n {
+                    (s.v_max2, s.fastest, s.a_max2) =
+                        (p.v()[i].length_squared().as_f64(), ids[i], p.a()[i].length_squared().as_f64());
+                }
+                s
+            })
+            .reduce(|| Scan::EMPTY, Scan::merge)
+    }
+
+    /// Checks the state after a step (`taken`: the step just taken) against the guards and
+    /// chooses the next step. At t = 0 (`taken` none) only the step is chosen: the guards are
+    /// set after [`Simulation::new`], which then checks the initial state with
+    /// [`Simulation::check_state`].
+    fn next_dt(&self, taken: Option<f64>) -> Result<f64, SimError> {
+        let guard = |violation| SimError::Guard { step: self.step, time: self.time, violation };
+        let scan = self.scan();
+        if let Some((_, violation)) = scan.bad.filter(|_| taken.is_some()) {
+            return Err(guard(violation));
+        }
+        let (h, c0, v_max) = (self.kernel.h().as_f64(), self.material.c0, scan.v_max2.sqrt());
+        if let Some(dt) = taken {
+            let cfl = (c0 + v_max) * dt / h;
+            if cfl > self.guards.max_cfl {
+                let max = self.guards.max_cfl;
+                return Err(guard(GuardViolation::Cfl { id: scan.fastest, speed: v_max, dt, cfl, max }));
+            }
+        }
         let dt = self.time_step.dt(
-            self.kernel.h().as_f64(),
-            self.material.c0,
+            h,
+            c0,
             // the diffusive limit h²/ν also bounds conduction, h²/α
             self.material.nu.max(self.alpha_max),
-            v_max2.sqrt(),
-            a_max2.sqrt(),
+            v_max,
+            scan.a_max2.sqrt(),
         );
-        if dt.is_finite() && dt > 0.0 {
-            Ok(dt)
-        } else {
-            Err(SimError::BadTimeStep { step: self.step, time: self.time, dt })
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(SimError::BadTimeStep { step: self.step, time: self.time, dt });
         }
+        if dt < self.guards.min_dt {
+            return Err(guard(GuardViolation::TimeStep { dt, min_dt: self.guards.min_dt }));
+        }
+        Ok(dt)
+    }
+
+    /// Removes the fluid particles that left the domain across a non-periodic face or move
+    /// faster than [`Guards::max_speed`], recording each ([`Excluded`]); a non-finite
+    /// position or velocity is a guard error instead. Runs before every neighbour update, so
+    /// that the search never sees such a particle.
+    fn exclude(&mut self) -> Result<(), SimError> {
+        let p = &self.particles;
+        let n = p.n_fluid();
+        let bounded = self.domain.filter(|d| (0..V::DIM).any(|k| !d.is_periodic(k)));
+        let max2 = self.guards.max_speed * self.guards.max_speed;
+        let reason = |i: usize| -> Option<ExclusionReason> {
+            let (x, v) = (p.x()[i], p.v()[i]);
+            if bounded.is_some_and(|d| !d.contains(x)) {
+                Some(ExclusionReason::OutsideDomain)
+            } else if v.length_squared().as_f64() > max2 {
+                Some(ExclusionReason::TooFast)
+            } else {
+                None
+            }
+        };
+        let (x, v) = (&p.x()[..n], &p.v()[..n]);
+        if x.par_iter().zip(v).with_min_len(4096).any(|(x, v)| !(x.all_finite() && v.all_finite())) {
+            // within a step, name the step being taken (as the check after it does)
+            let step = self.step + u64::from(self.stepping);
+            return match self.check_state() {
+                Err(SimError::Guard { time, violation, .. }) => Err(SimError::Guard { step, time, violation }),
+                other => other,
+            };
+        }
+        if !(0..n).into_par_iter().with_min_len(4096).any(|i| reason(i).is_some()) {
+            return Ok(());
+        }
+        // rare: allocating here is fine
+        let out: Vec<(usize, ExclusionReason)> =
+            (0..n).into_par_iter().filter_map(|i| reason(i).map(|r| (i, r))).collect();
+        let mut records: Vec<Excluded> = out
+            .iter()
+            .map(|&(i, reason)| Excluded {
+                id: p.ids()[i],
+                step: self.step,
+                time: self.time,
+                reason,
+                x: pad(p.x()[i]),
+                v: pad(p.v()[i]),
+                m: p.m()[i].as_f64(),
+            })
+            .collect();
+        records.sort_by_key(|r| r.id);
+        let old_ids = p.ids().to_vec();
+        let indices: Vec<usize> = out.iter().map(|&(i, _)| i).collect();
+        self.particles.remove(&indices).expect("indices of fluid particles");
+        self.excluded.extend(records);
+        // the predictor–corrector's start-of-step copies follow the store
+        if self.x0.len() == old_ids.len() {
+            let index: std::collections::HashMap<u64, usize> =
+                old_ids.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+            let old: Vec<usize> = self.particles.ids().iter().map(|id| index[id]).collect();
+            self.x0 = old.iter().map(|&i| self.x0[i]).collect();
+            self.v0 = old.iter().map(|&i| self.v0[i]).collect();
+            self.rho0 = old.iter().map(|&i| self.rho0[i]).collect();
+            if self.t0.len() == old_ids.len() {
+                self.t0 = old.iter().map(|&i| self.t0[i]).collect();
+            }
+        }
+        Ok(())
     }
 
     /// `v += s a` for the fluid, `ρ += s ρ̇` where a rate exists.
@@ -349,10 +584,24 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         }
     }
 
-    /// Advances by one time step with the configured integrator, then chooses the next step.
+    /// Advances by one time step with the configured integrator, then checks the state
+    /// against the guards ([`Simulation::set_guards`]) and chooses the next step. An error
+    /// names the step being taken (the number [`Simulation::steps`] would reach).
     pub fn step(&mut self) -> Result<(), SimError> {
+        self.stepping = true;
+        let result = self.advance();
+        self.stepping = false;
+        result
+    }
+
+    fn advance(&mut self) -> Result<(), SimError> {
         if self.reorder_every.is_some_and(|k| self.step % k == 0) {
             self.reorder();
+        }
+        if let Some(last) = self.last_good.as_mut() {
+            last.particles.clone_from(&self.particles);
+            last.clock = (self.time, self.step, self.dt);
+            last.excluded = self.excluded.len();
         }
         let dt = self.dt;
         match self.integrator {
@@ -416,7 +665,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         }
         self.step += 1;
         let t0 = Instant::now();
-        self.dt = self.next_dt()?;
+        self.dt = self.next_dt(Some(dt))?;
         self.times.integrate += t0.elapsed();
         Ok(())
     }
