@@ -57,6 +57,21 @@ pub enum SceneError {
         /// The cause.
         source: SimError,
     },
+    /// The run stopped on an error after it started (a guard, the neighbour search): the
+    /// failed state went to a last frame, the state before the failing step to the checkpoint.
+    #[error(
+        "{path}: {source}\n  the failed state is in {frame}; the last good state (before the failing step) in {checkpoint}"
+    )]
+    Failed {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: Box<SimError>,
+        /// The frame holding the failed state (or "no frame" without output).
+        frame: String,
+        /// The checkpoint of the last good state (or "no checkpoint" without output).
+        checkpoint: String,
+    },
     /// A checkpoint cannot be written, read or applied.
     #[error(transparent)]
     Checkpoint(#[from] crate::checkpoint::CheckpointError),
@@ -137,6 +152,17 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
         |field: &str, message: String| Err(SceneError::Invalid { path: path.into(), field: field.into(), message });
     if !(s.dimension == 2 || s.dimension == 3) {
         return bad("dimension", format!("{} is not supported; valid: 2 or 3", s.dimension));
+    }
+    // the name becomes the default run folder, runs/NAME: it must not climb out of runs/
+    let plain = |c: char| c.is_alphanumeric() || "_-. ".contains(c);
+    if !s.name.is_empty() && (!s.name.chars().all(plain) || s.name.starts_with('.')) {
+        return bad(
+            "name",
+            format!(
+                "`{}` must be a plain file name (letters, digits, `_`, `-`, `.`, spaces; no `/`, `\\` or leading `.`)",
+                s.name
+            ),
+        );
     }
     let d = s.dimension;
     let vec_ok = |v: &[f64]| v.len() == d && v.iter().all(|c| c.is_finite());
@@ -379,6 +405,21 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
     }
     if !(s.output.probe_interval.is_finite() && s.output.probe_interval > 0.0) {
         return bad("output.probe_interval", format!("{} must be a positive time in s", s.output.probe_interval));
+    }
+    check_size(s, path)?;
+    let g = &s.guards;
+    let (lo, hi) = g.density_ratio;
+    if !((0.0..1.0).contains(&lo) && hi.is_finite() && hi > 1.0) {
+        return bad("guards.density_ratio", format!("({lo}, {hi}) must satisfy 0 <= min < 1 < max"));
+    }
+    if g.min_dt.is_some_and(|t| !(t.is_finite() && t >= 0.0)) {
+        return bad("guards.min_dt", format!("{:?} must be a time >= 0 in s", g.min_dt));
+    }
+    if !(g.max_cfl.is_finite() && g.max_cfl > 0.0) {
+        return bad("guards.max_cfl", format!("{} must be a positive number (1 is the classical limit)", g.max_cfl));
+    }
+    if g.max_speed.is_some_and(|u| u.is_nan() || u <= 0.0) {
+        return bad("guards.max_speed", format!("{:?} must be a positive speed in m/s", g.max_speed));
     }
     crate::probes::check_probes(&s.probes, d, path)?;
     match s.time_step {
@@ -718,11 +759,92 @@ pub fn build_simulation<V: SphVector, K: Kernel>(
         integrator: scene.integrator,
         time_step: scene.time_step,
     })
-    .map(|mut sim| {
+    .and_then(|mut sim| {
         sim.set_reorder_every(scene.reorder_every);
-        sim
+        sim.set_guards(guards_of(scene, h));
+        sim.check_state()?;
+        Ok(sim)
     })
     .map_err(setup_err)
+}
+
+/// Bytes per particle assumed when checking that a scene fits in memory: the f64 store with
+/// a few optional fields and the cell grid (≈ 150 B; docs/performance.md measures 89 B in
+/// f32), not the stored list.
+const BYTES_PER_PARTICLE: f64 = 150.0;
+
+/// The number of lattice particles the scene's blocks and walls create, at most (shapes cut
+/// it down; point files count once read); NaN or ∞ for an infinite extent.
+pub fn lattice_particles(s: &Scene) -> f64 {
+    let cells = |lo: &[f64], hi: &[f64], pad: f64| -> f64 {
+        lo.iter().zip(hi).map(|(a, b)| ((b - a) / s.spacing).round().max(0.0) + 2.0 * pad).product()
+    };
+    let fluid: f64 = s
+        .fluid
+        .iter()
+        .map(|f| match f {
+            FluidSpec::Block { lo, hi, .. } => cells(lo, hi, 0.0),
+            FluidSpec::Points { .. } => 0.0,
+        })
+        .sum();
+    let walls: f64 = s
+        .walls
+        .iter()
+        .map(|w| match w {
+            WallSpec::Tank { lo, hi, layers, .. } => cells(lo, hi, *layers as f64) - cells(lo, hi, 0.0),
+            WallSpec::Box { lo, hi, .. } => cells(lo, hi, 0.0),
+            WallSpec::Points { .. } => 0.0,
+        })
+        .sum();
+    fluid + walls
+}
+
+/// Refuses a scene whose lattices would not fit: more particles than the neighbour lists'
+/// u32 indices address, or more memory than the machine has (a spacing typed 1000× too
+/// small must be an error naming the spacing, not an allocation that never returns).
+fn check_size(s: &Scene, path: &str) -> Result<(), SceneError> {
+    let n = lattice_particles(s);
+    let bad = |message: String| Err(SceneError::Invalid { path: path.into(), field: "spacing".into(), message });
+    // NaN-safe: an infinite extent makes the tank's shell ∞ − ∞
+    if n.is_nan() || n > u32::MAX as f64 {
+        return bad(format!(
+            "{n:.3e} particles at spacing {} m: more than the {} a run can index",
+            s.spacing,
+            u32::MAX
+        ));
+    }
+    let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
+        let kb = m.lines().find(|l| l.starts_with("MemTotal:"))?.split_whitespace().nth(1)?.parse::<f64>().ok()?;
+        Some(kb * 1024.0)
+    });
+    if let Some(total) = total
+        && n * BYTES_PER_PARTICLE > total
+    {
+        return bad(format!(
+            "{n:.3e} particles at spacing {} m need about {:.1} GB, more than this machine's {:.1} GB",
+            s.spacing,
+            n * BYTES_PER_PARTICLE / 1e9,
+            total / 1e9
+        ));
+    }
+    Ok(())
+}
+
+/// The scene's guards, with their defaults filled in: `min_dt` 10⁻³ of the acoustic step at
+/// rest (`cfl h / c0`, none with a fixed step), `max_speed` c0.
+pub fn guards_of(scene: &Scene, h: f64) -> sph_physics::Guards {
+    let g = &scene.guards;
+    let c0 = speed_of_sound(scene).expect("checked");
+    let min_dt = g.min_dt.unwrap_or(match scene.time_step {
+        sph_physics::TimeStepControl::Adaptive { cfl, .. } => 1e-3 * cfl * h / c0,
+        sph_physics::TimeStepControl::Fixed(_) => 0.0,
+    });
+    sph_physics::Guards {
+        density_ratio: [g.density_ratio.0, g.density_ratio.1],
+        min_dt,
+        max_cfl: g.max_cfl,
+        max_speed: g.max_speed.unwrap_or(c0),
+    }
 }
 
 /// Code to run with the scene's concrete vector and kernel types.

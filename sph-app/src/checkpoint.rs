@@ -61,6 +61,9 @@ pub struct RunnerState {
     pub next_frame_bits: u64,
     /// The frames listed in `run.pvd`: (time bits, file).
     pub collection: Vec<(u64, String)>,
+    /// The particles excluded so far (their records; the store no longer holds them).
+    #[serde(default)]
+    pub excluded: Vec<sph_physics::Excluded>,
 }
 
 /// The JSON header of a checkpoint.
@@ -192,6 +195,14 @@ impl Checkpoint {
     pub fn apply_to<V: SphVector>(&self, path: &Path, p: &mut Particles<V>) -> Result<(), CheckpointError> {
         let h = &self.header;
         let mismatch = |why: String| CheckpointError::Mismatch { path: path.display().to_string(), why };
+        if h.dim == V::DIM && h.n_fluid < p.n_fluid() && h.n - h.n_fluid == p.n_boundary() {
+            // fluid particles excluded before the checkpoint: drop them from the built store
+            let kept: std::collections::HashSet<u64> = self.ids.iter().copied().collect();
+            let gone: Vec<usize> = p.fluid().filter(|&i| !kept.contains(&p.ids()[i])).collect();
+            if gone.len() == p.n_fluid() - h.n_fluid {
+                p.remove(&gone).expect("indices in range");
+            }
+        }
         if h.dim != V::DIM || h.n != p.len() || h.n_fluid != p.n_fluid() {
             return Err(mismatch(format!(
                 "{} particles ({} fluid) in {}D, the scene builds {} ({} fluid) in {}D",

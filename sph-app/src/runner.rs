@@ -27,6 +27,8 @@ pub struct GaugeSample {
 /// particles, whatever order the store holds them in).
 #[derive(Clone, Debug, Default)]
 pub struct FinalState {
+    /// Global ids, ascending.
+    pub ids: Vec<u64>,
     /// Positions, padded to 3 components.
     pub x: Vec<[f64; 3]>,
     /// Velocities, padded.
@@ -39,6 +41,23 @@ pub struct FinalState {
     pub temperature: Vec<f64>,
     /// Colours (empty without a colour field).
     pub colour: Vec<f64>,
+}
+
+impl FinalState {
+    /// A 64-bit hash of the state (XXH3 of the ids and the bit patterns of every value, in
+    /// id order): equal for bit-identical results, whatever the thread count, neighbour
+    /// strategy or particle order; `run.json` reports it as `state_hash`.
+    pub fn hash(&self) -> u64 {
+        let mut h = xxhash_rust::xxh3::Xxh3::new();
+        for id in &self.ids {
+            h.update(&id.to_le_bytes());
+        }
+        let vectors = self.x.iter().chain(&self.v).flatten();
+        for x in vectors.chain(&self.p).chain(&self.rho).chain(&self.temperature).chain(&self.colour) {
+            h.update(&x.to_bits().to_le_bytes());
+        }
+        h.digest()
+    }
 }
 
 /// What a run produced.
@@ -81,6 +100,8 @@ pub struct RunResult {
     pub mean_neighbors: f64,
     /// Heap bytes of the particle store (every field, fluid and walls).
     pub particle_bytes: usize,
+    /// The fluid particles excluded (left the domain, too fast), resumed runs' included.
+    pub excluded: Vec<sph_physics::Excluded>,
 }
 
 impl RunResult {
@@ -129,6 +150,7 @@ fn state_of<V: SphVector>(p: &sph_core::Particles<V>) -> FinalState {
     // an optional field's fluid values (empty if it is not registered)
     let optional = |name: &str| p.scalar_handle(name).map(|h| scalars(p.scalar(h))).unwrap_or_default();
     FinalState {
+        ids: order.iter().map(|&i| p.ids()[i]).collect(),
         x: vectors(p.x()),
         v: vectors(p.v()),
         p: scalars(p.p()),
@@ -138,7 +160,8 @@ fn state_of<V: SphVector>(p: &sph_core::Particles<V>) -> FinalState {
     }
 }
 
-fn gauges<V: SphVector>(time: f64, x: &[V], v: &[V]) -> GaugeSample {
+fn gauges<V: SphVector>(time: f64, p: &sph_core::Particles<V>) -> GaugeSample {
+    let (x, v) = (&p.x()[p.fluid()], &p.v()[p.fluid()]);
     let front_x = x.par_iter().map(|p| p.component(0).as_f64()).reduce(|| f64::NEG_INFINITY, f64::max);
     let max_speed = v.par_iter().map(|u| u.length_squared().as_f64()).reduce(|| 0.0, f64::max).sqrt();
     GaugeSample { time, front_x, max_speed }
@@ -193,11 +216,13 @@ impl SceneVisitor for Runner<'_> {
             frame = r.frame;
             next_frame = f64::from_bits(r.next_frame_bits);
             collection = Collection::from_entries(r.collection.iter().map(|(t, f)| (f64::from_bits(*t), f.clone())));
+            sim.restore_excluded(r.excluded.clone());
             res.steps_before = step;
         }
+        // a step that fails a guard is undone, so the checkpoint holds the last good state
+        sim.set_keep_last_good(self.opts.out_dir.is_some());
         let p = sim.particles();
-        let moving_walls = p.v()[n..].iter().any(|v| *v != V::ZERO);
-        let frame_range = if moving_walls { 0..p.len() } else { 0..n };
+        let moving_walls = p.v()[p.boundary()].iter().any(|v| *v != V::ZERO);
         fn io(dir: &std::path::Path) -> impl Fn(std::io::Error) -> SceneError + '_ {
             move |source| SceneError::Io { path: dir.display().to_string(), source }
         }
@@ -206,8 +231,8 @@ impl SceneVisitor for Runner<'_> {
             && self.opts.resume.is_none()
         {
             match format {
-                OutputFormat::Vtk => write_vtp(&dir.join("walls.vtp"), 0.0, p, n..p.len()),
-                _ => write_csv_frame(&dir.join("walls.csv"), 0.0, p, n..p.len()),
+                OutputFormat::Vtk => write_vtp(&dir.join("walls.vtp"), 0.0, p, p.boundary()),
+                _ => write_csv_frame(&dir.join("walls.csv"), 0.0, p, p.boundary()),
             }
             .map_err(io(dir))?;
         }
@@ -217,6 +242,7 @@ impl SceneVisitor for Runner<'_> {
          -> Result<(), SceneError> {
             if let Some(dir) = frames {
                 let (t, p) = (sim.time(), sim.particles());
+                let frame_range = if moving_walls { 0..p.len() } else { p.fluid() };
                 match format {
                     OutputFormat::Vtk => {
                         let file = format!("frame_{frame:05}.vtp");
@@ -239,9 +265,13 @@ impl SceneVisitor for Runner<'_> {
                     frame,
                     next_frame_bits: next_frame.to_bits(),
                     collection: collection.entries().iter().map(|(t, f)| (t.to_bits(), f.clone())).collect(),
+                    excluded: sim.excluded().to_vec(),
                 };
                 let clock = (sim.time(), sim.steps(), sim.dt());
                 save(&dir.join("checkpoint.bin"), &scene_ron, sim.particles(), clock, runner)?;
+                if !sim.excluded().is_empty() {
+                    write_excluded(&dir.join("excluded.csv"), sim.excluded()).map_err(io(dir))?;
+                }
             }
             Ok(())
         };
@@ -258,12 +288,43 @@ impl SceneVisitor for Runner<'_> {
             probes.sample(&sim);
         }
         let p = sim.particles();
-        res.gauges.push(gauges(sim.time(), &p.x()[..n], &p.v()[..n]));
+        res.gauges.push(gauges(sim.time(), p));
         // phases of this run's steps only (not the set-up evaluation, not a resumed run's past)
         let phases_before = phase_seconds(&sim);
         let start = Instant::now();
         let mut last_checkpoint = start;
         let mut progress = Progress::new(&self.opts.progress, sim.time(), end, n);
+        let mut reported = sim.excluded().len();
+        // a failed step: the failed state to a last frame, the last good one to the checkpoint
+        let fail = |sim: &mut sph_physics::Simulation<V, K>,
+                    source: sph_physics::SimError,
+                    frame: usize,
+                    next_frame: f64,
+                    collection: &mut Collection|
+         -> SceneError {
+            let failed = write(sim, frame, collection).map(|_| match frames {
+                Some(dir) => dir
+                    .join(match format {
+                        OutputFormat::Vtk => format!("frame_{frame:05}.vtp"),
+                        _ => format!("frame_{frame:05}.csv"),
+                    })
+                    .display()
+                    .to_string(),
+                None => "no frame (no output)".into(),
+            });
+            let rewound = sim.rewind();
+            let saved = match (&self.opts.out_dir, rewound) {
+                (Some(dir), true) => checkpoint(sim, frame + 1, next_frame, collection)
+                    .map(|_| format!("{} (t = {:.6} s)", dir.join("checkpoint.bin").display(), sim.time())),
+                _ => Ok("no checkpoint (no output)".into()),
+            };
+            match (failed, saved) {
+                (Ok(frame), Ok(checkpoint)) => {
+                    SceneError::Failed { path: self.path.into(), source: Box::new(source), frame, checkpoint }
+                }
+                (Err(e), _) | (_, Err(e)) => e,
+            }
+        };
         while sim.time() < end - 1e-12 {
             if sim.time() >= next_frame - 1e-12 {
                 write(&sim, frame, &mut collection)?;
@@ -275,7 +336,15 @@ impl SceneVisitor for Runner<'_> {
             if let Some(ts) = next_sample {
                 sim.limit_next_dt(ts - sim.time());
             }
-            sim.step().map_err(|source| SceneError::Setup { path: self.path.into(), source })?;
+            if let Err(source) = sim.step() {
+                progress.finish();
+                probes.flush()?;
+                return Err(fail(&mut sim, source, frame, next_frame, &mut collection));
+            }
+            if sim.excluded().len() > reported {
+                log_exclusions(&sim.excluded()[reported..], sim.excluded(), sim.steps());
+                reported = sim.excluded().len();
+            }
             if let Some(ts) = next_sample
                 && sim.time() >= ts - 1e-12 * ts.abs().max(1.0)
             {
@@ -283,7 +352,7 @@ impl SceneVisitor for Runner<'_> {
             }
             probes.sample_if_due(&sim);
             let p = sim.particles();
-            res.gauges.push(gauges(sim.time(), &p.x()[..n], &p.v()[..n]));
+            res.gauges.push(gauges(sim.time(), p));
             progress.update(sim.time(), sim.steps(), sim.dt(), sim.steps() - res.steps_before, start);
             let by_steps = self.opts.checkpoint_every.is_some_and(|every| every > 0 && sim.steps() % every == 0);
             let by_time = self.opts.checkpoint_every_s.is_some_and(|s| last_checkpoint.elapsed().as_secs_f64() >= s);
@@ -309,7 +378,7 @@ impl SceneVisitor for Runner<'_> {
         res.steps = sim.steps();
         res.sim_time = sim.time();
         let p = sim.particles();
-        res.mass = (mass0, p.m()[..n].iter().map(|m| m.as_f64()).sum());
+        res.mass = (mass0, p.m()[p.fluid()].iter().map(|m| m.as_f64()).sum());
         res.final_state = state_of(p);
         res.phases = phase_seconds(&sim).into_iter().zip(phases_before).map(|((n, s), (_, s0))| (n, s - s0)).collect();
         let search = sim.search();
@@ -317,8 +386,44 @@ impl SceneVisitor for Runner<'_> {
         res.neighbor_bytes = search.memory_bytes();
         res.mean_neighbors = sph_neighbors::neighbor_stats(search, p.x()).mean;
         res.particle_bytes = p.memory_bytes();
+        res.excluded = sim.excluded().to_vec();
         Ok(res)
     }
+}
+
+/// Logs the particles just excluded: how many, why, and the totals so far.
+fn log_exclusions(new: &[sph_physics::Excluded], all: &[sph_physics::Excluded], step: u64) {
+    let count = |r: sph_physics::ExclusionReason| new.iter().filter(|e| e.reason == r).count();
+    let (out, fast) =
+        (count(sph_physics::ExclusionReason::OutsideDomain), count(sph_physics::ExclusionReason::TooFast));
+    let mass: f64 = all.iter().map(|e| e.m).sum();
+    tracing::warn!(
+        "step {step}: excluded {} fluid particles ({out} left the domain, {fast} exceeded guards.max_speed); \
+         {} excluded so far, mass {mass:.6e}; see excluded.csv",
+        new.len(),
+        all.len()
+    );
+}
+
+/// Writes `excluded.csv` (atomically): one row per excluded particle — id, step, time,
+/// reason, position, velocity, mass.
+pub fn write_excluded(path: &std::path::Path, excluded: &[sph_physics::Excluded]) -> std::io::Result<()> {
+    use std::fmt::Write;
+    let mut text = String::from("id,step,time,reason,x,y,z,vx,vy,vz,mass\n");
+    for e in excluded {
+        let [x, y, z] = e.x;
+        let [u, v, w] = e.v;
+        let _ = writeln!(
+            text,
+            "{},{},{:e},{},{x:e},{y:e},{z:e},{u:e},{v:e},{w:e},{:e}",
+            e.id,
+            e.step,
+            e.time,
+            e.reason.name(),
+            e.m
+        );
+    }
+    crate::output::write_atomic(path, text.as_bytes())
 }
 
 /// How a run reports progress.

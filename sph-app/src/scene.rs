@@ -83,9 +83,14 @@ pub struct Scene {
     /// Neighbour strategy (default `Auto`: the stored list when it fits 2 GB, else the grid).
     #[serde(default = "default_neighbors")]
     pub neighbors: NeighborKind,
-    /// Bounding box; particles leaving it stop the run (default: none).
+    /// Bounding box (default: none). Fluid particles leaving it across a non-periodic face
+    /// are excluded from the run and recorded in `OUT/excluded.csv`.
     #[serde(default)]
     pub domain: Option<DomainSpec>,
+    /// The limits checked after every step, and the speed limit of exclusion (default: see
+    /// [`GuardSpec`]).
+    #[serde(default)]
+    pub guards: GuardSpec,
     /// The fluid's material.
     #[serde(default)]
     pub material: MaterialSpec,
@@ -135,6 +140,45 @@ pub struct DomainSpec {
     /// Periodic axes (default none).
     #[serde(default)]
     pub periodic: Vec<bool>,
+}
+
+fn default_density_ratio() -> (f64, f64) {
+    (0.001, 2.0)
+}
+fn default_max_cfl() -> f64 {
+    1.0
+}
+
+/// What stops a run, and what excludes a particle from it (see `sph_physics::guards`).
+///
+/// After every step the run stops with an error naming the particle, field, value, step and
+/// time — after writing a final frame and a checkpoint of the last good state — if a field is
+/// NaN or infinite, a fluid density leaves `density_ratio × ρ0`, the time-step control's step
+/// falls below `min_dt`, or the step taken broke `max_cfl`. Fluid particles faster than
+/// `max_speed`, or outside the domain, are excluded instead and the run goes on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuardSpec {
+    /// The band `(min, max)` of ρ/ρ0 for every fluid particle (default (0.001, 2.0)).
+    #[serde(default = "default_density_ratio")]
+    pub density_ratio: (f64, f64),
+    /// The smallest step the adaptive control may choose (s). Default: 10⁻³ of the acoustic
+    /// step at rest, `cfl h / c0`; none with a fixed step.
+    #[serde(default)]
+    pub min_dt: Option<f64>,
+    /// The largest acoustic CFL number `(c0 + |v|max) dt / h` of a step (default 1).
+    #[serde(default = "default_max_cfl")]
+    pub max_cfl: f64,
+    /// Fluid particles faster than this are excluded (m/s; default c0, the speed of sound:
+    /// the weakly-compressible model does not hold beyond it).
+    #[serde(default)]
+    pub max_speed: Option<f64>,
+}
+
+impl Default for GuardSpec {
+    fn default() -> Self {
+        Self { density_ratio: default_density_ratio(), min_dt: None, max_cfl: default_max_cfl(), max_speed: None }
+    }
 }
 
 /// Material constants.

@@ -40,13 +40,19 @@ impl SceneVisitor for Build<'_> {
     }
 }
 
+/// Sets up a checked scene as `sph check` does (particles, fields, neighbour search, the
+/// first rates and time step) and returns its one-line summary.
+pub fn set_up(scene: &Scene, path: &str) -> Result<String, SceneError> {
+    dispatch(scene, Build { scene, path })
+}
+
 /// Checks the scene: 0 if it would run, 2 with the located error if not. The same checks
 /// run before `sph run` steps: RON syntax and unknown fields (with "did you mean"), values
 /// out of range, geometry (blocks outside the domain, too few wall layers, …), and the
 /// set-up itself (fields, neighbour search, the first rates and time step).
 pub fn run(args: &CheckArgs) -> u8 {
     let path = args.scene.display().to_string();
-    let result = load_scene(&args.scene).and_then(|scene| dispatch(&scene, Build { scene: &scene, path: &path }));
+    let result = load_scene(&args.scene).and_then(|scene| set_up(&scene, &path));
     match result {
         Ok(summary) => {
             println!("{path}: ok — {summary}");

@@ -166,6 +166,16 @@ pub fn run(args: &RunArgs) -> u8 {
             );
             let phases: Vec<String> = r.phases.iter().map(|(n, s)| format!("{n} {s:.2} s")).collect();
             println!("phases: {}", phases.join(", "));
+            if !r.excluded.is_empty() {
+                let mass: f64 = r.excluded.iter().map(|e| e.m).sum();
+                println!(
+                    "excluded: {} fluid particles, mass {mass:.6e} ({:.2e} of the total); listed in {}",
+                    r.excluded.len(),
+                    mass / r.mass.0,
+                    out.join("excluded.csv").display()
+                );
+            }
+            println!("state hash: {:016x}", r.final_state.hash());
             if let Err(e) = write_run_json(&out, &r, started) {
                 eprintln!("error: cannot write {}: {e}", out.join("run.json").display());
                 return 1;
@@ -203,6 +213,13 @@ fn write_run_json(out: &Path, r: &RunResult, started: std::time::SystemTime) -> 
         "mean_neighbors": r.mean_neighbors,
         "particle_bytes": r.particle_bytes,
         "peak_rss_bytes": super::bench::peak_rss_bytes(),
+        "state_hash": format!("{:016x}", r.final_state.hash()),
+        "excluded_particles": r.excluded.len(),
+        "excluded_mass": r.excluded.iter().map(|e| e.m).sum::<f64>(),
+        "excluded_by_reason": {
+            "outside_domain": r.excluded.iter().filter(|e| e.reason == sph_physics::ExclusionReason::OutsideDomain).count(),
+            "too_fast": r.excluded.iter().filter(|e| e.reason == sph_physics::ExclusionReason::TooFast).count(),
+        },
         "phases_s": r.phases.iter().map(|(n, s)| (n.clone(), serde_json::json!(s))).collect::<serde_json::Map<_, _>>(),
     });
     write_atomic(&out.join("run.json"), serde_json::to_string_pretty(&json).unwrap_or_default().as_bytes())

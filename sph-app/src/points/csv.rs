@@ -9,7 +9,7 @@
 /// Reads the points of the CSV file `file` for a `d`-dimensional scene. The error names the
 /// file and the line, and says what was expected.
 pub fn read_csv(file: &str, d: usize) -> Result<Vec<Vec<f64>>, String> {
-    let text = std::fs::read_to_string(file).map_err(|e| format!("{file}: {e}"))?;
+    let text = String::from_utf8(super::read_bounded(file)?).map_err(|e| format!("{file}: not UTF-8 text: {e}"))?;
     let axes = ["x", "y", "z"];
     let mut columns: Option<Vec<usize>> = None;
     let mut points = Vec::new();

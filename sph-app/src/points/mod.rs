@@ -11,6 +11,26 @@ mod vtk_xml;
 
 pub use csv::read_csv;
 
+/// The largest point file read (4 GiB: 180 million points as binary f64, 60 million as
+/// text): a hostile or mistaken path (a device, a huge log) is an error, not an unbounded
+/// allocation.
+pub const MAX_POINT_FILE_BYTES: u64 = 4 << 30;
+
+/// The bytes of `file`, if it is a regular file of at most [`MAX_POINT_FILE_BYTES`].
+pub(crate) fn read_bounded(file: &str) -> Result<Vec<u8>, String> {
+    let meta = std::fs::metadata(file).map_err(|e| format!("{file}: {e}"))?;
+    if !meta.is_file() {
+        return Err(format!("{file}: not a regular file; a point file must be a CSV or VTK file"));
+    }
+    if meta.len() > MAX_POINT_FILE_BYTES {
+        return Err(format!(
+            "{file}: {} bytes, more than the {MAX_POINT_FILE_BYTES} bytes a point file may have",
+            meta.len()
+        ));
+    }
+    std::fs::read(file).map_err(|e| format!("{file}: {e}"))
+}
+
 /// The point-file extensions [`read_points`] understands.
 pub const EXTENSIONS: [&str; 4] = ["csv", "vtp", "vtu", "vtk"];
 

@@ -5,7 +5,7 @@ use super::{Scalar, decode_reals, triples};
 
 /// Reads the `POINTS` of the legacy VTK file `file`.
 pub(super) fn read(file: &str) -> Result<Vec<[f64; 3]>, String> {
-    let bytes = std::fs::read(file).map_err(|e| format!("{file}: {e}"))?;
+    let bytes = super::read_bounded(file)?;
     let head: Vec<String> =
         bytes.split(|&b| b == b'\n').take(3).map(|l| String::from_utf8_lossy(l).trim().to_string()).collect();
     let line = |i: usize| head.get(i).map(String::as_str).unwrap_or("");

@@ -64,7 +64,7 @@ fn find(haystack: &[u8], needle: &[u8]) -> Option<usize> {
 
 /// Reads the points of the VTK XML file `file`, all pieces in order.
 pub(super) fn read(file: &str) -> Result<Vec<[f64; 3]>, String> {
-    let bytes = std::fs::read(file).map_err(|e| format!("{file}: {e}"))?;
+    let bytes = super::read_bounded(file)?;
     let at_line = |pos: u64, msg: String| format!("{file}:{}: {msg}", line_of(&bytes, pos as usize));
     let appended_at = find(&bytes, b"<AppendedData");
     let mut reader = quick_xml::Reader::from_reader(&bytes[..appended_at.unwrap_or(bytes.len())]);
