@@ -8,13 +8,7 @@ use sph_core::{ParticleInit, Particles};
 /// `[-1, 1]²` (0 for a perfect lattice).
 pub fn lattice_2d(nx: usize, ny: usize, dx: f64, rho0: f64, jitter: f64) -> Particles<DVec2> {
     let mut p = Particles::new();
-    let mut s = 0x9e37_79b9_7f4a_7c15u64;
-    let mut rnd = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
+    let mut rnd = uniform(0x9e37_79b9_7f4a_7c15);
     for j in 0..ny {
         for i in 0..nx {
             let x = DVec2::new(i as f64 + 0.5, j as f64 + 0.5) * dx + DVec2::new(rnd(), rnd()) * (jitter * dx);
@@ -22,4 +16,16 @@ pub fn lattice_2d(nx: usize, ny: usize, dx: f64, rho0: f64, jitter: f64) -> Part
         }
     }
     p
+}
+
+/// A fixed-seed xorshift generator (Marsaglia 2003, shifts 13, 7, 17) of uniform numbers in
+/// `[-1, 1]`: reproducible pseudo-random jitter and velocities for the tests.
+pub fn uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed;
+    move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
 }

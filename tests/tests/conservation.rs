@@ -19,7 +19,7 @@ use sph_physics::plugins::{
 use sph_physics::{
     EosKind, IntegratorKind, Material, Pipeline, Plugin, Simulation, SimulationSetup, Sweep, TimeStepControl,
 };
-use sph_tests::lattice_2d;
+use sph_tests::{lattice_2d, uniform};
 
 const RHO0: f64 = 1000.0;
 const C0: f64 = 20.0;
@@ -30,17 +30,6 @@ const INTEGRATORS: [IntegratorKind; 2] = [IntegratorKind::KickDriftKick, Integra
 
 fn material(eos: EosKind) -> Material {
     Material { rho0: RHO0, c0: C0, gamma: 7.0, background_pressure: 0.0, eos, nu: 0.0 }
-}
-
-/// A fixed-seed xorshift generator of uniform numbers in `[-1, 1]`.
-fn uniform(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed;
-    move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
 }
 
 /// The `N × N` lattice of spacing `DX`, jittered by `jitter · DX`, with random velocities of

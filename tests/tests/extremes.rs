@@ -19,7 +19,7 @@ use sph_physics::plugins::{
 use sph_physics::{
     EosKind, IntegratorKind, Material, Pipeline, Plugin, Simulation, SimulationSetup, Sweep, TimeStepControl,
 };
-use sph_tests::lattice_2d;
+use sph_tests::{lattice_2d, uniform};
 
 const RHO0: f64 = 1000.0;
 const G: DVec2 = DVec2::new(0.0, -9.81);
@@ -107,17 +107,6 @@ fn non_finite<K: Kernel>(sim: &Simulation<DVec2, K>) -> Option<String> {
         }
     }
     None
-}
-
-/// A fixed-seed xorshift generator of uniform numbers in `[-1, 1]`.
-fn uniform(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed;
-    move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
 }
 
 /// A single fluid particle with no neighbour but itself, under gravity, with the full
