@@ -1,8 +1,10 @@
 //! The plugin API's acceptance test: a plugin from outside the sph crates runs in a scene.
 
 use glam::DVec2;
-use sph_app::build::{SceneVisitor, build_simulation, dispatch, parse_scene};
+use sph_app::build::{SceneVisitor, build_simulation, parse_scene};
+use sph_app::scene::Precision;
 use sph_kernels::prelude::*;
+use sph_kernels::{KernelKind, WendlandC2};
 use sph_plugin_drag::{DRAG_WORK, LinearDrag};
 
 /// A free block (no walls, no gravity) moving uniformly: pressure and viscosity forces vanish
@@ -45,7 +47,9 @@ impl SceneVisitor for Check {
 #[test]
 fn a_downstream_drag_plugin_runs_in_a_scene() {
     let scene = parse_scene(SCENE, "drag.ron").unwrap();
-    assert_eq!(scene.dimension, 2);
-    dispatch(&scene, Check);
-    let _ = DVec2::ZERO;
+    // The scene is 2D, f64, Wendland C2, so the visitor runs with those types. A program that
+    // takes any scene calls `dispatch(&scene, Check)` instead, which compiles the visitor for
+    // every dimension x precision x kernel (24 copies of the solver: minutes of build time).
+    assert_eq!((scene.dimension, scene.precision, scene.kernel), (2, Precision::F64, KernelKind::WendlandC2));
+    Check.visit::<DVec2, WendlandC2>(WendlandC2);
 }

@@ -38,6 +38,14 @@ pub struct Case {
     evaluate: fn(&RunResult, a: f64) -> Evaluation,
 }
 
+impl Case {
+    /// The case's metric applied to a finished run `r` (`a` scales the metric's reference
+    /// length where the case has one; `1.0` is the shipped scene).
+    pub fn evaluate(&self, r: &RunResult, a: f64) -> Evaluation {
+        (self.evaluate)(r, a)
+    }
+}
+
 /// The outcome of one case's metric.
 #[derive(Clone, Debug, Default)]
 pub struct Evaluation {
@@ -271,7 +279,7 @@ pub fn run_case(case: &Case, opts: &CaseOptions) -> Result<Report, SceneError> {
     check_scene(&scene, case.path)?;
     let run_opts = RunOptions { sample_times: case.sample_times.to_vec(), ..Default::default() };
     let r = run_scene(&scene, case.path, &run_opts)?;
-    let mut ev = (case.evaluate)(&r, 1.0);
+    let mut ev = case.evaluate(&r, 1.0);
     if let Some(model) = scene.physics.iter().find_map(|p| match p {
         PluginSpec::SurfaceTension { model } => Some(model),
         _ => None,

@@ -61,7 +61,7 @@ fn taylor_green_2d_quick() {
 /// (sph-app/data/poiseuille_morris1997_transient.csv, itself computed from the series).
 #[test]
 fn poiseuille_series_matches_the_reference_table() {
-    let table = include_str!("../data/poiseuille_morris1997_transient.csv");
+    let table = include_str!("../../data/poiseuille_morris1997_transient.csv");
     let times = [0.0225, 0.045, 0.1125, 0.225, f64::INFINITY];
     let mut rows = 0;
     for line in table.lines().filter(|l| !l.starts_with('#')).skip(1) {
@@ -79,7 +79,7 @@ fn poiseuille_series_matches_the_reference_table() {
 /// kinetic energy, matches the shipped table at every tabulated time.
 #[test]
 fn taylor_green_decay_matches_the_reference_table() {
-    let table = include_str!("../data/taylor_green_2d_re100_decay.csv");
+    let table = include_str!("../../data/taylor_green_2d_re100_decay.csv");
     let mut rows = 0;
     for line in table.lines().filter(|l| !l.starts_with('#')).skip(1) {
         let c: Vec<f64> = line.split(',').map(|c| c.trim().parse().unwrap()).collect();
@@ -104,7 +104,7 @@ fn heat_conduction_2d_quick() {
 /// (sph-app/data/heat_conduction_two_slabs.csv, cases A and B, to its 8 decimals).
 #[test]
 fn two_slab_solution_matches_the_reference_table() {
-    let table = include_str!("../data/heat_conduction_two_slabs.csv");
+    let table = include_str!("../../data/heat_conduction_two_slabs.csv");
     let times = [0.001, 0.005, 0.01, 0.05];
     let mut rows = 0;
     for line in table.lines().filter(|l| !l.starts_with('#')).skip(1) {

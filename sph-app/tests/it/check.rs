@@ -13,7 +13,7 @@ fn check(text: &str) -> ExitCode {
     code
 }
 
-const GOOD: &str = include_str!("../../scenes/hydrostatic_2d.ron");
+const GOOD: &str = include_str!("../../../scenes/hydrostatic_2d.ron");
 
 #[test]
 fn check_accepts_a_shipped_scene_and_refuses_broken_ones() {

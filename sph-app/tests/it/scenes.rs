@@ -1,22 +1,14 @@
 //! Scenes: shipped scenes parse and run a few steps; a scene holds only the plugins it names
 //! and allocates only their fields; bad scenes give located errors.
 
-use sph_app::build::{SceneVisitor, build_simulation, dispatch, load_scene, parse_scene};
-use sph_kernels::prelude::*;
+use sph_app::build::{load_scene, parse_scene};
 
-struct Inspect(&'static str, String);
-impl SceneVisitor for Inspect {
-    type Output = (Vec<&'static str>, Vec<String>, Vec<String>);
-    fn visit<V: SphVector, K: Kernel>(self, kernel: K) -> Self::Output {
-        let scene = parse_scene(&self.1, self.0).unwrap();
-        let sim = build_simulation::<V, K>(&scene, kernel, self.0, Vec::new()).unwrap();
-        let extra = sim.particles().extra();
-        (
-            sim.plugin_names(),
-            extra.scalar_names().map(String::from).collect(),
-            extra.vector_names().map(String::from).collect(),
-        )
-    }
+/// The plugins and optional fields a scene's simulation holds, from the library's own set-up
+/// (`sph check`'s), so this test instantiates no solver code of its own.
+fn inspect(path: &'static str, text: String) -> (Vec<&'static str>, Vec<String>, Vec<String>) {
+    let scene = parse_scene(&text, path).unwrap();
+    let s = sph_app::commands::check::set_up(&scene, path).unwrap_or_else(|e| panic!("{e}"));
+    (s.plugins, s.scalar_fields, s.vector_fields)
 }
 
 fn scene_text(physics: &str) -> String {
@@ -36,29 +28,25 @@ fn scene_text(physics: &str) -> String {
 #[test]
 fn a_scene_runs_only_the_plugins_it_names_and_allocates_only_their_fields() {
     let text = scene_text("SummationDensity, EquationOfState, PressureForce, BodyForce, DynamicBoundary");
-    let scene = parse_scene(&text, "a.ron").unwrap();
-    let (plugins, scalars, vectors) = dispatch(&scene, Inspect("a.ron", text));
+    let (plugins, scalars, vectors) = inspect("a.ron", text);
     assert_eq!(plugins, ["summation_density", "equation_of_state", "pressure_force", "body_force", "dynamic_boundary"]);
     assert_eq!(scalars, ["drho_dt"], "only the dynamic boundary needs a density rate");
     assert!(vectors.is_empty(), "no wall velocity without Adami walls");
 
     let text = scene_text("SummationDensity, EquationOfState, PressureForce");
-    let scene = parse_scene(&text, "b.ron").unwrap();
-    let (plugins, scalars, vectors) = dispatch(&scene, Inspect("b.ron", text));
+    let (plugins, scalars, vectors) = inspect("b.ron", text);
     assert_eq!(plugins.len(), 3);
     assert!(scalars.is_empty() && vectors.is_empty(), "no optional field at all: {scalars:?} {vectors:?}");
 
     let text = scene_text("Continuity(), EquationOfState, AdamiWall, PressureForce, ArtificialViscosity(alpha: 0.1)");
-    let scene = parse_scene(&text, "c.ron").unwrap();
-    let (_, scalars, vectors) = dispatch(&scene, Inspect("c.ron", text));
+    let (_, scalars, vectors) = inspect("c.ron", text);
     assert_eq!((scalars, vectors), (vec!["drho_dt".to_string()], vec!["wall_velocity".to_string()]));
 
     // Antuono's δ-SPH needs the renormalised density gradient; the damping needs nothing
     let text = scene_text(
         "Continuity(diffusion: Antuono(delta: 0.1)), EquationOfState, PressureForce, Damping(tau: 0.1, until: 0.5)",
     );
-    let scene = parse_scene(&text, "d.ron").unwrap();
-    let (plugins, scalars, vectors) = dispatch(&scene, Inspect("d.ron", text));
+    let (plugins, scalars, vectors) = inspect("d.ron", text);
     assert_eq!(plugins, ["continuity_density", "equation_of_state", "pressure_force", "velocity_damping"]);
     assert_eq!((scalars, vectors), (vec!["drho_dt".to_string()], vec!["grad_rho".to_string()]));
 }
@@ -116,14 +104,12 @@ fn bad_scenes_give_located_errors() {
 fn internal_flow_plugins_allocate_only_their_fields() {
     let text = scene_text("SummationDensity, EquationOfState, PressureForce, LaminarViscosity()")
         .replace("material: (", "material: (nu: 1e-3, ");
-    let scene = parse_scene(&text, "v.ron").unwrap();
-    let (plugins, scalars, vectors) = dispatch(&scene, Inspect("v.ron", text));
+    let (plugins, scalars, vectors) = inspect("v.ron", text);
     assert_eq!(plugins, ["summation_density", "equation_of_state", "pressure_force+laminar_viscosity"]);
     assert!(scalars.is_empty() && vectors.is_empty(), "{scalars:?} {vectors:?}");
     for shift in ["Shifting()", "TransportVelocity()"] {
         let text = scene_text(&format!("SummationDensity, EquationOfState, {shift}, PressureForce"));
-        let scene = parse_scene(&text, "s.ron").unwrap();
-        let (_, scalars, vectors) = dispatch(&scene, Inspect("s.ron", text));
+        let (_, scalars, vectors) = inspect("s.ron", text);
         assert!(scalars.is_empty(), "{shift}: {scalars:?}");
         assert_eq!(vectors, ["shift_velocity"], "{shift}");
     }
@@ -179,14 +165,12 @@ fn bad_internal_flow_scenes_give_located_errors() {
 fn heat_fields_exist_only_with_heat_physics() {
     let text =
         scene_text("SummationDensity, EquationOfState, PressureForce, HeatConduction, Buoyancy(beta: 2e-4, t0: 293.0)");
-    let scene = parse_scene(&text, "heat.ron").unwrap();
-    let (plugins, scalars, vectors) = dispatch(&scene, Inspect("heat.ron", text));
+    let (plugins, scalars, vectors) = inspect("heat.ron", text);
     assert_eq!(plugins[3..], ["heat_conduction", "buoyancy"]);
     assert_eq!(scalars, ["temperature", "conductivity", "heat_capacity", "dtemperature_dt"]);
     assert!(vectors.is_empty());
     let text = scene_text("SummationDensity, EquationOfState, PressureForce");
-    let scene = parse_scene(&text, "cold.ron").unwrap();
-    let (_, scalars, _) = dispatch(&scene, Inspect("cold.ron", text));
+    let (_, scalars, _) = inspect("cold.ron", text);
     assert!(scalars.is_empty(), "{scalars:?}");
     let text = scene_text("HeatConduction").replace("material: (", "material: (heat_capacity: 0.0, ");
     let e = parse_scene(&text, "c.ron").unwrap_err().to_string();
@@ -199,8 +183,7 @@ fn heat_fields_exist_only_with_heat_physics() {
 fn surface_tension_fields_exist_only_with_surface_tension() {
     let text = scene_text("SummationDensity, EquationOfState, PressureForce, SurfaceTension()")
         .replace("hi: [1.0, 1.0])", "hi: [1.0, 1.0], colour: 1.0)");
-    let scene = parse_scene(&text, "st.ron").unwrap();
-    let (plugins, scalars, vectors) = dispatch(&scene, Inspect("st.ron", text));
+    let (plugins, scalars, vectors) = inspect("st.ron", text);
     assert_eq!(plugins[3], "surface_tension_csf");
     assert_eq!(scalars, ["colour", "curvature"]);
     assert_eq!(vectors, ["normal"]);

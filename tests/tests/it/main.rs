@@ -1,0 +1,11 @@
+//! The cross-crate integration and validation tests, one module per subject, built as one
+//! test binary (one link instead of one per file; shared generic code compiled once).
+
+mod conservation;
+mod density_diffusion;
+mod extremes;
+mod guards;
+mod heat;
+mod internal_flows;
+mod operators;
+mod surface_tension;
