@@ -5,7 +5,7 @@ use crate::scene::{FlowProfile, FluidSpec, ParticleMass, PluginSpec, Precision, 
 use glam::{DVec2, DVec3, Vec2, Vec3};
 use sph_core::{ParticleInit, Particles};
 use sph_kernels::prelude::*;
-use sph_kernels::{KernelVisitor, SmoothingKernel};
+use sph_kernels::{KernelKind, SmoothingKernel};
 use sph_neighbors::{Domain, NeighborKind};
 use sph_physics::plugins::{
     AdamiWall, AkinciSurfaceTension, ArtificialViscosity, BodyForce, Buoyancy, ContinuityDensity,
@@ -856,19 +856,37 @@ pub trait SceneVisitor {
 }
 
 /// Dispatches once on the scene's dimension, precision and kernel to monomorphised code.
+///
+/// The solver is compiled once per dimension × precision × kernel type. Wendland C2, the
+/// default and the kernel of every shipped scene, is a concrete type (its pair loops
+/// specialised); the other kernels run through the enum [`KernelKind`], whose evaluation
+/// matches on the variant. That keeps the solver to 8 copies instead of 24, a quarter of the
+/// release build time. Built with the feature `all-kernels`, every kernel is a concrete
+/// type: faster pair loops for the other kernels (see `cargo bench -p sph-app --bench
+/// kernel_dispatch` and docs/performance.md), three times the build time.
 pub fn dispatch<Vis: SceneVisitor>(scene: &Scene, vis: Vis) -> Vis::Output {
-    struct ByKernel<Vis, V>(Vis, std::marker::PhantomData<V>);
-    impl<Vis: SceneVisitor, V: SphVector> KernelVisitor for ByKernel<Vis, V> {
-        type Output = Vis::Output;
-        fn visit<K: Kernel>(self, kernel: K) -> Vis::Output {
-            self.0.visit::<V, K>(kernel)
+    #[cfg(feature = "all-kernels")]
+    fn by_kernel<Vis: SceneVisitor, V: SphVector>(kind: KernelKind, vis: Vis) -> Vis::Output {
+        struct ByKernel<Vis, V>(Vis, std::marker::PhantomData<V>);
+        impl<Vis: SceneVisitor, V: SphVector> sph_kernels::KernelVisitor for ByKernel<Vis, V> {
+            type Output = Vis::Output;
+            fn visit<K: Kernel>(self, kernel: K) -> Vis::Output {
+                self.0.visit::<V, K>(kernel)
+            }
+        }
+        kind.visit(ByKernel::<Vis, V>(vis, std::marker::PhantomData))
+    }
+    #[cfg(not(feature = "all-kernels"))]
+    fn by_kernel<Vis: SceneVisitor, V: SphVector>(kind: KernelKind, vis: Vis) -> Vis::Output {
+        match kind {
+            KernelKind::WendlandC2 => vis.visit::<V, sph_kernels::WendlandC2>(sph_kernels::WendlandC2),
+            _ => vis.visit::<V, KernelKind>(kind),
         }
     }
-    use std::marker::PhantomData as P;
     match (scene.dimension, scene.precision) {
-        (2, Precision::F64) => scene.kernel.visit(ByKernel::<Vis, DVec2>(vis, P)),
-        (2, Precision::F32) => scene.kernel.visit(ByKernel::<Vis, Vec2>(vis, P)),
-        (_, Precision::F64) => scene.kernel.visit(ByKernel::<Vis, DVec3>(vis, P)),
-        (_, Precision::F32) => scene.kernel.visit(ByKernel::<Vis, Vec3>(vis, P)),
+        (2, Precision::F64) => by_kernel::<Vis, DVec2>(scene.kernel, vis),
+        (2, Precision::F32) => by_kernel::<Vis, Vec2>(scene.kernel, vis),
+        (_, Precision::F64) => by_kernel::<Vis, DVec3>(scene.kernel, vis),
+        (_, Precision::F32) => by_kernel::<Vis, Vec3>(scene.kernel, vis),
     }
 }

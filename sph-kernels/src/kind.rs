@@ -10,8 +10,11 @@ fn default_cutoff() -> f64 {
 /// The kernel a scene chooses by name, with its parameters, e.g. in RON
 /// `kernel: WendlandC2` or `kernel: Gaussian(cutoff: 3.0)`.
 ///
-/// Hot loops do not match on this enum per pair: [`KernelKind::visit`] dispatches once to a
-/// [`KernelVisitor`] that is monomorphised for the concrete kernel type.
+/// Two ways to run with it: [`KernelKind::visit`] dispatches once to a [`KernelVisitor`]
+/// monomorphised for the concrete kernel type (the fastest pair loops, one copy of the code
+/// per kernel); or the enum is itself a [`Kernel`] that matches on the variant at each
+/// evaluation (one copy of the code for all kernels, the `sph` program's choice for every
+/// kernel but Wendland C2).
 ///
 /// ```
 /// use sph_kernels::{KernelKind, Kernel};
@@ -115,8 +118,9 @@ impl KernelKind {
     }
 }
 
-/// Dynamic dispatch per call: convenient outside hot loops (tables, checks). Hot loops use
-/// [`KernelKind::visit`].
+/// Dispatch per call: a `match` on the variant at each evaluation. One compiled copy of the
+/// caller serves every kernel; [`KernelKind::visit`] gives faster pair loops at the price of
+/// one copy per kernel.
 impl Kernel for KernelKind {
     fn name(&self) -> &'static str {
         struct Name;
