@@ -138,14 +138,10 @@ pub struct RunOptions {
     pub max_steps: Option<u64>,
 }
 
-fn pad<V: SphVector>(v: V) -> [f64; 3] {
-    std::array::from_fn(|i| if i < V::DIM { v.component(i).as_f64() } else { 0.0 })
-}
-
 fn state_of<V: SphVector>(p: &sph_core::Particles<V>) -> FinalState {
     let mut order: Vec<usize> = (0..p.n_fluid()).collect();
     order.sort_unstable_by_key(|&i| p.ids()[i]);
-    let vectors = |f: &[V]| order.iter().map(|&i| pad(f[i])).collect();
+    let vectors = |f: &[V]| order.iter().map(|&i| f[i].to_f64x3()).collect();
     let scalars = |f: &[V::Real]| order.iter().map(|&i| f[i].as_f64()).collect();
     // an optional field's fluid values (empty if it is not registered)
     let optional = |name: &str| p.scalar_handle(name).map(|h| scalars(p.scalar(h))).unwrap_or_default();

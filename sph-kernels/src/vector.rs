@@ -104,6 +104,17 @@ pub trait SphVector:
     fn all_finite(self) -> bool {
         self.to_array().as_ref().iter().all(|c| c.is_finite())
     }
+    /// The components as three `f64`, the missing ones 0 (for output and records, which are
+    /// 3D whatever the dimension).
+    ///
+    /// ```
+    /// use sph_kernels::SphVector;
+    /// assert_eq!(glam::Vec2::new(1.5, -2.0).to_f64x3(), [1.5, -2.0, 0.0]);
+    /// ```
+    #[inline]
+    fn to_f64x3(self) -> [f64; 3] {
+        std::array::from_fn(|i| if i < Self::DIM { self.component(i).as_f64() } else { 0.0 })
+    }
     /// The zero tensor.
     fn tensor_zero() -> Self::Tensor;
     /// The identity tensor.

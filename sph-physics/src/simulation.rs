@@ -154,10 +154,6 @@ impl Scan {
     }
 }
 
-fn pad<V: SphVector>(v: V) -> [f64; 3] {
-    std::array::from_fn(|i| if i < V::DIM { v.component(i).as_f64() } else { 0.0 })
-}
-
 impl<V: SphVector, K: Kernel> Simulation<V, K> {
     /// Wires the plugins' fields, evaluates the rates at t = 0 and chooses the first step.
     pub fn new(setup: SimulationSetup<V, K>) -> Result<Self, SimError> {
@@ -481,17 +477,18 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
                 None
             }
         };
-        let (x, v) = (&p.x()[..n], &p.v()[..n]);
-        if x.par_iter().zip(v).with_min_len(4096).any(|(x, v)| !(x.all_finite() && v.all_finite())) {
+        let finite = |i: usize| p.x()[i].all_finite() && p.v()[i].all_finite();
+        // one pass in the common case (nothing to report); the rare case looks again
+        if !(0..n).into_par_iter().with_min_len(4096).any(|i| !finite(i) || reason(i).is_some()) {
+            return Ok(());
+        }
+        if !(0..n).into_par_iter().with_min_len(4096).all(finite) {
             // within a step, name the step being taken (as the check after it does)
             let step = self.step + u64::from(self.stepping);
             return match self.check_state() {
                 Err(SimError::Guard { time, violation, .. }) => Err(SimError::Guard { step, time, violation }),
                 other => other,
             };
-        }
-        if !(0..n).into_par_iter().with_min_len(4096).any(|i| reason(i).is_some()) {
-            return Ok(());
         }
         // rare: allocating here is fine
         let out: Vec<(usize, ExclusionReason)> =
@@ -503,8 +500,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
                 step: self.step,
                 time: self.time,
                 reason,
-                x: pad(p.x()[i]),
-                v: pad(p.v()[i]),
+                x: p.x()[i].to_f64x3(),
+                v: p.v()[i].to_f64x3(),
                 m: p.m()[i].as_f64(),
             })
             .collect();
