@@ -5,7 +5,7 @@
 //! binary blob (VTK's "XML File Formats" reference, vtk.org, §"Serial XML file formats" and
 //! "AppendedData"), and the one Rust VTK crate (vtkio) had no release since 2021 and
 //! allocates a copy of every array. The files are proven with VTK itself: `.ci/run` installs
-//! the `vtk` Python package and `sph-app/tests/vtk_readback.rs` reads a frame back with it.
+//! the `vtk` Python package and `sph-app/tests/it/vtk_readback.rs` reads a frame back with it.
 
 use super::write_atomic;
 use sph_core::Particles;

@@ -14,7 +14,7 @@ use sph_kernels::prelude::*;
 /// `η` only keeps coincident particles finite, but it biases every pair weight by
 /// `r²/(r² + η²)`: Morris et al.'s `η = 0.1h` costs about `(η/dx)²` ≈ 2% at `h/dx = 1.5`
 /// whatever the resolution, a floor on convergence (measured in
-/// `tests/tests/operators.rs`). `η = 0.01h` moves that floor to ~2e-4.
+/// `tests/tests/it/operators.rs`). `η = 0.01h` moves that floor to ~2e-4.
 pub fn laplacian_morris<V: SphVector, K: Kernel, T: SphVector<Real = V::Real>>(
     nh: &Neighborhood<'_, V, K>,
     sel: &Selection,
