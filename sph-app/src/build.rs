@@ -8,9 +8,9 @@ use sph_kernels::prelude::*;
 use sph_kernels::{KernelKind, SmoothingKernel};
 use sph_neighbors::{Domain, NeighborKind};
 use sph_physics::plugins::{
-    AdamiWall, AkinciSurfaceTension, ArtificialViscosity, BodyForce, Buoyancy, ContinuityDensity,
-    ContinuumSurfaceForce, DynamicBoundary, EquationOfState, HeatConduction, LaminarViscosity, ParticleShifting,
-    PressureForce, SummationDensity, TransportVelocity, VelocityDamping,
+    AdamiWall, AkinciSurfaceTension, ArtificialViscosity, BodyForce, Buoyancy, ContinuityDensity, ContinuityWithForces,
+    ContinuumSurfaceForce, DensityDiffusion, DynamicBoundary, EquationOfState, HeatConduction, LaminarViscosity,
+    ParticleShifting, PressureForce, SummationDensity, TransportVelocity, VelocityDamping,
 };
 use sph_physics::{Material, Pipeline, SimError, Simulation, SimulationSetup, Sweep};
 use std::path::Path;
@@ -641,17 +641,60 @@ pub fn uses_heat(scene: &Scene) -> bool {
     scene.physics.iter().any(|p| matches!(p, PluginSpec::HeatConduction | PluginSpec::Buoyancy { .. }))
 }
 
+/// The diffusion of the scene's continuity equation if that equation can join the fused
+/// pressure-and-viscosity sweep ([`ContinuityWithForces`]): `fuse_forces` is on, the scene
+/// has one `Continuity` and one `PressureForce` directly followed by `ArtificialViscosity`,
+/// and every other plugin is one that leaves what the continuity equation reads unchanged
+/// between the density and force stages (`EquationOfState`, `AdamiWall`, `BodyForce`).
+/// That is the shipped dam breaks' pipeline.
+pub fn fused_continuity(scene: &Scene) -> Option<DensityDiffusion> {
+    if !scene.fuse_forces {
+        return None;
+    }
+    let (mut diffusion, mut forces) = (None, 0);
+    for (k, spec) in scene.physics.iter().enumerate() {
+        match spec {
+            PluginSpec::Continuity { diffusion: d } if diffusion.is_none() => diffusion = Some(*d),
+            PluginSpec::PressureForce
+                if matches!(scene.physics.get(k + 1), Some(PluginSpec::ArtificialViscosity { .. })) =>
+            {
+                forces += 1
+            }
+            PluginSpec::ArtificialViscosity { .. }
+                if k > 0 && matches!(scene.physics[k - 1], PluginSpec::PressureForce) => {}
+            PluginSpec::EquationOfState | PluginSpec::AdamiWall | PluginSpec::BodyForce => {}
+            _ => return None,
+        }
+    }
+    diffusion.filter(|_| forces == 1)
+}
+
 /// The pipeline of the scene's plugin list. With `fuse_forces` (the default), a
-/// `PressureForce` immediately followed by `ArtificialViscosity` becomes one fused neighbour
-/// sweep; otherwise each runs its own sweep.
+/// `PressureForce` immediately followed by `ArtificialViscosity` (or `LaminarViscosity`)
+/// becomes one fused neighbour sweep, which also evaluates the continuity equation where
+/// [`fused_continuity`] allows; otherwise each runs its own sweep.
 pub fn pipeline_of<V: SphVector, K: Kernel>(scene: &Scene) -> Pipeline<V, K> {
     let mut pipe = Pipeline::new();
     let mat = material_of(scene);
+    let with_continuity = fused_continuity(scene);
     let mut i = 0;
     while i < scene.physics.len() {
         let spec = &scene.physics[i];
         let next = scene.physics.get(i + 1);
         match (spec, next) {
+            (PluginSpec::Continuity { .. }, _) if with_continuity.is_some() => {} // in the force sweep
+            (PluginSpec::PressureForce, Some(PluginSpec::ArtificialViscosity { alpha, beta }))
+                if with_continuity.is_some() =>
+            {
+                let diffusion = with_continuity.expect("checked");
+                pipe.push(Box::new(ContinuityWithForces::new(
+                    ContinuityDensity::new(diffusion),
+                    (PressureForce, ArtificialViscosity::new(*alpha, *beta)),
+                    "continuity_density+pressure_force+artificial_viscosity",
+                )));
+                i += 2;
+                continue;
+            }
             (PluginSpec::PressureForce, Some(PluginSpec::ArtificialViscosity { alpha, beta })) if scene.fuse_forces => {
                 pipe.push(Box::new(Sweep::new(
                     (PressureForce, ArtificialViscosity::new(*alpha, *beta)),

@@ -104,8 +104,10 @@ pub struct Scene {
     pub walls: Vec<WallSpec>,
     /// The physics plugins, in the order they run within a stage.
     pub physics: Vec<PluginSpec>,
-    /// Fuse `PressureForce` with a directly following `ArtificialViscosity` into one
-    /// neighbour sweep (default true; false runs one sweep each, for comparison).
+    /// Fuse `PressureForce` with a directly following `ArtificialViscosity` (or
+    /// `LaminarViscosity`) into one neighbour sweep, with the continuity equation in it where
+    /// `build::fused_continuity` allows (default true; false runs one sweep each, for
+    /// comparison).
     #[serde(default = "default_true")]
     pub fuse_forces: bool,
     /// Sort the particles in memory into Morton order of cells of edge h before every

@@ -176,6 +176,16 @@ impl<V: SphVector> FieldSet<V> {
     pub fn vector_mut_and_scalar(&mut self, v: VectorField, s: ScalarField) -> (&mut [V], &[V::Real]) {
         (&mut self.vectors[v.0].data, &self.scalars[s.0].data)
     }
+    /// A scalar field to write beside `N` vector fields to read, at once (separate columns);
+    /// a `None` handle reads as an empty slice.
+    pub fn scalar_mut_and_vectors<const N: usize>(
+        &mut self,
+        write: ScalarField,
+        read: [Option<VectorField>; N],
+    ) -> (&mut [V::Real], [&[V]; N]) {
+        let vectors = &self.vectors;
+        (&mut self.scalars[write.0].data, read.map(|v| v.map_or(&[][..], |v| vectors[v.0].data.as_slice())))
+    }
     /// One scalar field mutable and `N` others read-only, at once (a rate computed from several
     /// per-particle properties), without copying.
     ///

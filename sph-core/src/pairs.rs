@@ -187,6 +187,44 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         self.sweep(targets, sources, out, |_, o| *o, body, |acc| acc);
     }
 
+    /// Like [`Neighborhood::accumulate_pairs`] for two outputs at once, for a fused sweep
+    /// that writes two fields (the acceleration and the density rate): the accumulators of
+    /// target `a` start from `out_t[k]` and `out_u[k]` (`k = a − targets.start`), the body
+    /// adds each neighbour's share to both, in id order, and each target writes only its own
+    /// entries (bit-identical whatever the thread count, and to two separate sweeps whose
+    /// bodies do the same additions).
+    pub fn accumulate_pairs2<T, U, F>(
+        &self,
+        targets: std::ops::Range<usize>,
+        sources: Sources,
+        out_t: &mut [T],
+        out_u: &mut [U],
+        body: F,
+    ) where
+        T: Send + Copy,
+        U: Send + Copy,
+        F: Fn(&mut T, &mut U, &Pair<'_, V, K>) + Sync,
+    {
+        assert_eq!(out_t.len(), targets.len(), "one output per target particle");
+        assert_eq!(out_u.len(), targets.len(), "one output per target particle");
+        assert!(targets.end <= self.x.len(), "targets beyond the particles");
+        let first = targets.start;
+        out_t.par_iter_mut().zip(out_u.par_iter_mut()).enumerate().with_min_len(64).for_each_init(
+            || Vec::with_capacity(64),
+            |buf, (k, (t, u))| {
+                let a = first + k;
+                self.query(a, sources, buf);
+                let (mut acc_t, mut acc_u) = (*t, *u);
+                for n in buf.iter() {
+                    let pair = Pair { a, b: n.j as usize, r_ab: n.r_ab, r: n.r, kernel: &self.kernel };
+                    body(&mut acc_t, &mut acc_u, &pair);
+                }
+                *t = acc_t;
+                *u = acc_u;
+            },
+        );
+    }
+
     /// The one parallel driver: `acc = start(a, &out[k])`, the body for each selected
     /// neighbour in id order, `out[k] = finish(acc)`.
     fn sweep<T, A, S, F, G>(

@@ -56,7 +56,10 @@ fn bench_prints_the_documented_json() {
     assert!((n / 3000.0 - 1.0).abs() < 0.1, "asked for 3000 fluid particles, got {n}");
     assert_eq!(j["steps"], 3);
     assert!(j["particle_steps_per_s"].as_f64().unwrap() > 0.0);
-    assert!(j["phases"]["neighbors"].as_f64().is_some() && j["phases"]["continuity_density"].as_f64().is_some());
+    assert!(
+        j["phases"]["neighbors"].as_f64().is_some()
+            && j["phases"]["continuity_density+pressure_force+artificial_viscosity"].as_f64().is_some()
+    );
     let bad = Command::new(env!("CARGO_BIN_EXE_sph")).args(["bench", "--neighbors", "Gird"]).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("valid: Grid"));

@@ -39,8 +39,15 @@ fn a_scene_runs_only_the_plugins_it_names_and_allocates_only_their_fields() {
     assert!(scalars.is_empty() && vectors.is_empty(), "no optional field at all: {scalars:?} {vectors:?}");
 
     let text = scene_text("Continuity(), EquationOfState, AdamiWall, PressureForce, ArtificialViscosity(alpha: 0.1)");
-    let (_, scalars, vectors) = inspect("c.ron", text);
+    let (plugins, scalars, vectors) = inspect("c.ron", text.clone());
     assert_eq!((scalars, vectors), (vec!["drho_dt".to_string()], vec!["wall_velocity".to_string()]));
+    // the dam breaks' pipeline: the continuity equation joins the force sweep
+    assert_eq!(plugins, ["equation_of_state", "adami_wall", "continuity_density+pressure_force+artificial_viscosity"]);
+    let (plugins, _, _) = inspect("c2.ron", text.replace("end_time: 0.01,", "end_time: 0.01, fuse_forces: false,"));
+    assert_eq!(
+        plugins,
+        ["continuity_density", "equation_of_state", "adami_wall", "pressure_force", "artificial_viscosity"]
+    );
 
     // Antuono's δ-SPH needs the renormalised density gradient; the damping needs nothing
     let text = scene_text(

@@ -1,3 +1,5 @@
+use crate::fused::{AccelerationTerm, SweepFields};
+use crate::plugins::WALL_VELOCITY;
 use crate::{Access, FieldUse, Plugin, Stage, StepContext};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -102,21 +104,51 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity<V> {
         Ok(())
     }
     fn run(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) {
-        let handle = self.drho.expect("init registers drho_dt");
-        let f = particles.fields_mut();
-        let n = f.n_fluid;
-        let (x, v, m, rho) = (&*f.x, &*f.v, &*f.m, &*f.rho);
-        let nh = ctx.neighborhood(x, n);
-        let (drho, grad_rho): (&mut [V::Real], &[V]) = match self.grad_rho {
-            Some(g) => {
-                // ⟨∇ρ⟩^L over fluid neighbours
-                let fluid = Selection { targets: 0..n, sources: Sources::Fluid };
-                operators::gradient_renormalised(&nh, &fluid, m, rho, rho, &mut f.extra.vector_mut(g)[..n]);
-                let (d, gr) = f.extra.scalar_mut_and_vector(handle, g);
-                (&mut d[..n], gr)
+        /// The continuity equation in a sweep of its own.
+        struct Alone;
+        impl<V: SphVector, K: Kernel> ContinuityDriver<V, K> for Alone {
+            fn drive<const DIFFUSE: bool, P>(
+                self,
+                nh: &Neighborhood<'_, V, K>,
+                c: &ContinuitySweep<'_, V>,
+                drho: &mut [V::Real],
+                _with: &[V],
+                psi: P,
+            ) where
+                P: Fn(V::Real, &Pair<'_, V, K>, V, V::Real) -> V::Real + Sync,
+            {
+                nh.accumulate_pairs(0..c.n, Sources::All, drho, |acc, p| c.add::<K, DIFFUSE, P>(acc, p, &psi));
             }
-            None => (&mut f.extra.scalar_mut(handle)[..n], &[]),
-        };
+        }
+        let f = particles.fields_mut();
+        self.sweep(ctx, f.n_fluid, Inputs { x: f.x, v: f.v, m: f.m, rho: f.rho }, f.extra, None, Alone);
+    }
+}
+
+impl<V: SphVector> ContinuityDensity<V> {
+    /// One evaluation of the continuity equation for the fluid targets `0..n`: prepares what
+    /// the diffusion variant needs (⟨∇ρ⟩^L for Antuono, the volumes `V_b`), then hands
+    /// `driver` the neighbourhood, the pair body of the variant, `drho_dt` of the fluid (to
+    /// accumulate into; the simulation zeroes it) and the vector field `with` (empty when
+    /// `None`) for a force term sharing the sweep.
+    fn sweep<K: Kernel, D: ContinuityDriver<V, K>>(
+        &mut self,
+        ctx: &StepContext<'_, V, K>,
+        n: usize,
+        Inputs { x, v, m, rho }: Inputs<'_, V>,
+        extra: &mut sph_core::FieldSet<V>,
+        with: Option<VectorField>,
+        driver: D,
+    ) {
+        let handle = self.drho.expect("init registers drho_dt");
+        let nh = ctx.neighborhood(x, n);
+        if let Some(g) = self.grad_rho {
+            // ⟨∇ρ⟩^L over fluid neighbours
+            let fluid = Selection { targets: 0..n, sources: Sources::Fluid };
+            operators::gradient_renormalised(&nh, &fluid, m, rho, rho, &mut extra.vector_mut(g)[..n]);
+        }
+        let (drho, [grad_rho, with]) = extra.scalar_mut_and_vectors(handle, [self.grad_rho, with]);
+        let drho = &mut drho[..n];
         let mat = ctx.material;
         let h = ctx.h();
         let coef = V::Real::of(self.diffusion.delta() * mat.c0) * h;
@@ -130,21 +162,47 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity<V> {
                 *vol = *m / *rho;
             });
         }
-        let c = ContinuitySweep { n, m, v, rho, volume: &self.volume, coef, eta2 };
+        let volume = &self.volume;
+        let c = ContinuitySweep { n, m, v, rho, volume, coef, eta2 };
         match self.diffusion {
-            DensityDiffusion::None => c.run::<K, false>(&nh, drho, |_, _, _, _| V::Real::zero()),
-            DensityDiffusion::MolteniColagrossi { .. } => c.run::<K, true>(&nh, drho, |d_rho, _, _, w| d_rho * w),
-            DensityDiffusion::Antuono { .. } => c.run::<K, true>(&nh, drho, |d_rho, p, grad_w, w| {
-                let first_order = (grad_rho[p.a] + grad_rho[p.b]).dot(grad_w) * self.volume[p.b];
+            DensityDiffusion::None => driver.drive::<false, _>(&nh, &c, drho, with, |_, _, _, _| V::Real::zero()),
+            DensityDiffusion::MolteniColagrossi { .. } => {
+                driver.drive::<true, _>(&nh, &c, drho, with, |d_rho, _, _, w| d_rho * w)
+            }
+            DensityDiffusion::Antuono { .. } => driver.drive::<true, _>(&nh, &c, drho, with, |d_rho, p, grad_w, w| {
+                let first_order = (grad_rho[p.a] + grad_rho[p.b]).dot(grad_w) * volume[p.b];
                 d_rho * w - first_order
             }),
             // hydrostatic density difference ρ^H_b − ρ^H_a for the depth difference
             // ĝ·(r_b − r_a), consistent with the equation of state
-            DensityDiffusion::Fourtakas { .. } => {
-                c.run::<K, true>(&nh, drho, |d_rho, p, _, w| (d_rho - hydrostatic.difference(g.dot(-p.r_ab))) * w)
-            }
+            DensityDiffusion::Fourtakas { .. } => driver.drive::<true, _>(&nh, &c, drho, with, |d_rho, p, _, w| {
+                (d_rho - hydrostatic.difference(g.dot(-p.r_ab))) * w
+            }),
         }
     }
+}
+
+/// The per-particle fields the continuity equation reads.
+struct Inputs<'a, V: SphVector> {
+    x: &'a [V],
+    v: &'a [V],
+    m: &'a [V::Real],
+    rho: &'a [V::Real],
+}
+
+/// What runs the continuity sweep: alone, or with a force term in the same loop.
+trait ContinuityDriver<V: SphVector, K: Kernel> {
+    /// Sweeps the fluid targets with the continuity body `c.add::<K, DIFFUSE, P>` (and
+    /// whatever else the driver adds per pair), `psi` being the diffusion variant's share.
+    fn drive<const DIFFUSE: bool, P>(
+        self,
+        nh: &Neighborhood<'_, V, K>,
+        c: &ContinuitySweep<'_, V>,
+        drho: &mut [V::Real],
+        with: &[V],
+        psi: P,
+    ) where
+        P: Fn(V::Real, &Pair<'_, V, K>, V, V::Real) -> V::Real + Sync;
 }
 
 /// What the continuity sweep reads.
@@ -159,27 +217,111 @@ struct ContinuitySweep<'a, V: SphVector> {
 }
 
 impl<V: SphVector> ContinuitySweep<'_, V> {
-    /// One sweep: the continuity term over every neighbour, the diffusion over fluid ones.
-    /// `psi(ρ_b − ρ_a, pair, ∇W, V_b 2 r_ba·∇W / (r² + η²))` is the diffusion variant's share
-    /// of the pair, monomorphised so that the pair loop has no branch on the variant; without
-    /// diffusion (`DIFFUSE = false`) the loop is the continuity term alone.
-    fn run<K: Kernel, const DIFFUSE: bool>(
-        &self,
-        nh: &Neighborhood<'_, V, K>,
-        drho: &mut [V::Real],
-        psi: impl Fn(V::Real, &Pair<'_, V, K>, V, V::Real) -> V::Real + Sync,
-    ) {
+    /// Adds neighbour `p.b`'s share to `dρ_a/dt`: the continuity term over every neighbour,
+    /// the diffusion over fluid ones. `psi(ρ_b − ρ_a, pair, ∇W, V_b 2 r_ba·∇W / (r² + η²))`
+    /// is the diffusion variant's share of the pair, monomorphised so that the pair loop has
+    /// no branch on the variant; without diffusion (`DIFFUSE = false`) the body is the
+    /// continuity term alone.
+    #[inline(always)]
+    fn add<K: Kernel, const DIFFUSE: bool, P>(&self, acc: &mut V::Real, p: &Pair<'_, V, K>, psi: &P)
+    where
+        P: Fn(V::Real, &Pair<'_, V, K>, V, V::Real) -> V::Real,
+    {
         let Self { n, m, v, rho, volume, coef, eta2 } = *self;
-        let two = V::Real::of(2.0);
-        nh.accumulate_pairs(0..n, Sources::All, drho, |acc, p| {
-            let grad_w = p.grad_w();
-            *acc += m[p.b] * (v[p.a] - v[p.b]).dot(grad_w);
-            if !DIFFUSE || p.b >= n || p.b == p.a {
-                return;
+        let grad_w = p.grad_w();
+        *acc += m[p.b] * (v[p.a] - v[p.b]).dot(grad_w);
+        if !DIFFUSE || p.b >= n || p.b == p.a {
+            return;
+        }
+        let w = V::Real::of(2.0) * (-p.r_ab).dot(grad_w) / (p.r * p.r + eta2) * volume[p.b];
+        *acc += coef * psi(rho[p.b] - rho[p.a], p, grad_w, w);
+    }
+}
+
+/// The continuity equation ([`ContinuityDensity`]) and a force term ([`AccelerationTerm`],
+/// e.g. the pressure force with artificial viscosity) in one neighbour sweep: one query and
+/// one gather of each neighbour's position, velocity, mass and density serve both sums.
+///
+/// Runs at [`Stage::Forces`], after the equation of state and the walls, instead of at
+/// [`Stage::Density`]: the same values as the two sweeps apart (bit for bit), provided no
+/// plugin between those stages changes what the continuity equation reads (the fluid's
+/// positions, velocities, masses and densities, the walls' positions, velocities and
+/// masses) or reads `drho_dt`, as is the case for the equation of state, Adami walls
+/// (which set the walls' pressure, density and no-slip velocity) and the body force.
+/// The scene builder fuses only such pipelines.
+pub struct ContinuityWithForces<V: SphVector, T> {
+    continuity: ContinuityDensity<V>,
+    term: T,
+    name: &'static str,
+    wall_v: Option<VectorField>,
+}
+
+impl<V: SphVector, T> ContinuityWithForces<V, T> {
+    /// The continuity equation `continuity` and the force `term` in one sweep, named `name`
+    /// in timings.
+    pub fn new(continuity: ContinuityDensity<V>, term: T, name: &'static str) -> Self {
+        Self { continuity, term, name, wall_v: None }
+    }
+}
+
+impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for ContinuityWithForces<V, T> {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn stage(&self) -> Stage {
+        Stage::Forces
+    }
+    fn fields(&self) -> Vec<FieldUse> {
+        Plugin::<V, K>::fields(&self.continuity)
+    }
+    fn init(&mut self, particles: &mut Particles<V>) -> Result<(), FieldError> {
+        Plugin::<V, K>::init(&mut self.continuity, particles)?;
+        self.wall_v = particles.vector_handle(WALL_VELOCITY).ok();
+        Ok(())
+    }
+    fn run(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) {
+        /// The force term beside the continuity body, in the same loop.
+        struct WithForces<'s, V: SphVector, T> {
+            term: &'s T,
+            a: &'s mut [V],
+            s: SweepFields<'s, V>,
+        }
+        impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> ContinuityDriver<V, K> for WithForces<'_, V, T> {
+            fn drive<const DIFFUSE: bool, P>(
+                self,
+                nh: &Neighborhood<'_, V, K>,
+                c: &ContinuitySweep<'_, V>,
+                drho: &mut [V::Real],
+                with: &[V],
+                psi: P,
+            ) where
+                P: Fn(V::Real, &Pair<'_, V, K>, V, V::Real) -> V::Real + Sync,
+            {
+                let s = SweepFields { wall_v: if with.is_empty() { self.s.v } else { with }, ..self.s };
+                let term = self.term;
+                nh.accumulate_pairs2(0..c.n, Sources::All, self.a, drho, |acc_a, acc_rho, pair| {
+                    *acc_a += term.term(&s, pair);
+                    c.add::<K, DIFFUSE, P>(acc_rho, pair, &psi);
+                });
             }
-            let w = two * (-p.r_ab).dot(grad_w) / (p.r * p.r + eta2) * volume[p.b];
-            *acc += coef * psi(rho[p.b] - rho[p.a], p, grad_w, w);
-        });
+        }
+        let f = particles.fields_mut();
+        let n = f.n_fluid;
+        let sph_core::FieldsMut { x, v, a, m, rho, p, extra, .. } = f;
+        let (x, v, m, rho, p) = (&*x, &*v, &*m, &*rho, &*p);
+        let s = SweepFields {
+            m,
+            rho,
+            p,
+            v,
+            wall_v: v,
+            n_fluid: n,
+            c0: V::Real::of(ctx.material.c0),
+            h: ctx.h(),
+            nu: V::Real::of(ctx.material.nu),
+        };
+        let driver = WithForces { term: &self.term, a: &mut a[..n], s };
+        self.continuity.sweep(ctx, n, Inputs { x, v, m, rho }, extra, self.wall_v, driver);
     }
 }
 

@@ -22,7 +22,7 @@ pub use akinci_surface_tension::{AkinciSurfaceTension, adhesion_shape, cohesion_
 pub use artificial_viscosity::ArtificialViscosity;
 pub use body_force::BodyForce;
 pub use buoyancy::Buoyancy;
-pub use continuity::{ContinuityDensity, DensityDiffusion, HydrostaticDensity};
+pub use continuity::{ContinuityDensity, ContinuityWithForces, DensityDiffusion, HydrostaticDensity};
 pub use dynamic_boundary::DynamicBoundary;
 pub use eos::EquationOfState;
 pub use heat_conduction::HeatConduction;

@@ -4,6 +4,7 @@
 mod conservation;
 mod density_diffusion;
 mod extremes;
+mod fused_continuity;
 mod guards;
 mod heat;
 mod internal_flows;
