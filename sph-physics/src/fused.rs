@@ -29,6 +29,32 @@ pub struct SweepFields<'a, V: SphVector> {
     pub nu: V::Real,
 }
 
+impl<'a, V: SphVector> SweepFields<'a, V> {
+    /// The fields of one sweep, with the material's `c0` and `ν` and the kernel's `h` from
+    /// `ctx`; `wall_v` is what wall neighbours present to viscosity (`v` without Adami walls).
+    pub fn new<K: Kernel>(
+        ctx: &StepContext<'_, V, K>,
+        m: &'a [V::Real],
+        rho: &'a [V::Real],
+        p: &'a [V::Real],
+        v: &'a [V],
+        wall_v: &'a [V],
+        n_fluid: usize,
+    ) -> Self {
+        Self {
+            m,
+            rho,
+            p,
+            v,
+            wall_v,
+            n_fluid,
+            c0: V::Real::of(ctx.material.c0),
+            h: ctx.h(),
+            nu: V::Real::of(ctx.material.nu),
+        }
+    }
+}
+
 /// A pairwise term of `dv_a/dt` that can share a neighbour sweep with other terms: the sum
 /// over neighbours `b` of `term(a, b)`. Tuples of terms are terms, so `(A, B)` evaluates both
 /// in one sweep with static dispatch (the pair body is monomorphised, as in PySPH's groups).
@@ -82,17 +108,7 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Sweep<
             Some(h) => f.extra.vector(h),
             None => f.v,
         };
-        let s = SweepFields {
-            m: f.m,
-            rho: f.rho,
-            p: f.p,
-            v: f.v,
-            wall_v,
-            n_fluid: n,
-            c0: V::Real::of(ctx.material.c0),
-            h: ctx.h(),
-            nu: V::Real::of(ctx.material.nu),
-        };
+        let s = SweepFields::new(ctx, f.m, f.rho, f.p, f.v, wall_v, n);
         let nh = ctx.neighborhood(f.x, n);
         let term = &self.term;
         nh.accumulate_pairs(0..n, Sources::All, &mut f.a[..n], |acc, pair| *acc += term.term(&s, pair));

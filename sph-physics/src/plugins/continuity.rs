@@ -309,17 +309,7 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Contin
         let n = f.n_fluid;
         let sph_core::FieldsMut { x, v, a, m, rho, p, extra, .. } = f;
         let (x, v, m, rho, p) = (&*x, &*v, &*m, &*rho, &*p);
-        let s = SweepFields {
-            m,
-            rho,
-            p,
-            v,
-            wall_v: v,
-            n_fluid: n,
-            c0: V::Real::of(ctx.material.c0),
-            h: ctx.h(),
-            nu: V::Real::of(ctx.material.nu),
-        };
+        let s = SweepFields::new(ctx, m, rho, p, v, v, n);
         let driver = WithForces { term: &self.term, a: &mut a[..n], s };
         self.continuity.sweep(ctx, n, Inputs { x, v, m, rho }, extra, self.wall_v, driver);
     }
