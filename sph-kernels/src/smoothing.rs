@@ -90,4 +90,30 @@ impl<V: SphVector, K: Kernel> SmoothingKernel<V, K> {
     pub fn w_and_grad(&self, r_ab: V, r: V::Real) -> (V::Real, V) {
         (self.w(r), self.grad_w(r_ab, r))
     }
+    /// The kernel summed over an infinite square (cubic) lattice of spacing `dx`, times the
+    /// lattice volume: `S = dx^d Σ_j W(|x_j|)` over the lattice points `x_j` (the origin
+    /// included). The summation density of a lattice's interior is `S m / dx^d`, so
+    /// `m = ρ0 dx^d / S` gives a lattice at rest exactly `ρ0` (SPlisHSPlasH's 0.8 dx³ volume
+    /// plays this part); `S → 1` as `h/dx` grows (the kernel integrates to one).
+    ///
+    /// ```
+    /// use sph_kernels::{SmoothingKernel, WendlandC2};
+    /// use glam::DVec2;
+    /// let s = SmoothingKernel::<DVec2, _>::new(WendlandC2, 1.5 * 0.02).lattice_sum(0.02);
+    /// assert!((s - 1.0).abs() < 0.01);
+    /// ```
+    pub fn lattice_sum(&self, dx: f64) -> f64 {
+        let reach = (self.support_radius().as_f64() / dx).ceil() as i64;
+        let range = |k: usize| if k < V::DIM { -reach..=reach } else { 0..=0 };
+        let mut sum = 0.0;
+        for i in range(0) {
+            for j in range(1) {
+                for k in range(2) {
+                    let r = dx * ((i * i + j * j + k * k) as f64).sqrt();
+                    sum += self.w(V::Real::of(r)).as_f64();
+                }
+            }
+        }
+        sum * dx.powi(V::DIM as i32)
+    }
 }

@@ -15,6 +15,10 @@
 //! - [`Simulation`]: particles + neighbour search + pipeline + [`IntegratorKind`]
 //!   (kick–drift–kick, predictor–corrector) + [`TimeStepControl`] (adaptive CFL/force/viscous
 //!   or fixed); positions are wrapped into the search's domain along its periodic axes.
+//! - [`PressureSolver`]s ([`solvers`]): DFSPH (Bender & Koschier 2017) and IISPH (Ihmsen et
+//!   al. 2014) in place of the equation of state and pressure force, with semi-implicit
+//!   Euler steps bound by the flow speed instead of the speed of sound
+//!   ([`Simulation::with_pressure_solver`]).
 
 mod context;
 mod fused;
@@ -24,7 +28,9 @@ mod material;
 mod pipeline;
 mod plugin;
 pub mod plugins;
+mod pressure_solver;
 mod simulation;
+pub mod solvers;
 
 pub use context::StepContext;
 pub use fused::{AccelerationTerm, Sweep, SweepFields};
@@ -33,4 +39,5 @@ pub use integrator::{IntegratorKind, TimeStepControl};
 pub use material::{EosKind, Material};
 pub use pipeline::Pipeline;
 pub use plugin::{Access, FieldUse, Plugin, Stage};
+pub use pressure_solver::{PressureSolver, SolveReport, SolverTolerances, SolverTotals};
 pub use simulation::{PhaseTimes, SimError, Simulation, SimulationSetup};

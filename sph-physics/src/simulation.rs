@@ -1,7 +1,10 @@
 //! [`Simulation`]: particles + neighbour search + pipeline + integrator, stepped in time.
 
 use crate::guards::{Excluded, ExclusionReason, GuardViolation, Guards};
-use crate::{IntegratorKind, Material, Pipeline, Stage, StepContext, TimeStepControl};
+use crate::{
+    Access, IntegratorKind, Material, Pipeline, PressureSolver, SolveReport, SolverTotals, Stage, StepContext,
+    TimeStepControl,
+};
 use rayon::prelude::*;
 use sph_core::fields::names::{CONDUCTIVITY, DRHO_DT, DTEMPERATURE_DT, HEAT_CAPACITY, SHIFT_VELOCITY, TEMPERATURE};
 use sph_core::{FieldError, Particles, ScalarField, VectorField};
@@ -118,6 +121,16 @@ pub struct Simulation<V: SphVector, K: Kernel> {
     last_good: Option<Box<LastGood<V>>>,
     /// Whether a step is under way (errors then name the step being taken).
     stepping: bool,
+    /// The implicit pressure solver, if any ([`Simulation::with_pressure_solver`]).
+    solver: Option<Box<dyn PressureSolver<V, K>>>,
+    /// Its work and error so far.
+    solver_totals: SolverTotals,
+    /// The divergence solve and measured density error of the last evaluation.
+    solver_pending: (Option<SolveReport>, f64),
+    /// An upper bound on the time step (s), if any.
+    max_dt: Option<f64>,
+    /// Scratch for deterministic means.
+    partial: Vec<f64>,
 }
 
 /// The state at the start of a step, to rewind to when the step fails a guard.
@@ -157,8 +170,39 @@ impl Scan {
 impl<V: SphVector, K: Kernel> Simulation<V, K> {
     /// Wires the plugins' fields, evaluates the rates at t = 0 and chooses the first step.
     pub fn new(setup: SimulationSetup<V, K>) -> Result<Self, SimError> {
+        Self::build(setup, None)
+    }
+
+    /// Like [`Simulation::new`], with an implicit pressure solver (DFSPH, IISPH, …) in place
+    /// of the weakly-compressible pressure: each step is then a semi-implicit Euler step
+    /// (`v* = v + Δt a`, the solver's projection, `x += Δt v*`; [`PressureSolver`]) whatever
+    /// `setup.integrator` says, and the time-step control sees no speed of sound (`c0 = 0`:
+    /// the CFL condition is on the flow speed, `dt = cfl h / |v|max`, bounded by the force
+    /// and viscous conditions and [`Simulation::set_max_dt`]). The pipeline must not hold
+    /// a density, equation-of-state or pressure-force plugin: the solver does their work.
+    pub fn with_pressure_solver(
+        setup: SimulationSetup<V, K>,
+        solver: Box<dyn PressureSolver<V, K>>,
+    ) -> Result<Self, SimError> {
+        Self::build(setup, Some(solver))
+    }
+
+    fn build(
+        setup: SimulationSetup<V, K>,
+        mut solver: Option<Box<dyn PressureSolver<V, K>>>,
+    ) -> Result<Self, SimError> {
         let SimulationSetup { mut particles, search, mut pipeline, kernel, material, gravity, integrator, time_step } =
             setup;
+        if let Some(solver) = solver.as_mut() {
+            for f in solver.fields().into_iter().filter(|f| f.access == Access::Write) {
+                if f.scalar {
+                    particles.register_scalar(f.name, V::Real::zero())?;
+                } else {
+                    particles.register_vector(f.name, V::ZERO)?;
+                }
+            }
+            solver.init(&mut particles)?;
+        }
         pipeline.init(&mut particles)?;
         let drho = particles.scalar_handle(DRHO_DT).ok();
         let shift = particles.vector_handle(SHIFT_VELOCITY).ok();
@@ -201,12 +245,33 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             excluded: Vec::new(),
             last_good: None,
             stepping: false,
+            solver,
+            solver_totals: SolverTotals::default(),
+            solver_pending: (None, 0.0),
+            max_dt: None,
+            partial: Vec::new(),
         };
         sim.evaluate()?;
         sim.dt = sim.next_dt(None)?;
         Ok(sim)
     }
 
+    /// The implicit pressure solver's name, if one runs.
+    pub fn pressure_solver(&self) -> Option<&'static str> {
+        self.solver.as_ref().map(|s| s.name())
+    }
+    /// The implicit pressure solver's iterations and errors so far (all zero without one).
+    pub fn solver_totals(&self) -> &SolverTotals {
+        &self.solver_totals
+    }
+    /// Bounds every later time step by `max_dt` (s), e.g. the first steps of an
+    /// incompressible run at rest, where the flow-speed CFL condition gives no bound.
+    pub fn set_max_dt(&mut self, max_dt: Option<f64>) {
+        self.max_dt = max_dt.filter(|d| *d > 0.0);
+        if let Some(m) = self.max_dt {
+            self.dt = self.dt.min(m);
+        }
+    }
     /// The particles.
     pub fn particles(&self) -> &Particles<V> {
         &self.particles
@@ -372,9 +437,49 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             dt: self.dt,
             step: self.step,
         };
+        if let Some(solver) = self.solver.as_mut() {
+            let divergence = solver.prepare(&ctx, &mut self.particles);
+            let n = self.particles.n_fluid();
+            let error =
+                crate::solvers::mean_compression(&self.particles.rho()[..n], self.material.rho0, &mut self.partial);
+            self.solver_pending = (divergence, error);
+        }
         for stage in Stage::ALL {
             self.pipeline.run_stage(stage, &ctx, &mut self.particles);
         }
+        Ok(())
+    }
+
+    /// One semi-implicit Euler step with the pressure solver: `v* = v + Δt a`, the
+    /// projection, `x += Δt v*`, then the evaluation at the new positions (DFSPH's divergence
+    /// solve, the pipeline's accelerations for the next step).
+    fn advance_incompressible(&mut self, dt: f64) -> Result<(), SimError> {
+        let t0 = Instant::now();
+        self.kick(dt);
+        let ctx = StepContext {
+            search: self.search.as_ref(),
+            kernel: self.kernel,
+            material: &self.material,
+            gravity: self.gravity,
+            time: self.time,
+            dt,
+            step: self.step,
+        };
+        let solver = self.solver.as_mut().expect("an incompressible step has a solver");
+        let report = solver.project(&ctx, &mut self.particles);
+        self.drift(dt);
+        self.time += dt;
+        self.times.integrate += t0.elapsed();
+        self.evaluate()?;
+        let totals = &mut self.solver_totals;
+        let (divergence, error) = self.solver_pending;
+        totals.steps += 1;
+        totals.density_iterations += u64::from(report.iterations);
+        totals.divergence_iterations += u64::from(divergence.map_or(0, |d| d.iterations));
+        totals.last_density = report;
+        totals.last_divergence = divergence;
+        totals.sum_density_error += error;
+        totals.max_density_error = totals.max_density_error.max(error);
         Ok(())
     }
 
@@ -433,7 +538,9 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         if let Some((_, violation)) = scan.bad.filter(|_| taken.is_some()) {
             return Err(guard(violation));
         }
-        let (h, c0, v_max) = (self.kernel.h().as_f64(), self.material.c0, scan.v_max2.sqrt());
+        // an incompressible solver's step is bound by the flow, not the speed of sound
+        let c0 = if self.solver.is_some() { 0.0 } else { self.material.c0 };
+        let (h, v_max) = (self.kernel.h().as_f64(), scan.v_max2.sqrt());
         if let Some(dt) = taken {
             let cfl = (c0 + v_max) * dt / h;
             if cfl > self.guards.max_cfl {
@@ -449,6 +556,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             v_max,
             scan.a_max2.sqrt(),
         );
+        let dt = self.max_dt.map_or(dt, |m| dt.min(m));
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SimError::BadTimeStep { step: self.step, time: self.time, dt });
         }
@@ -601,6 +709,14 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             last.excluded = self.excluded.len();
         }
         let dt = self.dt;
+        if self.solver.is_some() {
+            self.advance_incompressible(dt)?;
+            self.step += 1;
+            let t0 = Instant::now();
+            self.dt = self.next_dt(Some(dt))?;
+            self.times.integrate += t0.elapsed();
+            return Ok(());
+        }
         match self.integrator {
             IntegratorKind::KickDriftKick => {
                 let t0 = Instant::now();

@@ -7,6 +7,7 @@ mod extremes;
 mod fused_continuity;
 mod guards;
 mod heat;
+mod incompressible;
 mod internal_flows;
 mod operators;
 mod surface_tension;

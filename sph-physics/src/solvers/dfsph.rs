@@ -1,0 +1,289 @@
+//! Divergence-free SPH (Bender & Koschier 2015, 2017).
+
+use super::common::{mean_of, summation_density, velocity_divergence};
+use crate::{Access, FieldUse, PressureSolver, SolveReport, SolverTolerances, StepContext};
+use rayon::prelude::*;
+use sph_core::{FieldError, Neighborhood, Particles, ScalarField, Sources};
+use sph_kernels::prelude::*;
+
+/// The DFSPH stiffness factor `α_a` (field, per fluid particle).
+pub const DFSPH_ALPHA: &str = "dfsph_alpha";
+/// The constant-density solve's `κ_a` of the last step, its warm start (field).
+pub const DFSPH_KAPPA: &str = "dfsph_kappa";
+/// The divergence solve's `κ^v_a` of the last step, its warm start (field).
+pub const DFSPH_KAPPA_V: &str = "dfsph_kappa_v";
+
+/// Divergence-free SPH (Bender & Koschier, "Divergence-Free SPH for Incompressible and
+/// Viscous Fluids", IEEE TVCG 23(3), 2017; SCA 2015): two pressure solves per step, each a
+/// Jacobi iteration on the per-particle stiffness `κ_a` with the pressure acceleration
+/// `a^p_a = −Σ_b V_b (κ_a + κ_b) ∇W_ab`, rest volumes `V_b = m_b/ρ0`. Wall particles (filled
+/// layers of the fluid's lattice) carry the fluid's κ extrapolated hydrostatically,
+/// `κ_b = max(κ_a + g·(x_b − x_a), 0)` in the density solve (Band et al. 2018, ACM TOG 37(2):
+/// pressure mirroring alone, `κ_b = κ_a`, leaves the wall layer at twice the hydrostatic
+/// pressure), and the mirrored `κ_b = κ_a` in the divergence solve:
+///
+/// - the **constant-density solve** (eq. 12) after the non-pressure kick: the predicted
+///   density ratio `ρ*_a/ρ0 = ρ_a/ρ0 + Δt Σ_b V_b (v_a − v_b)·∇W_ab`, then
+///   `κ_a ← max(κ_a + (ρ*_a/ρ0 − 1) α_a / Δt², 0)` and `v_a ← v_a + Δt a^p_a` with the
+///   change of κ, until the mean error (`|ρ*/ρ0 − 1|` where `κ > 0`, the compression
+///   `max(ρ*/ρ0 − 1, 0)` where `κ = 0`) is below `max_density_error`;
+/// - the **divergence solve** (eq. 9) at the new positions:
+///   `κ^v_a ← max(κ^v_a + (Dρ_a/Dt)/ρ0 α_a / Δt, 0)` with the same update, until the mean of
+///   the same error of `(Dρ/Dt) Δt/ρ0` is below `max_divergence_error`.
+///
+/// κ is kept non-negative (a free surface pulls nothing), so the iteration is a projected
+/// Jacobi step, like IISPH's clamped pressure; the residual itself is not clamped, so a
+/// stiffness that overshoots (or a warm start that is too strong) comes down again. Particles with fewer than [`Dfsph::min_neighbors`] neighbours
+///   (spray) are left out of it, as in SPlisHSPlasH.
+///
+/// The factor `α_a = 1 / ((g_f + 2 g_w)·(g_f + g_w) + Σ_{b fluid} |V_b ∇W_ab|²)`, with
+/// `g_f`, `g_w` the sums of `V_b ∇W_ab` over fluid and wall neighbours (eq. 11 with the
+/// mirrored walls), is the inverse diagonal of the pressure Poisson system. Each solve
+/// starts from half the previous step's κ (warm start, §4: a full warm start let κ drift in
+/// the modes the symmetric pressure gradient does not see, measured in a resting column)
+/// and relaxes with `ω = 0.5` (ω = 1 diverged on a column at rest, as plain Jacobi may on
+/// this system). The pressure written to `p` is `p_a = κ_a ρ_a²/ρ0`, which
+/// makes `a^p` the symmetric SPH pressure force `−Σ m_b (p_a/ρ_a² + p_b/ρ_b²) ∇W_ab`.
+pub struct Dfsph<R> {
+    tolerances: SolverTolerances,
+    /// Whether the divergence solve runs (true).
+    pub divergence_solve: bool,
+    /// Particles with fewer neighbours than this are left out of the divergence solve.
+    pub min_neighbors: u32,
+    /// The Jacobi relaxation factor ω of both solves: `κ ← max(κ + ω r α / Δt², 0)` (0.5).
+    pub omega: f64,
+    handles: Option<[ScalarField; 3]>,
+    /// Scratch: the residual of each fluid particle, then its κ increment.
+    kappa_step: Vec<R>,
+    /// Scratch: neighbour counts from the last `prepare`.
+    neighbors: Vec<u32>,
+    partial: Vec<f64>,
+}
+
+impl<R: Real> Dfsph<R> {
+    /// DFSPH with the given tolerances, for `dim` dimensions (the spray cut-off is 20
+    /// neighbours in 3D and 7 in 2D, as in SPlisHSPlasH; none in 1D).
+    pub fn new(tolerances: SolverTolerances, dim: usize) -> Self {
+        let min_neighbors = match dim {
+            3 => 20,
+            2 => 7,
+            _ => 0,
+        };
+        Self {
+            tolerances,
+            divergence_solve: true,
+            min_neighbors,
+            omega: 0.5,
+            handles: None,
+            kappa_step: Vec::new(),
+            neighbors: Vec::new(),
+            partial: Vec::new(),
+        }
+    }
+}
+
+/// The error of a particle with residual `r` (compression) and stiffness `κ ≥ 0`: `|r|`
+/// where it is under pressure, `max(r, 0)` where it is not (an expansion at zero pressure is
+/// a free surface, not an error) — the residual of the complementarity conditions `κ ≥ 0`,
+/// `r ≤ 0`, `κ r = 0`.
+#[inline(always)]
+pub(crate) fn complementarity<R: Real>(r: R, kappa: R) -> f64 {
+    if kappa > R::zero() { r.abs().as_f64() } else { r.max(R::zero()).as_f64() }
+}
+
+/// Adds `increment` to the stiffness `total`, keeping it ≥ 0 (a free surface pulls
+/// nothing: the projected Jacobi step of the linear complementarity problem, as IISPH clamps
+/// its pressure), and returns the change actually made.
+#[inline(always)]
+fn project_increment<R: Real>(total: &mut R, increment: R) -> R {
+    let new = (*total + increment).max(R::zero());
+    let change = new - *total;
+    *total = new;
+    change
+}
+
+/// What a wall particle `b` presents to fluid particle `a` in the velocity update.
+#[derive(Clone, Copy)]
+pub(crate) enum WallKappa<'a, V: SphVector> {
+    /// `κ_b = κ_a` (pressure mirroring): the derivative of the wall term, for increments.
+    Mirror,
+    /// `κ_b = max(κ_a + g·(x_b − x_a), 0)`: the hydrostatic extrapolation of Band et al.
+    /// 2018 (ACM TOG 37(2), "Pressure boundaries for implicit incompressible SPH").
+    Extrapolated { g: V, x: &'a [V] },
+}
+
+/// One Jacobi iteration's velocity update: `v_a += Δt a^p_a` with
+/// `a^p_a = −Σ_b V_b (κ_a + κ_b) ∇W_ab`, `V_b = m_b/ρ0`, over fluid and wall neighbours, the
+/// walls' `κ_b` from `wall`; `scale = Δt/ρ0`.
+pub(crate) fn apply_kappa<V: SphVector, K: Kernel>(
+    nh: &Neighborhood<'_, V, K>,
+    m: &[V::Real],
+    kappa: &[V::Real],
+    scale: V::Real,
+    v: &mut [V],
+    wall: WallKappa<'_, V>,
+) {
+    let n = nh.n_fluid();
+    nh.accumulate_pairs(0..n, Sources::All, &mut v[..n], |v, pair| {
+        let ka = kappa[pair.a];
+        let k = if pair.b < n {
+            ka + kappa[pair.b]
+        } else {
+            match wall {
+                WallKappa::Mirror => ka + ka,
+                WallKappa::Extrapolated { g, x } => ka + (ka + g.dot(x[pair.b] - x[pair.a])).max(V::Real::zero()),
+            }
+        };
+        *v -= pair.grad_w() * (m[pair.b] * k * scale);
+    });
+}
+
+impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
+    fn name(&self) -> &'static str {
+        "dfsph"
+    }
+    fn fields(&self) -> Vec<FieldUse> {
+        [DFSPH_ALPHA, DFSPH_KAPPA, DFSPH_KAPPA_V]
+            .into_iter()
+            .map(|name| FieldUse { name, scalar: true, access: Access::Write })
+            .collect()
+    }
+    fn init(&mut self, particles: &mut Particles<V>) -> Result<(), FieldError> {
+        self.handles = Some([
+            particles.scalar_handle(DFSPH_ALPHA)?,
+            particles.scalar_handle(DFSPH_KAPPA)?,
+            particles.scalar_handle(DFSPH_KAPPA_V)?,
+        ]);
+        Ok(())
+    }
+    fn tolerances(&self) -> &SolverTolerances {
+        &self.tolerances
+    }
+
+    fn prepare(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) -> Option<SolveReport> {
+        let [h_alpha, _, h_kappa_v] = self.handles.expect("init ran");
+        let rho0 = ctx.material.rho0;
+        let inv_rho0 = V::Real::of(1.0 / rho0);
+        let f = particles.fields_mut();
+        let n = f.n_fluid;
+        let nh = ctx.neighborhood(f.x, n);
+        let m: &[V::Real] = f.m;
+        summation_density(&nh, m, f.rho);
+        // α_a and the neighbour count, one sweep
+        self.neighbors.resize(n, 0);
+        let alpha = f.extra.scalar_mut(h_alpha);
+        nh.reduce_pairs(
+            0..n,
+            Sources::All,
+            &mut alpha[..n],
+            |_| (V::ZERO, V::ZERO, V::Real::zero()),
+            |(gf, gw, s2), pair| {
+                let gv = pair.grad_w() * (m[pair.b] * inv_rho0);
+                if pair.b < n {
+                    *gf += gv;
+                    *s2 += gv.length_squared();
+                } else {
+                    *gw += gv;
+                }
+            },
+            |(gf, gw, s2)| {
+                // the walls mirror κ_a, so κ_a acts on them twice (see the type's doc)
+                let d = (gf + gw * V::Real::of(2.0)).dot(gf + gw) + s2;
+                let d = d.max(s2);
+                if d.as_f64() > 1e-30 { V::Real::one() / d } else { V::Real::zero() }
+            },
+        );
+        nh.for_each_pair(
+            0..n,
+            Sources::All,
+            &mut self.neighbors,
+            |_| 0u32,
+            |c, pair| *c += u32::from(pair.b != pair.a),
+        );
+        if !self.divergence_solve || ctx.dt <= 0.0 {
+            return None;
+        }
+        let dt = V::Real::of(ctx.dt);
+        let w_dt = V::Real::of(self.omega / ctx.dt);
+        let eta = self.tolerances.max_divergence_error;
+        let (kappa_v, [alpha]) = f.extra.scalar_mut_and_scalars(h_kappa_v, [h_alpha]);
+        self.kappa_step.resize(n, V::Real::zero());
+        // warm start with half the last step's κ^v
+        kappa_v[..n].par_iter_mut().with_min_len(4096).for_each(|k| *k *= V::Real::of(0.5));
+        apply_kappa(&nh, m, kappa_v, dt * inv_rho0, f.v, WallKappa::Mirror);
+        let min_nb = self.min_neighbors;
+        let counts = &self.neighbors;
+        let mut iterations = 0;
+        let mut error;
+        loop {
+            // residual: the density rate where the neighbourhood is full
+            velocity_divergence(&nh, m, f.v, inv_rho0, &mut self.kappa_step, |a, d| {
+                if counts[a] < min_nb { V::Real::zero() } else { d }
+            });
+            let (ks, kv) = (&self.kappa_step, &*kappa_v);
+            error = mean_of(n, &mut self.partial, |a| complementarity(ks[a], kv[a])) * ctx.dt;
+            if error <= eta || iterations >= self.tolerances.max_iterations {
+                break;
+            }
+            // κ^v += (Dρ/Dt)/ρ0 · α / Δt, kept ≥ 0
+            self.kappa_step
+                .par_iter_mut()
+                .zip(&alpha[..n])
+                .zip(&mut kappa_v[..n])
+                .with_min_len(4096)
+                .for_each(|((k, a), kv)| *k = project_increment(kv, *k * *a * w_dt));
+            apply_kappa(&nh, m, &self.kappa_step, dt * inv_rho0, f.v, WallKappa::Mirror);
+            iterations += 1;
+        }
+        Some(SolveReport { iterations, error })
+    }
+
+    fn project(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) -> SolveReport {
+        let [h_alpha, h_kappa, _] = self.handles.expect("init ran");
+        let rho0 = ctx.material.rho0;
+        let inv_rho0 = V::Real::of(1.0 / rho0);
+        let dt = V::Real::of(ctx.dt);
+        let w_dt2 = V::Real::of(self.omega / (ctx.dt * ctx.dt));
+        let eta = self.tolerances.max_density_error;
+        let f = particles.fields_mut();
+        let n = f.n_fluid;
+        let nh = ctx.neighborhood(f.x, n);
+        let m: &[V::Real] = f.m;
+        let rho: &[V::Real] = f.rho;
+        let (kappa, [alpha]) = f.extra.scalar_mut_and_scalars(h_kappa, [h_alpha]);
+        self.kappa_step.resize(n, V::Real::zero());
+        // warm start with half the last step's κ (∝ pressure, so the same across step
+        // sizes), the walls' hydrostatic part with it
+        let walls = WallKappa::Extrapolated { g: ctx.gravity, x: f.x };
+        kappa[..n].par_iter_mut().with_min_len(4096).for_each(|k| *k *= V::Real::of(0.5));
+        apply_kappa(&nh, m, kappa, dt * inv_rho0, f.v, walls);
+        let mut iterations = 0;
+        let mut error;
+        loop {
+            // residual: the predicted compression ρ*/ρ0 − 1
+            velocity_divergence(&nh, m, f.v, inv_rho0, &mut self.kappa_step, |a, d| {
+                rho[a] * inv_rho0 + d * dt - V::Real::one()
+            });
+            let (ks, kt) = (&self.kappa_step, &*kappa);
+            error = mean_of(n, &mut self.partial, |a| complementarity(ks[a], kt[a]));
+            let done = error <= eta && iterations >= self.tolerances.min_iterations;
+            if done || iterations >= self.tolerances.max_iterations {
+                break;
+            }
+            // κ += (ρ*/ρ0 − 1) α / Δt², kept ≥ 0
+            self.kappa_step
+                .par_iter_mut()
+                .zip(&alpha[..n])
+                .zip(&mut kappa[..n])
+                .with_min_len(4096)
+                .for_each(|((k, a), kt)| *k = project_increment(kt, *k * *a * w_dt2));
+            apply_kappa(&nh, m, &self.kappa_step, dt * inv_rho0, f.v, WallKappa::Mirror);
+            iterations += 1;
+        }
+        // p = κ ρ²/ρ0
+        f.p[..n].par_iter_mut().zip(&kappa[..n]).zip(&rho[..n]).with_min_len(4096).for_each(|((p, k), r)| {
+            *p = *k * *r * *r * inv_rho0;
+        });
+        SolveReport { iterations, error }
+    }
+}

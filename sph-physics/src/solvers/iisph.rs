@@ -1,0 +1,172 @@
+//! Implicit incompressible SPH (Ihmsen et al. 2014).
+
+use super::common::{mean_of, summation_density};
+use super::dfsph::complementarity;
+use crate::{PressureSolver, SolveReport, SolverTolerances, StepContext};
+use rayon::prelude::*;
+use sph_core::{Particles, Sources};
+use sph_kernels::prelude::*;
+
+/// Implicit incompressible SPH (Ihmsen, Cornelis, Solenthaler, Horvath & Teschner,
+/// "Implicit Incompressible SPH", IEEE TVCG 20(3), 2014), in the form of the SPH tutorial of
+/// Koschier, Bender, Solenthaler & Teschner (Eurographics 2019, §4.2): the pressure Poisson
+/// equation `Δt² Σ_b m_b (a^p_a − a^p_b)·∇W_ab = ρ0 − ρ*_a`, with the symmetric pressure
+/// acceleration `a^p_a = −Σ_b m_b (p_a/ρ_a² + p_b/ρ_b²) ∇W_ab` (walls: `p_b/ρ_b²` replaced by
+/// `max(p_a + ρ0 g·(x_b − x_a), 0)/ρ_a²`, the hydrostatic extrapolation of Band et al. 2018,
+/// ACM TOG 37(2)) and the advected density `ρ*_a = ρ_a + Δt Σ_b m_b (v*_a − v*_b)·∇W_ab`,
+/// solved by relaxed Jacobi:
+///
+/// `p_a ← max(p_a + ω (ρ0 − ρ*_a − (Ap)_a) / a_aa, 0)`,
+/// `a_aa = −(Δt²/ρ_a²) ((g_f + 2 g_w)·(g_f + g_w) + m_a Σ_{b fluid} m_b |∇W_ab|²)`, `g_f`, `g_w`
+/// the sums of `m_b ∇W_ab` over fluid and wall neighbours,
+///
+/// `ω = 0.5`, warm-started from half the last step's pressure, until the mean density error
+/// `e_a = (Ap)_a − (ρ0 − ρ*_a)` (its size `|e_a|/ρ0` where `p_a > 0`, the compression
+/// `max(e_a, 0)/ρ0` where `p_a = 0`) is below `max_density_error`. Then `v ← v* + Δt a^p`.
+/// Wall particles stand in with their rest mass `m_b = ρ0 V_b`.
+pub struct Iisph<V: SphVector> {
+    tolerances: SolverTolerances,
+    /// The relaxation factor ω (0.5).
+    pub omega: f64,
+    /// Scratch: the source `ρ0 − ρ*_a` and the diagonal `a_aa`.
+    source_diag: Vec<(V::Real, V::Real)>,
+    /// Scratch: `p_a/ρ_a²`.
+    q: Vec<V::Real>,
+    /// Scratch: the pressure acceleration.
+    ap: Vec<V>,
+    /// Scratch: `(Ap)_a`.
+    ap_div: Vec<V::Real>,
+    partial: Vec<f64>,
+}
+
+impl<V: SphVector> Iisph<V> {
+    /// IISPH with the given tolerances and ω = 0.5.
+    pub fn new(tolerances: SolverTolerances) -> Self {
+        Self {
+            tolerances,
+            omega: 0.5,
+            source_diag: Vec::new(),
+            q: Vec::new(),
+            ap: Vec::new(),
+            ap_div: Vec::new(),
+            partial: Vec::new(),
+        }
+    }
+}
+
+impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
+    fn name(&self) -> &'static str {
+        "iisph"
+    }
+    fn tolerances(&self) -> &SolverTolerances {
+        &self.tolerances
+    }
+
+    fn prepare(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) -> Option<SolveReport> {
+        let f = particles.fields_mut();
+        let nh = ctx.neighborhood(f.x, f.n_fluid);
+        summation_density(&nh, f.m, f.rho);
+        None
+    }
+
+    fn project(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) -> SolveReport {
+        let rho0 = ctx.material.rho0;
+        let dt = V::Real::of(ctx.dt);
+        let dt2 = dt * dt;
+        let zero = V::Real::zero();
+        let omega = V::Real::of(self.omega);
+        let f = particles.fields_mut();
+        let n = f.n_fluid;
+        let nh = ctx.neighborhood(f.x, n);
+        let (m, rho): (&[V::Real], &[V::Real]) = (f.m, f.rho);
+        let (v, x): (&[V], &[V]) = (f.v, f.x);
+        let g = ctx.gravity;
+        self.source_diag.resize(n, (zero, zero));
+        self.q.resize(n, zero);
+        self.ap.resize(n, V::ZERO);
+        self.ap_div.resize(n, zero);
+        let r0 = V::Real::of(rho0);
+        nh.reduce_pairs(
+            0..n,
+            Sources::All,
+            &mut self.source_diag,
+            |a| (a, zero, V::ZERO, V::ZERO, zero),
+            |(_, d, gf, gw, s2), pair| {
+                let grad = pair.grad_w();
+                let mb = m[pair.b];
+                *d += mb * (v[pair.a] - v[pair.b]).dot(grad);
+                if pair.b < n {
+                    *gf += grad * mb;
+                    *s2 += mb * grad.length_squared();
+                } else {
+                    *gw += grad * mb;
+                }
+            },
+            |(a, d, gf, gw, s2)| {
+                let source = r0 - (rho[a] + dt * d);
+                // the walls mirror p_a, so p_a acts on them twice
+                let s2 = m[a] * s2;
+                let sum = ((gf + gw * V::Real::of(2.0)).dot(gf + gw) + s2).max(s2);
+                let diag = -(dt2 / (rho[a] * rho[a])) * sum;
+                (source, diag)
+            },
+        );
+        // warm start: half the last step's pressure
+        let p = &mut f.p[..n];
+        p.par_iter_mut().with_min_len(4096).for_each(|p| *p = (*p * V::Real::of(0.5)).max(zero));
+        let eta = self.tolerances.max_density_error;
+        let mut iterations = 0;
+        let mut error;
+        loop {
+            self.q
+                .par_iter_mut()
+                .zip(&*p)
+                .zip(&rho[..n])
+                .with_min_len(4096)
+                .for_each(|((q, p), r)| *q = *p / (*r * *r));
+            let (q, pr) = (&self.q, &*p);
+            nh.for_each_pair(
+                0..n,
+                Sources::All,
+                &mut self.ap,
+                |_| V::ZERO,
+                |acc, pair| {
+                    let (a, b) = (pair.a, pair.b);
+                    let s = if b < n {
+                        q[a] + q[b]
+                    } else {
+                        // the wall's pressure extrapolated hydrostatically (Band et al. 2018)
+                        let pb = (pr[a] + r0 * g.dot(x[b] - x[a])).max(zero);
+                        q[a] + pb / (rho[a] * rho[a])
+                    };
+                    *acc -= pair.grad_w() * (m[b] * s);
+                },
+            );
+            let ap = &self.ap;
+            nh.for_each_pair(
+                0..n,
+                Sources::All,
+                &mut self.ap_div,
+                |_| zero,
+                |acc, pair| {
+                    let rel = if pair.b < n { ap[pair.a] - ap[pair.b] } else { ap[pair.a] };
+                    *acc += m[pair.b] * rel.dot(pair.grad_w());
+                },
+            );
+            self.ap_div.par_iter_mut().with_min_len(4096).for_each(|x| *x *= dt2);
+            let (sd, apd, pr) = (&self.source_diag, &self.ap_div, &*p);
+            error = mean_of(n, &mut self.partial, |a| complementarity(apd[a] - sd[a].0, pr[a])) / rho0;
+            let done = error <= eta && iterations >= self.tolerances.min_iterations;
+            if done || iterations >= self.tolerances.max_iterations {
+                break;
+            }
+            p.par_iter_mut().zip(sd).zip(apd).with_min_len(4096).for_each(|((p, (s, d)), ap)| {
+                *p = if *d < zero { (*p + omega * (*s - *ap) / *d).max(zero) } else { zero };
+            });
+            iterations += 1;
+        }
+        // v = v* + Δt a^p, a^p from the last p
+        f.v[..n].par_iter_mut().zip(&self.ap).with_min_len(4096).for_each(|(v, a)| *v += *a * dt);
+        SolveReport { iterations, error }
+    }
+}

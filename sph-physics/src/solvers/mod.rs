@@ -1,0 +1,9 @@
+//! The implicit pressure solvers ([`crate::PressureSolver`]), one file per method.
+
+mod common;
+mod dfsph;
+mod iisph;
+
+pub use common::mean_compression;
+pub use dfsph::{DFSPH_ALPHA, DFSPH_KAPPA, DFSPH_KAPPA_V, Dfsph};
+pub use iisph::Iisph;

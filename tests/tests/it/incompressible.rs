@@ -1,0 +1,229 @@
+//! The implicit pressure solvers (DFSPH, IISPH) against the hydrostatic pressure
+//! `p = ρ0 g (H − y)` of a water column at rest, their density error against their own
+//! tolerance, and their determinism and mass conservation.
+
+use glam::DVec2;
+use sph_core::{ParticleInit, Particles};
+use sph_kernels::{SmoothingKernel, WendlandC2};
+use sph_neighbors::{Domain, NeighborKind};
+use sph_physics::plugins::{ArtificialViscosity, BodyForce, VelocityDamping};
+use sph_physics::solvers::{Dfsph, Iisph};
+use sph_physics::{
+    EosKind, IntegratorKind, Material, Pipeline, PressureSolver, Simulation, SimulationSetup, SolverTolerances, Sweep,
+    TimeStepControl,
+};
+use sph_tests::lattice_2d;
+
+const DX: f64 = 0.02;
+const RHO0: f64 = 1000.0;
+const G: f64 = 9.81;
+
+const H_OVER_DX: f64 = 1.5;
+
+/// A `nx × ny` column (jitter in dx) standing in a tank `tank_nx` cells wide with 3 wall
+/// layers and an open top; every mass `ρ0 dx² / S` with `S` the kernel's lattice sum, so the
+/// lattice is at rest density by summation.
+fn column(nx: usize, ny: usize, tank_nx: i64, jitter: f64) -> Particles<DVec2> {
+    let mut p = lattice_2d(nx, ny, DX, RHO0, jitter);
+    let (ny_tank, layers) = (ny as i64 + 10, 3i64);
+    for j in -layers..ny_tank {
+        for i in -layers..tank_nx + layers {
+            if (0..tank_nx).contains(&i) && j >= 0 {
+                continue;
+            }
+            let x = DVec2::new(i as f64 + 0.5, j as f64 + 0.5) * DX;
+            p.add_boundary(ParticleInit { x, v: DVec2::ZERO, m: RHO0 * DX * DX, rho: RHO0 });
+        }
+    }
+    let s = SmoothingKernel::<DVec2, _>::new(WendlandC2, H_OVER_DX * DX).lattice_sum(DX);
+    p.fields_mut().m.iter_mut().for_each(|m| *m /= s);
+    p
+}
+
+fn simulation(
+    particles: Particles<DVec2>,
+    solver: Solver,
+    cfl: f64,
+    damping_until: f64,
+) -> Simulation<DVec2, WendlandC2> {
+    let mut pipeline = Pipeline::new();
+    pipeline.push(Box::new(Sweep::new(ArtificialViscosity::new(0.05, 0.0), "artificial_viscosity")));
+    pipeline.push(Box::new(BodyForce));
+    if damping_until > 0.0 {
+        pipeline.push(Box::new(VelocityDamping { tau: 0.1, until: damping_until }));
+    }
+    let h = H_OVER_DX * DX;
+    let domain = Domain::new(DVec2::splat(-0.2), DVec2::new(2.0, 1.5), [false; 3]).unwrap();
+    let mut sim = Simulation::with_pressure_solver(
+        SimulationSetup {
+            particles,
+            search: NeighborKind::Grid.build::<DVec2>(2.0 * h, Some(domain)).unwrap(),
+            pipeline,
+            kernel: SmoothingKernel::new(WendlandC2, h),
+            material: Material {
+                rho0: RHO0,
+                c0: 20.0,
+                gamma: 7.0,
+                background_pressure: 0.0,
+                eos: EosKind::Tait,
+                nu: 0.0,
+            },
+            gravity: DVec2::new(0.0, -G),
+            integrator: IntegratorKind::PredictorCorrector,
+            time_step: TimeStepControl::Adaptive { cfl, force: 0.25, viscous: 0.125 },
+        },
+        solver,
+    )
+    .unwrap();
+    sim.set_max_dt(Some(0.005));
+    sim
+}
+
+type Solver = Box<dyn PressureSolver<DVec2, WendlandC2>>;
+
+fn solvers(tol: SolverTolerances) -> Vec<(&'static str, Solver)> {
+    vec![("dfsph", Box::new(Dfsph::new(tol, 2))), ("iisph", Box::new(Iisph::new(tol)))]
+}
+
+/// The relative L2 error of `p` against `ρ0 g (H − y)` over the fluid, `H` the column height.
+fn hydrostatic_error(p: &Particles<DVec2>, height: f64) -> f64 {
+    let n = p.n_fluid();
+    let (mut num, mut den) = (0.0, 0.0);
+    for (x, p) in p.x()[..n].iter().zip(&p.p()[..n]) {
+        let exact = RHO0 * G * (height - x.y);
+        num += (p - exact) * (p - exact);
+        den += exact * exact;
+    }
+    (num / den).sqrt()
+}
+
+/// The mean of `p` over the fluid against the mean of `ρ0 g (H − y)`: the column's weight
+/// carried by its pressure, the robust part of the hydrostatic solution.
+fn mean_pressure_error(p: &Particles<DVec2>, height: f64) -> f64 {
+    let n = p.n_fluid();
+    let mean = p.p()[..n].iter().sum::<f64>() / n as f64;
+    let exact = p.x()[..n].iter().map(|x| RHO0 * G * (height - x.y)).sum::<f64>() / n as f64;
+    (mean - exact).abs() / exact
+}
+
+#[test]
+fn a_column_at_rest_carries_its_weight_within_the_solvers_tolerance() {
+    // 0.1%: the default 0.01% costs 86 iterations a step here (5× the time) for the same
+    // pressure errors
+    let tol = SolverTolerances { max_density_error: 1e-3, ..SolverTolerances::default() };
+    for (name, solver) in solvers(tol) {
+        let (nx, ny) = (20, 20);
+        // settle 0.5 s under velocity damping (the lattice rearranges), then 0.5 s free
+        let mut sim = simulation(column(nx, ny, nx as i64, 0.0), solver, 0.4, 0.5);
+        let mass0: f64 = sim.particles().m()[..nx * ny].iter().sum();
+        // the pressure and height of each particle (by id), averaged over the free half
+        let (mut p_sum, mut y_sum, mut samples) = (vec![0.0; nx * ny], vec![0.0; nx * ny], 0);
+        while sim.time() < 1.0 {
+            sim.step().unwrap();
+            if sim.time() > 0.5 {
+                let p = sim.particles();
+                for i in 0..p.n_fluid() {
+                    let id = p.ids()[i] as usize;
+                    p_sum[id] += p.p()[i];
+                    y_sum[id] += p.x()[i].y;
+                }
+                samples += 1;
+            }
+        }
+        let mut mean_state = sim.particles().clone();
+        for i in 0..mean_state.n_fluid() {
+            let id = mean_state.ids()[i] as usize;
+            let f = mean_state.fields_mut();
+            f.p[i] = p_sum[id] / samples as f64;
+            f.x[i].y = y_sum[id] / samples as f64;
+        }
+        let p = sim.particles();
+        let totals = *sim.solver_totals();
+        let height = ny as f64 * DX;
+        let (l2, mean) = (hydrostatic_error(&mean_state, height), mean_pressure_error(&mean_state, height));
+        let (l2_now, mean_now) = (hydrostatic_error(p, height), mean_pressure_error(p, height));
+        let vmax = p.v()[..p.n_fluid()].iter().map(|v| v.length()).fold(0.0, f64::max);
+        println!(
+            "{name}: {} steps, {:.2} density + {:.2} divergence iterations/step, measured density error mean {:.2e} max {:.2e}, time-averaged p: mean error {mean:.4}, L2 error {l2:.4}; at t = 1 s: {mean_now:.4}, {l2_now:.4}; max |v| {vmax:.2e}",
+            totals.steps,
+            totals.mean_density_iterations(),
+            totals.mean_divergence_iterations(),
+            totals.mean_density_error(),
+            totals.max_density_error,
+        );
+        // the time-averaged pressure carries the column's weight (3%) and is hydrostatic
+        // within 10% (L2; the WCSPH case meets 2%: the implicit solvers' pressure is noisier
+        // near the walls)
+        assert!(mean < 0.03, "{name}: the mean pressure is {:.1}% off the column's weight", 100.0 * mean);
+        assert!(l2 < 0.10, "{name}: the time-averaged pressure is {:.1}% (L2) off hydrostatic", 100.0 * l2);
+        assert!(
+            totals.mean_density_error() <= 2.0 * tol.max_density_error,
+            "{name}: the measured density error {:.3e} is far above the solver's tolerance",
+            totals.mean_density_error()
+        );
+        let xs = &p.x()[..p.n_fluid()];
+        let lo = xs.iter().fold(DVec2::splat(f64::MAX), |a, x| a.min(*x));
+        let hi = xs.iter().fold(DVec2::splat(f64::MIN), |a, x| a.max(*x));
+        println!("  fluid within {lo:?} – {hi:?}");
+        // no particle reaches the first wall layer (dx/2 behind the wall's surface); measured:
+        // none past the surface here, up to 0.07 dx past it at the side walls at 0.01%
+        let wall = nx as f64 * DX;
+        assert!(
+            lo.x > -0.5 * DX && hi.x < wall + 0.5 * DX && lo.y > -0.5 * DX,
+            "{name}: a particle went through a wall"
+        );
+        let mass: f64 = p.m()[..p.n_fluid()].iter().sum();
+        assert_eq!(p.n_fluid(), nx * ny, "{name}: particles lost");
+        assert_eq!(mass, mass0);
+    }
+}
+
+#[test]
+fn a_collapsing_column_follows_martin_and_moyce_and_is_deterministic() {
+    let tol = SolverTolerances { max_density_error: 5e-4, ..SolverTolerances::default() };
+    let make = |name: &str| -> Solver {
+        if name == "dfsph" { Box::new(Dfsph::new(tol, 2)) } else { Box::new(Iisph::new(tol)) }
+    };
+    for name in ["dfsph", "iisph"] {
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                let mut sim = simulation(column(12, 24, 60, 0.05), make(name), 0.4, 0.0);
+                while sim.time() < 0.3 - 1e-12 {
+                    sim.limit_next_dt(0.3 - sim.time());
+                    sim.step().unwrap();
+                }
+                sim
+            })
+        };
+        let (one, two) = (run(1), run(2));
+        let (a, b) = (one.particles(), two.particles());
+        let front = a.x()[..a.n_fluid()].iter().map(|x| x.x).fold(0.0, f64::max);
+        // Martin & Moyce 1952, a = 0.24 m: T = t √(2g/a) = 2.713 at t = 0.3 s lies between
+        // their (T, Z) = (2.65, 3.22) and (2.83, 3.44) (Table 2, as in sph-app/data)
+        let t_nd = 0.3 * (2.0 * G / 0.24).sqrt();
+        let z_exp = 3.22 + (t_nd - 2.65) / (2.83 - 2.65) * (3.44 - 3.22);
+        let dev = (front / 0.24 - z_exp) / z_exp;
+        let totals = one.solver_totals();
+        println!(
+            "{name}: {} steps to 0.3 s, {:.2} + {:.2} iterations/step, front {front:.3} m (Z = {:.3} vs {z_exp:.3}, {:+.1}%), measured error mean {:.2e} max {:.2e}",
+            totals.steps,
+            totals.mean_density_iterations(),
+            totals.mean_divergence_iterations(),
+            front / 0.24,
+            100.0 * dev,
+            totals.mean_density_error(),
+            totals.max_density_error
+        );
+        // the 2D dam break's tolerance in `sph validate` (dam-break-2d, 10%)
+        assert!(dev.abs() < 0.10, "{name}: the front is {:+.1}% off Martin & Moyce", 100.0 * dev);
+        let bits = |s: &[DVec2]| s.iter().flat_map(|v| [v.x.to_bits(), v.y.to_bits()]).collect::<Vec<_>>();
+        assert_eq!(bits(a.x()), bits(b.x()), "{name}: 1 and 2 threads differ");
+        assert_eq!(bits(a.v()), bits(b.v()), "{name}: 1 and 2 threads differ");
+        assert!(
+            totals.mean_density_error() <= 2.0 * tol.max_density_error,
+            "{name}: measured density error {:.3e}",
+            totals.mean_density_error()
+        );
+    }
+}
