@@ -1,7 +1,10 @@
 //! Scene → simulation: loading with located errors, checks, particle generation, and the
 //! one dispatch from the scene's dimension, precision and kernel to monomorphised code.
 
-use crate::scene::{FlowProfile, FluidSpec, ParticleMass, PluginSpec, Precision, Scene, SurfaceTensionModel, WallSpec};
+use crate::scene::{
+    FlowProfile, FluidSpec, ParticleMass, PluginSpec, Precision, PressureSolverSpec, Scene, SurfaceTensionModel,
+    WallSpec,
+};
 use glam::{DVec2, DVec3, Vec2, Vec3};
 use sph_core::{ParticleInit, Particles};
 use sph_kernels::prelude::*;
@@ -12,6 +15,7 @@ use sph_physics::plugins::{
     ContinuumSurfaceForce, DensityDiffusion, DynamicBoundary, EquationOfState, HeatConduction, LaminarViscosity,
     ParticleShifting, PressureForce, SummationDensity, TransportVelocity, VelocityDamping,
 };
+use sph_physics::solvers::{Dfsph, Iisph};
 use sph_physics::{Material, Pipeline, SimError, Simulation, SimulationSetup, Sweep};
 use std::path::Path;
 use thiserror::Error;
@@ -166,6 +170,7 @@ pub fn check_scene(s: &Scene, path: &str) -> Result<(), SceneError> {
     }
     let d = s.dimension;
     let vec_ok = |v: &[f64]| v.len() == d && v.iter().all(|c| c.is_finite());
+    check_pressure_solver(s, path)?;
     if !(s.spacing.is_finite() && s.spacing > 0.0) {
         return bad("spacing", format!("{} must be a positive length in m", s.spacing));
     }
@@ -481,6 +486,70 @@ pub fn material_of(scene: &Scene) -> Material {
     }
 }
 
+/// An implicit pressure solver's settings, and a physics list without the plugins it
+/// replaces.
+fn check_pressure_solver(s: &Scene, path: &str) -> Result<(), SceneError> {
+    let bad =
+        |field: &str, message: String| Err(SceneError::Invalid { path: path.into(), field: field.into(), message });
+    let (tol, max_dt, name) = match s.pressure_solver {
+        PressureSolverSpec::Wcsph => return Ok(()),
+        PressureSolverSpec::Dfsph { tolerances, max_dt } => (tolerances, max_dt, "Dfsph"),
+        PressureSolverSpec::Iisph { tolerances, max_dt } => (tolerances, max_dt, "Iisph"),
+    };
+    let f = "pressure_solver";
+    if !(max_dt.is_finite() && max_dt > 0.0) {
+        return bad(&format!("{f}.max_dt"), format!("{max_dt} must be a positive time step in s (0.005 is usual)"));
+    }
+    for (k, e) in [("max_density_error", tol.max_density_error), ("max_divergence_error", tol.max_divergence_error)] {
+        if !(e.is_finite() && e > 0.0 && e < 0.1) {
+            return bad(&format!("{f}.tolerances.{k}"), format!("{e} must be in (0, 0.1) (1e-4 = 0.01% is usual)"));
+        }
+    }
+    if tol.max_iterations == 0 || tol.min_iterations > tol.max_iterations {
+        return bad(
+            &format!("{f}.tolerances"),
+            format!(
+                "min_iterations {} and max_iterations {} must satisfy 1 ≤ max and min ≤ max",
+                tol.min_iterations, tol.max_iterations
+            ),
+        );
+    }
+    if matches!(s.time_step, sph_physics::TimeStepControl::Fixed(_)) {
+        return bad("time_step", format!("{name} chooses its step from the flow speed: use Adaptive(cfl: 0.4, ..)"));
+    }
+    for (i, f) in s.fluid.iter().enumerate() {
+        if let FluidSpec::Block { hydrostatic: true, mass: ParticleMass::Lattice, .. } = f {
+            return bad(
+                &format!("fluid[{i}].mass"),
+                format!(
+                    "Lattice masses follow the hydrostatic density, heavier at depth; {name} holds the density at \
+                     ρ0 and needs mass: Rest"
+                ),
+            );
+        }
+    }
+    for (i, p) in s.physics.iter().enumerate() {
+        if matches!(
+            p,
+            PluginSpec::SummationDensity
+                | PluginSpec::Continuity { .. }
+                | PluginSpec::EquationOfState
+                | PluginSpec::PressureForce
+                | PluginSpec::AdamiWall
+                | PluginSpec::DynamicBoundary
+        ) {
+            return bad(
+                &format!("physics[{i}]"),
+                format!(
+                    "{p:?} is the weakly-compressible pressure's; with pressure_solver: {name} the solver computes \
+                     density and pressure and the walls' pressure itself: remove it"
+                ),
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Generates the particles of a checked scene: fluid blocks (hydrostatic density if asked),
 /// then wall particles, all of mass `ρ0 dx^d`.
 pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
@@ -777,7 +846,13 @@ pub fn build_simulation<V: SphVector, K: Kernel>(
                 })?)
             }
         };
-    let particles = particles_of::<V>(scene);
+    let mut particles = particles_of::<V>(scene);
+    if scene.pressure_solver.is_implicit() {
+        // an implicit solver holds the summation density at ρ0: masses for which the lattice
+        // at rest is exactly ρ0 (SmoothingKernel::lattice_sum)
+        let s = V::Real::of(smoothing.lattice_sum(scene.spacing));
+        particles.fields_mut().m.iter_mut().for_each(|m| *m /= s);
+    }
     let radius = smoothing.support_radius().as_f64();
     let (kind, why) = scene.neighbors.resolve(particles.len(), V::DIM, scene.spacing, radius);
     if matches!(scene.neighbors, NeighborKind::Auto | NeighborKind::AutoWithin { .. }) {
@@ -792,7 +867,7 @@ pub fn build_simulation<V: SphVector, K: Kernel>(
     for p in extra {
         pipeline.push(p);
     }
-    Simulation::new(SimulationSetup {
+    let setup = SimulationSetup {
         particles,
         search,
         pipeline,
@@ -801,14 +876,31 @@ pub fn build_simulation<V: SphVector, K: Kernel>(
         gravity: if scene.gravity.is_empty() { V::ZERO } else { vec_of::<V>(&scene.gravity) },
         integrator: scene.integrator,
         time_step: scene.time_step,
-    })
-    .and_then(|mut sim| {
-        sim.set_reorder_every(scene.reorder_every);
-        sim.set_guards(guards_of(scene, h));
-        sim.check_state()?;
-        Ok(sim)
-    })
-    .map_err(setup_err)
+    };
+    let d = scene.dimension;
+    let built = match scene.pressure_solver {
+        PressureSolverSpec::Wcsph => Simulation::new(setup),
+        PressureSolverSpec::Dfsph { tolerances, max_dt } => {
+            Simulation::with_pressure_solver(setup, Box::new(Dfsph::new(tolerances, d))).map(|mut s| {
+                s.set_max_dt(Some(max_dt));
+                s
+            })
+        }
+        PressureSolverSpec::Iisph { tolerances, max_dt } => {
+            Simulation::with_pressure_solver(setup, Box::new(Iisph::<V>::new(tolerances))).map(|mut s| {
+                s.set_max_dt(Some(max_dt));
+                s
+            })
+        }
+    };
+    built
+        .and_then(|mut sim| {
+            sim.set_reorder_every(scene.reorder_every);
+            sim.set_guards(guards_of(scene, h));
+            sim.check_state()?;
+            Ok(sim)
+        })
+        .map_err(setup_err)
 }
 
 /// Bytes per particle assumed when checking that a scene fits in memory: the f64 store with

@@ -102,6 +102,9 @@ pub struct RunResult {
     pub particle_bytes: usize,
     /// The fluid particles excluded (left the domain, too fast), resumed runs' included.
     pub excluded: Vec<sph_physics::Excluded>,
+    /// The implicit pressure solver's name and its iterations and errors over this run
+    /// (a resumed run counts from the resume).
+    pub pressure_solver: Option<(String, sph_physics::SolverTotals)>,
 }
 
 impl RunResult {
@@ -383,6 +386,17 @@ impl SceneVisitor for Runner<'_> {
         res.mean_neighbors = sph_neighbors::neighbor_stats(search, p.x()).mean;
         res.particle_bytes = p.memory_bytes();
         res.excluded = sim.excluded().to_vec();
+        if let Some(name) = sim.pressure_solver() {
+            let t = *sim.solver_totals();
+            tracing::info!(
+                "{name}: {:.2} density + {:.2} divergence iterations per step; measured density error mean {:.2e}, max {:.2e}",
+                t.mean_density_iterations(),
+                t.mean_divergence_iterations(),
+                t.mean_density_error(),
+                t.max_density_error,
+            );
+            res.pressure_solver = Some((name.to_string(), t));
+        }
         Ok(res)
     }
 }

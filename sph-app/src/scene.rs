@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 use sph_kernels::KernelKind;
 use sph_neighbors::NeighborKind;
 use sph_physics::plugins::{DensityDiffusion, ViscosityForm};
-use sph_physics::{EosKind, IntegratorKind, TimeStepControl};
+use sph_physics::{EosKind, IntegratorKind, SolverTolerances, TimeStepControl};
 
 /// Floating-point precision of a run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -115,9 +115,15 @@ pub struct Scene {
     /// are bit-identical either way; only the order of the points in the output changes.
     #[serde(default)]
     pub reorder_every: Option<u64>,
-    /// The integrator (default PredictorCorrector).
+    /// The integrator (default PredictorCorrector; ignored with an implicit pressure solver,
+    /// which takes semi-implicit Euler steps).
     #[serde(default)]
     pub integrator: IntegratorKind,
+    /// The pressure solver (default `Wcsph`: the equation of state and pressure force of the
+    /// physics list). `Dfsph(..)` or `Iisph(..)` solve for the pressure instead; the physics
+    /// list then holds no density, equation-of-state, pressure-force or wall-pressure plugin.
+    #[serde(default)]
+    pub pressure_solver: PressureSolverSpec,
     /// Time-step control (default Adaptive(cfl: 0.25, force: 0.25, viscous: 0.125)).
     #[serde(default)]
     pub time_step: TimeStepControl,
@@ -129,6 +135,99 @@ pub struct Scene {
     /// Probes: time series written to `OUT/probes/NAME.csv` (see [`crate::probes`]).
     #[serde(default)]
     pub probes: Vec<crate::probes::ProbeSpec>,
+}
+
+impl Scene {
+    /// Switches a weakly-compressible scene to `solver`: drops the plugins the solver replaces
+    /// (density, equation of state, pressure force, wall pressure), starts the fluid at rest
+    /// density (an incompressible fluid has no hydrostatic compression) and takes the time
+    /// step from the flow speed, `Adaptive(cfl: 0.4, force: 0.02, viscous: 0.125)`: cfl as
+    /// SPlisHSPlasH's 0.4 d/|v|, and the force condition `dt ≤ 0.02 √(h/g)`, which keeps the
+    /// compression gravity adds per step (`g dt²/h ≤ 4e-4`) within reach of the Jacobi
+    /// iterations: measured in the 3D dam break (dx = 0.04, h/dx = 1.3), 5 ms steps blew up
+    /// within 5–24 steps with either solver, 1.5 ms ran. `Wcsph` leaves the scene as it is.
+    pub fn use_pressure_solver(&mut self, solver: PressureSolverSpec) {
+        if !solver.is_implicit() {
+            return;
+        }
+        self.pressure_solver = solver;
+        self.physics.retain(|p| {
+            !matches!(
+                p,
+                PluginSpec::SummationDensity
+                    | PluginSpec::Continuity { .. }
+                    | PluginSpec::EquationOfState
+                    | PluginSpec::PressureForce
+                    | PluginSpec::AdamiWall
+                    | PluginSpec::DynamicBoundary
+            )
+        });
+        for f in &mut self.fluid {
+            if let FluidSpec::Block { hydrostatic, mass, .. } = f {
+                *hydrostatic = false;
+                *mass = ParticleMass::Rest;
+            }
+        }
+        self.time_step = TimeStepControl::Adaptive { cfl: 0.4, force: 0.02, viscous: 0.125 };
+    }
+}
+
+/// The pressure solver of a scene (see `sph_physics::solvers`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum PressureSolverSpec {
+    /// Weakly compressible: the physics list's `EquationOfState` and `PressureForce`.
+    #[default]
+    Wcsph,
+    /// Divergence-free SPH (Bender & Koschier 2017).
+    Dfsph {
+        /// Density and divergence tolerances, iteration limits (defaults: 0.01%, 0.1%, 100, 2).
+        #[serde(default)]
+        tolerances: SolverTolerances,
+        /// The largest time step (s); the flow-speed CFL condition gives none at rest (0.005).
+        #[serde(default = "default_max_dt")]
+        max_dt: f64,
+    },
+    /// Implicit incompressible SPH (Ihmsen et al. 2014).
+    Iisph {
+        /// Density tolerance and iteration limits (defaults: 0.01%, 100, 2).
+        #[serde(default)]
+        tolerances: SolverTolerances,
+        /// The largest time step (s) (0.005).
+        #[serde(default = "default_max_dt")]
+        max_dt: f64,
+    },
+}
+
+/// A pressure solver named on the command line (`--solver`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverChoice {
+    /// The scene's own (weakly compressible) pressure.
+    Wcsph,
+    /// DFSPH with default tolerances.
+    Dfsph,
+    /// IISPH with default tolerances.
+    Iisph,
+}
+
+fn default_max_dt() -> f64 {
+    0.005
+}
+
+impl PressureSolverSpec {
+    /// The solver of `choice` with default tolerances and `max_dt`.
+    pub fn of(choice: SolverChoice) -> Self {
+        let (tolerances, max_dt) = (SolverTolerances::default(), default_max_dt());
+        match choice {
+            SolverChoice::Wcsph => PressureSolverSpec::Wcsph,
+            SolverChoice::Dfsph => PressureSolverSpec::Dfsph { tolerances, max_dt },
+            SolverChoice::Iisph => PressureSolverSpec::Iisph { tolerances, max_dt },
+        }
+    }
+    /// Whether the pressure comes from an implicit solve.
+    pub fn is_implicit(&self) -> bool {
+        !matches!(self, PressureSolverSpec::Wcsph)
+    }
 }
 
 /// The bounding box of the run.

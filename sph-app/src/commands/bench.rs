@@ -40,6 +40,10 @@ pub struct BenchArgs {
     /// steps (0: never).
     #[arg(long, value_name = "K")]
     pub reorder_every: Option<u64>,
+    /// Run the scene with this pressure solver (`Scene::use_pressure_solver`) instead of its
+    /// own.
+    #[arg(long, value_enum)]
+    pub solver: Option<crate::scene::SolverChoice>,
     /// `table` or `json` (one object with the keys `particles`, `steps`, `sim_time`,
     /// `wall_s`, `particle_steps_per_s`, `peak_rss_bytes`, `neighbor_bytes`, `phases`, …).
     #[arg(long, value_enum, default_value_t = Format::Table)]
@@ -112,7 +116,34 @@ pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u6
         "particle_bytes": r.particle_bytes,
         "peak_rss_bytes": peak_rss,
         "phases": phases,
+        "pressure_solver": solver_name(scene, r),
+        "wall_s_per_sim_s": r.wall_s / r.sim_time.max(1e-300),
+        "density_iterations_per_step": r.pressure_solver.as_ref().map(|(_, t)| t.mean_density_iterations()),
+        "divergence_iterations_per_step": r.pressure_solver.as_ref().map(|(_, t)| t.mean_divergence_iterations()),
+        "mean_density_error": r.pressure_solver.as_ref().map(|(_, t)| t.mean_density_error()),
+        "max_density_error": r.pressure_solver.as_ref().map(|(_, t)| t.max_density_error),
+        "front_vs_martin_moyce": front_error(scene, r).map(|(e, d)| serde_json::json!({"max_deviation": e, "points": d})),
     })
+}
+
+/// The solver's name: the implicit one's, else `wcsph`.
+fn solver_name(_scene: &Scene, r: &RunResult) -> String {
+    r.pressure_solver.as_ref().map_or("wcsph".into(), |(n, _)| n.clone())
+}
+
+/// For a dam break (a scene named `dam-break…`): the largest relative deviation of the front
+/// from Martin & Moyce up to the run's end and the per-point details; `a` is the first fluid
+/// block's width along x.
+fn front_error(scene: &Scene, r: &RunResult) -> Option<(f64, Vec<String>)> {
+    if !scene.name.starts_with("dam-break") || r.steps_before > 0 {
+        return None;
+    }
+    let a = scene.fluid.iter().find_map(|f| match f {
+        crate::scene::FluidSpec::Block { lo, hi, .. } => Some(hi[0] - lo[0]),
+        _ => None,
+    })?;
+    let ev = crate::validate::martin_moyce(r, a);
+    (!ev.details.is_empty()).then_some((ev.error, ev.details))
 }
 
 /// The benchmark's result as a table.
@@ -145,6 +176,26 @@ pub fn to_table(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u
     match peak_rss {
         Some(b) => t += &format!("peak RSS          {:.1} MB ({:.0} bytes/particle)\n", mb(b as f64), b as f64 / all),
         None => t += "peak RSS          (not reported on this system)\n",
+    }
+    t += &format!(
+        "pressure solver   {}, {:.1} s of wall time per simulated second\n",
+        solver_name(scene, r),
+        r.wall_s / r.sim_time.max(1e-300)
+    );
+    if let Some((_, s)) = &r.pressure_solver {
+        t += &format!(
+            "iterations        {:.2} density + {:.2} divergence per step; density error mean {:.2e}, max {:.2e}\n",
+            s.mean_density_iterations(),
+            s.mean_divergence_iterations(),
+            s.mean_density_error(),
+            s.max_density_error
+        );
+    }
+    if let Some((e, details)) = front_error(scene, r) {
+        t += &format!("front             max deviation {:.1}% from Martin & Moyce 1952\n", 100.0 * e);
+        for d in details {
+            t += &format!("                  {d}\n");
+        }
     }
     let total: f64 = r.phases.iter().map(|(_, s)| s).sum::<f64>().max(1e-12);
     t += "phase                                      s   share   µs/step\n";
@@ -191,6 +242,9 @@ pub fn run(args: &BenchArgs) -> u8 {
     }
     if let Some(k) = args.reorder_every {
         scene.reorder_every = (k > 0).then_some(k);
+    }
+    if let Some(choice) = args.solver {
+        scene.use_pressure_solver(crate::scene::PressureSolverSpec::of(choice));
     }
     if let Some(n) = args.particles {
         if n == 0 {

@@ -221,6 +221,14 @@ fn write_run_json(out: &Path, r: &RunResult, started: std::time::SystemTime) -> 
             "too_fast": r.excluded.iter().filter(|e| e.reason == sph_physics::ExclusionReason::TooFast).count(),
         },
         "phases_s": r.phases.iter().map(|(n, s)| (n.clone(), serde_json::json!(s))).collect::<serde_json::Map<_, _>>(),
+        "pressure_solver": r.pressure_solver.as_ref().map(|(name, t)| serde_json::json!({
+            "name": name,
+            "steps": t.steps,
+            "mean_density_iterations": t.mean_density_iterations(),
+            "mean_divergence_iterations": t.mean_divergence_iterations(),
+            "mean_density_error": t.mean_density_error(),
+            "max_density_error": t.max_density_error,
+        })),
     });
     write_atomic(&out.join("run.json"), serde_json::to_string_pretty(&json).unwrap_or_default().as_bytes())
 }

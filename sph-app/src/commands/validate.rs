@@ -32,6 +32,10 @@ pub struct ValidateArgs {
     /// comparison of the models.
     #[arg(long, value_enum)]
     pub surface_tension: Option<SurfaceTensionChoice>,
+    /// Runs the cases with this pressure solver instead of their scenes' weakly-compressible
+    /// one (the fluid at rest density, the step from the flow speed).
+    #[arg(long, value_enum)]
+    pub solver: Option<crate::scene::SolverChoice>,
     /// Draw each case against its reference as PNG files in this folder.
     #[arg(long)]
     pub plots: Option<std::path::PathBuf>,
@@ -74,6 +78,7 @@ pub fn run(args: &ValidateArgs) -> u8 {
                 kernel: args.kernel,
                 shifting: args.shifting,
                 surface_tension: args.surface_tension,
+                solver: args.solver,
                 plots: args.plots.is_some(),
                 ..Default::default()
             },

@@ -101,6 +101,13 @@ pub struct Report {
     pub plots: Vec<crate::plot::Plot>,
 }
 
+/// The dam-break metric of `sph validate` on any run: the largest relative deviation of the
+/// surge front from Martin & Moyce 1952 over their tabulated times up to the run's end, for a
+/// column of width `a` (m) standing at `x = 0`.
+pub fn martin_moyce(r: &RunResult, a: f64) -> Evaluation {
+    dam_break(r, a)
+}
+
 /// Every validation case.
 pub fn cases() -> Vec<Case> {
     vec![
@@ -220,6 +227,8 @@ pub struct CaseOptions {
     pub neighbors: Option<sph_neighbors::NeighborKind>,
     /// Precision override.
     pub precision: Option<crate::scene::Precision>,
+    /// Pressure-solver override (`Scene::use_pressure_solver`).
+    pub solver: Option<crate::scene::SolverChoice>,
 }
 
 /// Replaces the scene's shifting / transport-velocity plugin by `choice`, placed where the
@@ -264,6 +273,9 @@ pub fn run_case(case: &Case, opts: &CaseOptions) -> Result<Report, SceneError> {
     }
     if let Some(choice) = opts.shifting {
         apply_shifting(&mut scene.physics, choice);
+    }
+    if let Some(choice) = opts.solver {
+        scene.use_pressure_solver(crate::scene::PressureSolverSpec::of(choice));
     }
     if let Some(choice) = opts.surface_tension {
         for p in scene.physics.iter_mut() {

@@ -58,6 +58,40 @@ fn a_scene_runs_only_the_plugins_it_names_and_allocates_only_their_fields() {
     assert_eq!((scalars, vectors), (vec!["drho_dt".to_string()], vec!["grad_rho".to_string()]));
 }
 
+/// An implicit pressure solver replaces the density, equation-of-state and pressure plugins:
+/// the scene names only the other physics, DFSPH keeps its three warm-start fields and IISPH
+/// none (its warm start is `p`); a weakly-compressible pressure plugin beside it is an error.
+#[test]
+fn an_implicit_pressure_solver_holds_only_its_own_fields() {
+    let with = |solver: &str, physics: &str| {
+        scene_text(physics).replace("end_time: 0.01,", &format!("end_time: 0.01, pressure_solver: {solver},"))
+    };
+    let (plugins, scalars, vectors) = inspect(
+        "dfsph.ron",
+        with("Dfsph(tolerances: (max_density_error: 1e-3))", "ArtificialViscosity(alpha: 0.05), BodyForce"),
+    );
+    assert_eq!(plugins, ["artificial_viscosity", "body_force"]);
+    assert_eq!(scalars, ["dfsph_alpha", "dfsph_kappa", "dfsph_kappa_v"]);
+    assert!(vectors.is_empty());
+    let (plugins, scalars, vectors) = inspect("iisph.ron", with("Iisph()", "BodyForce"));
+    assert_eq!(plugins, ["body_force"]);
+    assert!(scalars.is_empty() && vectors.is_empty(), "{scalars:?} {vectors:?}");
+
+    let e = parse_scene(&with("Dfsph()", "BodyForce, PressureForce"), "p.ron").unwrap_err().to_string();
+    assert!(e.contains("p.ron") && e.contains("physics[1]") && e.contains("remove it"), "{e}");
+    let e = parse_scene(&with("Iisph(tolerances: (max_density_error: 0.5))", "BodyForce"), "t.ron")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("pressure_solver.tolerances.max_density_error") && e.contains("0.5"), "{e}");
+    let e = parse_scene(&with("Dfsph(max_dt: -1.0)", "BodyForce"), "d.ron").unwrap_err().to_string();
+    assert!(e.contains("pressure_solver.max_dt"), "{e}");
+    let e = parse_scene(&with("Dfsph(tolerance: 1e-3)", "BodyForce"), "u.ron").unwrap_err().to_string();
+    assert!(e.contains("u.ron:") && e.contains("tolerance"), "a typo is located: {e}");
+    let lattice = with("Dfsph()", "BodyForce").replace("hi: [1.0, 1.0])", "hi: [1.0, 1.0], mass: Lattice)");
+    let e = parse_scene(&lattice, "l.ron").unwrap_err().to_string();
+    assert!(e.contains("fluid[0].mass") && e.contains("Rest"), "{e}");
+}
+
 #[test]
 fn shipped_scenes_parse_and_step() {
     for (path, coarsen) in [

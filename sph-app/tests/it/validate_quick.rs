@@ -18,6 +18,7 @@ const QUICK: CaseOptions = CaseOptions {
     plots: false,
     neighbors: None,
     precision: None,
+    solver: None,
 };
 
 #[test]
@@ -36,6 +37,21 @@ fn dam_break_2d_quick() {
     println!("{r:?}");
     assert_eq!(r.mass_error, 0.0);
     assert!(r.pass, "dam-break-2d quick: error {} (tolerance {}), details {:?}", r.error, r.tolerance, r.details);
+}
+
+/// The quick dam break with the implicit solvers (`sph validate dam-break-2d --quick --solver
+/// dfsph|iisph`) meets the same 15% as the weakly-compressible run; measured 11.0% (DFSPH) and
+/// 10.9% (IISPH) in ~157 steps.
+#[test]
+fn dam_break_2d_quick_with_implicit_solvers() {
+    use sph_app::scene::SolverChoice;
+    let case = cases().into_iter().find(|c| c.name == "dam-break-2d").unwrap();
+    for solver in [SolverChoice::Dfsph, SolverChoice::Iisph] {
+        let r = run_case(&case, &CaseOptions { solver: Some(solver), ..QUICK }).unwrap();
+        println!("{solver:?}: {r:?}");
+        assert_eq!(r.mass_error, 0.0);
+        assert!(r.pass, "{solver:?}: error {} (tolerance {}), details {:?}", r.error, r.tolerance, r.details);
+    }
 }
 
 #[test]
