@@ -529,15 +529,7 @@ fn check_pressure_solver(s: &Scene, path: &str) -> Result<(), SceneError> {
         }
     }
     for (i, p) in s.physics.iter().enumerate() {
-        if matches!(
-            p,
-            PluginSpec::SummationDensity
-                | PluginSpec::Continuity { .. }
-                | PluginSpec::EquationOfState
-                | PluginSpec::PressureForce
-                | PluginSpec::AdamiWall
-                | PluginSpec::DynamicBoundary
-        ) {
+        if p.is_weakly_compressible_pressure() {
             return bad(
                 &format!("physics[{i}]"),
                 format!(

@@ -151,17 +151,7 @@ impl Scene {
             return;
         }
         self.pressure_solver = solver;
-        self.physics.retain(|p| {
-            !matches!(
-                p,
-                PluginSpec::SummationDensity
-                    | PluginSpec::Continuity { .. }
-                    | PluginSpec::EquationOfState
-                    | PluginSpec::PressureForce
-                    | PluginSpec::AdamiWall
-                    | PluginSpec::DynamicBoundary
-            )
-        });
+        self.physics.retain(|p| !p.is_weakly_compressible_pressure());
         for f in &mut self.fluid {
             if let FluidSpec::Block { hydrostatic, mass, .. } = f {
                 *hydrostatic = false;
@@ -169,6 +159,23 @@ impl Scene {
             }
         }
         self.time_step = TimeStepControl::Adaptive { cfl: 0.4, force: 0.02, viscous: 0.125 };
+    }
+}
+
+impl PluginSpec {
+    /// Whether the plugin belongs to the weakly-compressible pressure, which an implicit
+    /// pressure solver replaces: the density (summation, continuity), the equation of state,
+    /// the pressure force and the walls' pressure (Adami, dynamic boundary).
+    pub fn is_weakly_compressible_pressure(&self) -> bool {
+        matches!(
+            self,
+            PluginSpec::SummationDensity
+                | PluginSpec::Continuity { .. }
+                | PluginSpec::EquationOfState
+                | PluginSpec::PressureForce
+                | PluginSpec::AdamiWall
+                | PluginSpec::DynamicBoundary
+        )
     }
 }
 

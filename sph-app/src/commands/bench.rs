@@ -116,7 +116,7 @@ pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u6
         "particle_bytes": r.particle_bytes,
         "peak_rss_bytes": peak_rss,
         "phases": phases,
-        "pressure_solver": solver_name(scene, r),
+        "pressure_solver": solver_name(r),
         "wall_s_per_sim_s": r.wall_s / r.sim_time.max(1e-300),
         "density_iterations_per_step": r.pressure_solver.as_ref().map(|(_, t)| t.mean_density_iterations()),
         "divergence_iterations_per_step": r.pressure_solver.as_ref().map(|(_, t)| t.mean_divergence_iterations()),
@@ -127,7 +127,7 @@ pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u6
 }
 
 /// The solver's name: the implicit one's, else `wcsph`.
-fn solver_name(_scene: &Scene, r: &RunResult) -> String {
+fn solver_name(r: &RunResult) -> String {
     r.pressure_solver.as_ref().map_or("wcsph".into(), |(n, _)| n.clone())
 }
 
@@ -179,7 +179,7 @@ pub fn to_table(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u
     }
     t += &format!(
         "pressure solver   {}, {:.1} s of wall time per simulated second\n",
-        solver_name(scene, r),
+        solver_name(r),
         r.wall_s / r.sim_time.max(1e-300)
     );
     if let Some((_, s)) = &r.pressure_solver {
