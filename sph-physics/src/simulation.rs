@@ -709,15 +709,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             last.excluded = self.excluded.len();
         }
         let dt = self.dt;
-        if self.solver.is_some() {
-            self.advance_incompressible(dt)?;
-            self.step += 1;
-            let t0 = Instant::now();
-            self.dt = self.next_dt(Some(dt))?;
-            self.times.integrate += t0.elapsed();
-            return Ok(());
-        }
         match self.integrator {
+            _ if self.solver.is_some() => self.advance_incompressible(dt)?,
             IntegratorKind::KickDriftKick => {
                 let t0 = Instant::now();
                 self.kick(0.5 * dt);

@@ -64,3 +64,12 @@ pub(crate) fn velocity_divergence<V: SphVector, K: Kernel>(
         |(a, d)| finish(a, d),
     );
 }
+
+/// The error of a particle with residual `r` (compression) and stiffness `κ ≥ 0`: `|r|`
+/// where it is under pressure, `max(r, 0)` where it is not (an expansion at zero pressure is
+/// a free surface, not an error) — the residual of the complementarity conditions `κ ≥ 0`,
+/// `r ≤ 0`, `κ r = 0`.
+#[inline(always)]
+pub(crate) fn complementarity<R: Real>(r: R, kappa: R) -> f64 {
+    if kappa > R::zero() { r.abs().as_f64() } else { r.max(R::zero()).as_f64() }
+}

@@ -1,6 +1,6 @@
 //! Divergence-free SPH (Bender & Koschier 2015, 2017).
 
-use super::common::{mean_of, summation_density, velocity_divergence};
+use super::common::{complementarity, mean_of, summation_density, velocity_divergence};
 use crate::{Access, FieldUse, PressureSolver, SolveReport, SolverTolerances, StepContext};
 use rayon::prelude::*;
 use sph_core::{FieldError, Neighborhood, Particles, ScalarField, Sources};
@@ -57,6 +57,8 @@ pub struct Dfsph<R> {
     kappa_step: Vec<R>,
     /// Scratch: neighbour counts from the last `prepare`.
     neighbors: Vec<u32>,
+    /// Scratch: `(α_a, neighbour count)` from the factor sweep.
+    prep: Vec<(R, u32)>,
     partial: Vec<f64>,
 }
 
@@ -77,18 +79,10 @@ impl<R: Real> Dfsph<R> {
             handles: None,
             kappa_step: Vec::new(),
             neighbors: Vec::new(),
+            prep: Vec::new(),
             partial: Vec::new(),
         }
     }
-}
-
-/// The error of a particle with residual `r` (compression) and stiffness `κ ≥ 0`: `|r|`
-/// where it is under pressure, `max(r, 0)` where it is not (an expansion at zero pressure is
-/// a free surface, not an error) — the residual of the complementarity conditions `κ ≥ 0`,
-/// `r ≤ 0`, `κ r = 0`.
-#[inline(always)]
-pub(crate) fn complementarity<R: Real>(r: R, kappa: R) -> f64 {
-    if kappa > R::zero() { r.abs().as_f64() } else { r.max(R::zero()).as_f64() }
 }
 
 /// Adds `increment` to the stiffness `total`, keeping it ≥ 0 (a free surface pulls
@@ -170,14 +164,13 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
         let m: &[V::Real] = f.m;
         summation_density(&nh, m, f.rho);
         // α_a and the neighbour count, one sweep
-        self.neighbors.resize(n, 0);
-        let alpha = f.extra.scalar_mut(h_alpha);
+        self.prep.resize(n, (V::Real::zero(), 0));
         nh.reduce_pairs(
             0..n,
             Sources::All,
-            &mut alpha[..n],
-            |_| (V::ZERO, V::ZERO, V::Real::zero()),
-            |(gf, gw, s2), pair| {
+            &mut self.prep,
+            |_| (V::ZERO, V::ZERO, V::Real::zero(), 0u32),
+            |(gf, gw, s2, count), pair| {
                 let gv = pair.grad_w() * (m[pair.b] * inv_rho0);
                 if pair.b < n {
                     *gf += gv;
@@ -185,21 +178,23 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
                 } else {
                     *gw += gv;
                 }
+                *count += u32::from(pair.b != pair.a);
             },
-            |(gf, gw, s2)| {
+            |(gf, gw, s2, count)| {
                 // the walls mirror κ_a, so κ_a acts on them twice (see the type's doc)
                 let d = (gf + gw * V::Real::of(2.0)).dot(gf + gw) + s2;
                 let d = d.max(s2);
-                if d.as_f64() > 1e-30 { V::Real::one() / d } else { V::Real::zero() }
+                (if d.as_f64() > 1e-30 { V::Real::one() / d } else { V::Real::zero() }, count)
             },
         );
-        nh.for_each_pair(
-            0..n,
-            Sources::All,
-            &mut self.neighbors,
-            |_| 0u32,
-            |c, pair| *c += u32::from(pair.b != pair.a),
-        );
+        self.neighbors.resize(n, 0);
+        let alpha = f.extra.scalar_mut(h_alpha);
+        alpha[..n]
+            .par_iter_mut()
+            .zip(&mut self.neighbors)
+            .zip(&self.prep)
+            .with_min_len(4096)
+            .for_each(|((alpha, count), p)| (*alpha, *count) = *p);
         if !self.divergence_solve || ctx.dt <= 0.0 {
             return None;
         }

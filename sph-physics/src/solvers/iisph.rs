@@ -1,7 +1,6 @@
 //! Implicit incompressible SPH (Ihmsen et al. 2014).
 
-use super::common::{mean_of, summation_density};
-use super::dfsph::complementarity;
+use super::common::{complementarity, mean_of, summation_density};
 use crate::{PressureSolver, SolveReport, SolverTolerances, StepContext};
 use rayon::prelude::*;
 use sph_core::{Particles, Sources};
