@@ -225,8 +225,33 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         );
     }
 
-    /// The one parallel driver: `acc = start(a, &out[k])`, the body for each selected
-    /// neighbour in id order, `out[k] = finish(acc)`.
+    /// Like [`Neighborhood::reduce_pairs`] over a list of targets instead of a range:
+    /// `out[k] = finish(acc)` for the target `a = targets[k]`. For sweeps that only some
+    /// particles need, such as the wall particles with fluid neighbours.
+    ///
+    /// # Panics
+    /// If `out.len() != targets.len()` or a target exceeds the positions.
+    pub fn reduce_pairs_at<T, A, I, F, G>(
+        &self,
+        targets: &[u32],
+        sources: Sources,
+        out: &mut [T],
+        init: I,
+        body: F,
+        finish: G,
+    ) where
+        T: Send,
+        I: Fn(usize) -> A + Sync,
+        F: Fn(&mut A, &Pair<'_, V, K>) + Sync,
+        G: Fn(A) -> T + Sync,
+    {
+        assert_eq!(out.len(), targets.len(), "one output per target particle");
+        assert!(targets.iter().all(|&a| (a as usize) < self.x.len()), "targets beyond the particles");
+        self.drive(|k| targets[k] as usize, sources, out, |a, _| init(a), body, finish);
+    }
+
+    /// The driver of the range sweeps: `acc = start(a, &out[k])`, the body for each selected
+    /// neighbour in id order, `out[k] = finish(acc)`, `a = targets.start + k`.
     fn sweep<T, A, S, F, G>(
         &self,
         targets: std::ops::Range<usize>,
@@ -244,10 +269,24 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         assert_eq!(out.len(), targets.len(), "one output per target particle");
         assert!(targets.end <= self.x.len(), "targets beyond the particles");
         let first = targets.start;
+        self.drive(|k| first + k, sources, out, start, body, finish);
+    }
+
+    /// The one parallel driver: for each output `k`, in parallel, the target `a = target(k)`,
+    /// `acc = start(a, &out[k])`, the body for each selected neighbour in id order,
+    /// `out[k] = finish(acc)`.
+    fn drive<T, A, P, S, F, G>(&self, target: P, sources: Sources, out: &mut [T], start: S, body: F, finish: G)
+    where
+        T: Send,
+        P: Fn(usize) -> usize + Sync,
+        S: Fn(usize, &T) -> A + Sync,
+        F: Fn(&mut A, &Pair<'_, V, K>) + Sync,
+        G: Fn(A) -> T + Sync,
+    {
         out.par_iter_mut().enumerate().with_min_len(64).for_each_init(
             || Vec::with_capacity(64),
             |buf, (k, o)| {
-                let a = first + k;
+                let a = target(k);
                 self.query(a, sources, buf);
                 let mut acc = start(a, o);
                 for n in buf.iter() {

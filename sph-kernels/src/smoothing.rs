@@ -116,4 +116,63 @@ impl<V: SphVector, K: Kernel> SmoothingKernel<V, K> {
         }
         sum * dx.powi(V::DIM as i32)
     }
+
+    /// The largest eigenvalue of the Jacobi-preconditioned pressure Poisson matrix of the
+    /// implicit solvers (DFSPH, IISPH) on an infinite square (cubic) lattice of spacing `dx`:
+    /// `λ_max = max_k |Σ_j V ∇W(x_j) sin(k·x_j)|² / Σ_j |V ∇W(x_j)|²`, `V = dx^d`.
+    ///
+    /// The matrix maps stiffnesses to density changes through the symmetric pressure gradient
+    /// and the SPH divergence (Bender & Koschier 2017 eqs. 8–11; Ihmsen et al. 2014 eq. 12);
+    /// on the lattice it is a convolution whose symbol is the numerator, and its diagonal is the
+    /// denominator. Relaxed Jacobi `x ← x + ω D⁻¹ r` converges only for `ω λ_max < 2`: λ_max
+    /// grows with the number of neighbours (measured here: 2.6 at `h/dx = 1.3` in 2D, 3.3 at 1.5;
+    /// 4.2 and 6.2 in 3D), so the ω = 0.5 usual in 2D diverges in 3D. Evaluated on a grid of
+    /// wave vectors over `[0, π/dx]^d` (the symbol is even in each component).
+    ///
+    /// ```
+    /// use sph_kernels::{SmoothingKernel, WendlandC2};
+    /// use glam::{DVec2, DVec3};
+    /// let l2 = SmoothingKernel::<DVec2, _>::new(WendlandC2, 1.3 * 0.02).lattice_jacobi_bound(0.02);
+    /// let l3 = SmoothingKernel::<DVec3, _>::new(WendlandC2, 1.3 * 0.02).lattice_jacobi_bound(0.02);
+    /// assert!(l2 > 2.0 && l2 < 3.0 && l3 > 4.0 && l3 < 4.5);
+    /// ```
+    pub fn lattice_jacobi_bound(&self, dx: f64) -> f64 {
+        let reach = (self.support_radius().as_f64() / dx).ceil() as i64;
+        let range = |k: usize| if k < V::DIM { -reach..=reach } else { 0..=0 };
+        // the lattice gradients V ∇W(x_j) (in units of dx: only ratios matter)
+        let mut g: Vec<([f64; 3], [f64; 3])> = Vec::new();
+        for i in range(0) {
+            for j in range(1) {
+                for k in range(2) {
+                    let o = [i as f64, j as f64, k as f64];
+                    let r = (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt();
+                    let dw = if r > 0.0 { self.dw_dr(V::Real::of(r * dx)).as_f64() } else { 0.0 };
+                    if dw != 0.0 {
+                        g.push((o, [dw * o[0] / r, dw * o[1] / r, dw * o[2] / r]));
+                    }
+                }
+            }
+        }
+        let diag: f64 = g.iter().map(|(_, v)| v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sum();
+        if diag <= 0.0 {
+            return 0.0;
+        }
+        const STEPS: usize = 24;
+        let ks = |d: usize| if d < V::DIM { 0..=STEPS } else { 0..=0 };
+        let mut best: f64 = 0.0;
+        for a in ks(0) {
+            for b in ks(1) {
+                for c in ks(2) {
+                    let k = [a, b, c].map(|s| std::f64::consts::PI * s as f64 / STEPS as f64);
+                    let mut sum = [0.0; 3];
+                    for (o, v) in &g {
+                        let s = (k[0] * o[0] + k[1] * o[1] + k[2] * o[2]).sin();
+                        sum.iter_mut().zip(v).for_each(|(acc, v)| *acc += v * s);
+                    }
+                    best = best.max(sum.iter().map(|x| x * x).sum::<f64>() / diag);
+                }
+            }
+        }
+        best
+    }
 }
