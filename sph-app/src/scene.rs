@@ -143,9 +143,10 @@ impl Scene {
     /// density (an incompressible fluid has no hydrostatic compression) and takes the time
     /// step from the flow speed, `Adaptive(cfl: 0.4, force: 0.02, viscous: 0.125)`: cfl as
     /// SPlisHSPlasH's 0.4 d/|v|, and the force condition `dt ≤ 0.02 √(h/g)`, which keeps the
-    /// compression gravity adds per step (`g dt²/h ≤ 4e-4`) within reach of the Jacobi
-    /// iterations: measured in the 3D dam break (dx = 0.04, h/dx = 1.3), 5 ms steps blew up
-    /// within 5–24 steps with either solver, 1.5 ms ran. `Wcsph` leaves the scene as it is.
+    /// compression gravity adds per step within a few Jacobi iterations. Smaller steps cost
+    /// less here, measured on the 3D dam break (7 936 particles, DFSPH, to 0.4 s): `force:
+    /// 0.02` took 372 steps, 5.6 iterations a step, 97 s; 0.05 took 149, 27.5, 122 s; 0.25 took
+    /// 88, 57.9, 127 s and missed the density tolerance. `Wcsph` leaves the scene as it is.
     pub fn use_pressure_solver(&mut self, solver: PressureSolverSpec) {
         if !solver.is_implicit() {
             return;

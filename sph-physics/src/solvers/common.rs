@@ -3,6 +3,7 @@
 
 use rayon::prelude::*;
 use sph_core::{Neighborhood, Sources};
+use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
 
 /// Fixed chunk length of the deterministic means: partial sums over fixed index ranges,
@@ -72,4 +73,118 @@ pub(crate) fn velocity_divergence<V: SphVector, K: Kernel>(
 #[inline(always)]
 pub(crate) fn complementarity<R: Real>(r: R, kappa: R) -> f64 {
     if kappa > R::zero() { r.abs().as_f64() } else { r.max(R::zero()).as_f64() }
+}
+
+/// The wall extrapolation of Adami, Hu & Adams 2012 (J. Comput. Phys. 231, eq. 27) for the
+/// implicit solvers: each wall particle `w` with fluid neighbours `f` takes
+/// `κ_w = max(Σ_f κ_f W_wf / Σ_f W_wf + head·h_w, 0)`, `h_w = g·Σ_f (x_w − x_f) W_wf / Σ_f W_wf`
+/// the hydrostatic head (walls push, never pull). [`WallExtrapolation::update`] finds, once per
+/// step, the walls with fluid neighbours and their Shepard weights; the iterations then sweep
+/// only those (a tank has most of its wall particles out of the fluid's reach).
+pub(crate) struct WallExtrapolation<R> {
+    /// `(1/Σ_f W_wf, h_w)` of every wall particle (0 without fluid neighbours).
+    all: Vec<(R, R)>,
+    /// The wall particles with fluid neighbours, ascending.
+    active: Vec<u32>,
+    /// `(1/Σ_f W_wf, h_w)` of the active walls.
+    weights: Vec<(R, R)>,
+    /// Scratch: the active walls' new values.
+    new: Vec<R>,
+}
+
+impl<R: Real> WallExtrapolation<R> {
+    pub(crate) fn new() -> Self {
+        Self { all: Vec::new(), active: Vec::new(), weights: Vec::new(), new: Vec::new() }
+    }
+
+    /// The weights at the current positions, `g` in the units of the extrapolated value per
+    /// metre (`g` for DFSPH's κ, `ρ0 g` for a pressure).
+    pub(crate) fn update<V: SphVector<Real = R>, K: Kernel>(&mut self, nh: &Neighborhood<'_, V, K>, g: V) {
+        let (n, len) = (nh.n_fluid(), nh.x().len());
+        self.all.resize(len - n, (R::zero(), R::zero()));
+        nh.reduce_pairs(
+            n..len,
+            Sources::Fluid,
+            &mut self.all,
+            |_| (R::zero(), V::ZERO),
+            |(sw, srw), pair| {
+                let w = pair.w();
+                *sw += w;
+                *srw += pair.r_ab * w;
+            },
+            |(sw, srw)| {
+                if sw > R::zero() {
+                    let inv = R::one() / sw;
+                    (inv, g.dot(srw) * inv)
+                } else {
+                    (R::zero(), R::zero())
+                }
+            },
+        );
+        self.active.clear();
+        self.weights.clear();
+        for (k, w) in self.all.iter().enumerate() {
+            if w.0 > R::zero() {
+                self.active.push((n + k) as u32);
+                self.weights.push(*w);
+            }
+        }
+        self.new.resize(self.active.len(), R::zero());
+    }
+
+    /// Writes the extrapolated walls into `kappa[w]` (`w ≥ n`; the walls out of the fluid's
+    /// reach get 0); with `step`, `step[w]` gets each active wall's change (its share of a
+    /// Jacobi increment; no fluid particle sees the others).
+    pub(crate) fn extrapolate<V: SphVector<Real = R>, K: Kernel>(
+        &mut self,
+        nh: &Neighborhood<'_, V, K>,
+        kappa: &mut [R],
+        head: R,
+        step: Option<&mut [R]>,
+    ) {
+        let n = nh.n_fluid();
+        let (fluid, walls) = kappa.split_at_mut(n);
+        let fluid: &[R] = fluid;
+        let weights = &self.weights;
+        nh.reduce_pairs_at(
+            &self.active,
+            Sources::Fluid,
+            &mut self.new,
+            |_| R::zero(),
+            |s, pair| *s += fluid[pair.b] * pair.w(),
+            |s| s,
+        );
+        let (active, new) = (&self.active, &mut self.new);
+        new.par_iter_mut().zip(weights).with_min_len(4096).for_each(|(s, (inv, h))| {
+            *s = (*s * *inv + head * *h).max(R::zero());
+        });
+        match step {
+            Some(step) => {
+                for (&w, new) in active.iter().zip(new.iter()) {
+                    let w = w as usize;
+                    step[w] = *new - walls[w - n];
+                    walls[w - n] = *new;
+                }
+            }
+            None => {
+                walls.iter_mut().for_each(|k| *k = R::zero());
+                for (&w, new) in active.iter().zip(new.iter()) {
+                    walls[w as usize - n] = *new;
+                }
+            }
+        }
+    }
+}
+
+/// The Jacobi relaxation factor for a scene: `ω = min(0.5, 1.5/λ_max)` with `λ_max` the
+/// largest eigenvalue of the preconditioned system on the fluid's lattice
+/// ([`SmoothingKernel::lattice_jacobi_bound`]), the spacing taken from the rest volume
+/// `dx = (m/ρ0)^(1/d)` of the first fluid particle. The iteration converges for `ω λ_max < 2`;
+/// 1.5 leaves room for disorder (ω λ_max = 2.1 diverged within a step on a 3D column at rest,
+/// 1.47 held it). ω = 0.5 (IISPH's) where that is smaller, and for an empty fluid.
+pub(crate) fn auto_omega<V: SphVector, K: Kernel>(kernel: &SmoothingKernel<V, K>, m: &[V::Real], rho0: f64) -> f64 {
+    let Some(m0) = m.first() else { return 0.5 };
+    let dx = (m0.as_f64() / rho0).powf(1.0 / V::DIM as f64);
+    let lambda = kernel.lattice_jacobi_bound(dx);
+    if lambda > 0.0 { (1.5 / lambda).min(0.5) } else { 0.5 }
 }

@@ -1,6 +1,6 @@
 //! Divergence-free SPH (Bender & Koschier 2015, 2017).
 
-use super::common::{complementarity, mean_of, summation_density, velocity_divergence};
+use super::common::{WallExtrapolation, auto_omega, complementarity, mean_of, summation_density, velocity_divergence};
 use crate::{Access, FieldUse, PressureSolver, SolveReport, SolverTolerances, StepContext};
 use rayon::prelude::*;
 use sph_core::{FieldError, Neighborhood, Particles, ScalarField, Sources};
@@ -17,10 +17,13 @@ pub const DFSPH_KAPPA_V: &str = "dfsph_kappa_v";
 /// Viscous Fluids", IEEE TVCG 23(3), 2017; SCA 2015): two pressure solves per step, each a
 /// Jacobi iteration on the per-particle stiffness `κ_a` with the pressure acceleration
 /// `a^p_a = −Σ_b V_b (κ_a + κ_b) ∇W_ab`, rest volumes `V_b = m_b/ρ0`. Wall particles (filled
-/// layers of the fluid's lattice) carry the fluid's κ extrapolated hydrostatically,
-/// `κ_b = max(κ_a + g·(x_b − x_a), 0)` in the density solve (Band et al. 2018, ACM TOG 37(2):
-/// pressure mirroring alone, `κ_b = κ_a`, leaves the wall layer at twice the hydrostatic
-/// pressure), and the mirrored `κ_b = κ_a` in the divergence solve:
+/// layers of the fluid's lattice) carry their own κ, extrapolated from their fluid neighbours
+/// each iteration as the wall pressure of Adami, Hu & Adams 2012 (J. Comput. Phys. 231,
+/// eq. 27), `κ_w = max(Σ_f κ_f W_wf / Σ_f W_wf + g·Σ_f (x_w − x_f) W_wf / Σ_f W_wf, 0)`, the
+/// hydrostatic head in the density solve only. (Extrapolating per pair from `κ_a` alone, as in
+/// Band et al. 2018, pushed the free-surface particles beside a side wall into the wall, and
+/// mirroring `κ_w = κ_a` lets the wall layer slide down the wall: both blew a 3D column at
+/// rest up within 0.3 s, measured; this model holds it at rest within 0.1 m/s.)
 ///
 /// - the **constant-density solve** (eq. 12) after the non-pressure kick: the predicted
 ///   density ratio `ρ*_a/ρ0 = ρ_a/ρ0 + Δt Σ_b V_b (v_a − v_b)·∇W_ab`, then
@@ -33,16 +36,19 @@ pub const DFSPH_KAPPA_V: &str = "dfsph_kappa_v";
 ///
 /// κ is kept non-negative (a free surface pulls nothing), so the iteration is a projected
 /// Jacobi step, like IISPH's clamped pressure; the residual itself is not clamped, so a
-/// stiffness that overshoots (or a warm start that is too strong) comes down again. Particles with fewer than [`Dfsph::min_neighbors`] neighbours
-///   (spray) are left out of it, as in SPlisHSPlasH.
+/// stiffness that overshoots (or a warm start that is too strong) comes down again. Particles
+/// with fewer than [`Dfsph::min_neighbors`] neighbours (spray) are left out of the divergence
+/// solve, as in SPlisHSPlasH.
 ///
 /// The factor `α_a = 1 / ((g_f + 2 g_w)·(g_f + g_w) + Σ_{b fluid} |V_b ∇W_ab|²)`, with
-/// `g_f`, `g_w` the sums of `V_b ∇W_ab` over fluid and wall neighbours (eq. 11 with the
-/// mirrored walls), is the inverse diagonal of the pressure Poisson system. Each solve
-/// starts from half the previous step's κ (warm start, §4: a full warm start let κ drift in
-/// the modes the symmetric pressure gradient does not see, measured in a resting column)
-/// and relaxes with `ω = 0.5` (ω = 1 diverged on a column at rest, as plain Jacobi may on
-/// this system). The pressure written to `p` is `p_a = κ_a ρ_a²/ρ0`, which
+/// `g_f`, `g_w` the sums of `V_b ∇W_ab` over fluid and wall neighbours (eq. 11 with the walls
+/// mirrored, an upper bound of the diagonal with extrapolated walls), is the inverse diagonal
+/// of the pressure Poisson system. Each solve starts from half the previous step's κ (warm
+/// start, §4: a full warm start let κ drift in the modes the symmetric pressure gradient does
+/// not see, measured in a resting column) and relaxes with [`Dfsph::omega`], by default
+/// `min(0.5, 1.5/λ_max)` from the lattice spectrum of the system
+/// ([`sph_kernels::SmoothingKernel::lattice_jacobi_bound`]: Jacobi diverges for
+/// `ω λ_max > 2`, and λ_max is 2.6 in 2D but 4.2 in 3D at `h/dx = 1.3`). The pressure written to `p` is `p_a = κ_a ρ_a²/ρ0`, which
 /// makes `a^p` the symmetric SPH pressure force `−Σ m_b (p_a/ρ_a² + p_b/ρ_b²) ∇W_ab`.
 pub struct Dfsph<R> {
     tolerances: SolverTolerances,
@@ -50,11 +56,17 @@ pub struct Dfsph<R> {
     pub divergence_solve: bool,
     /// Particles with fewer neighbours than this are left out of the divergence solve.
     pub min_neighbors: u32,
-    /// The Jacobi relaxation factor ω of both solves: `κ ← max(κ + ω r α / Δt², 0)` (0.5).
-    pub omega: f64,
+    /// The Jacobi relaxation factor ω of both solves, `κ ← max(κ + ω r α / Δt², 0)`; `None`
+    /// (the default) picks it from the kernel and the spacing on the first step
+    /// (`min(0.5, 1.5/λ_max)`, see [`sph_kernels::SmoothingKernel::lattice_jacobi_bound`]: 0.5 in 2D at
+    /// `h/dx = 1.3`, 0.36 in 3D).
+    pub omega: Option<f64>,
     handles: Option<[ScalarField; 3]>,
-    /// Scratch: the residual of each fluid particle, then its κ increment.
+    /// Scratch: the residual of each fluid particle, then its κ increment (the walls'
+    /// increments after the fluid's).
     kappa_step: Vec<R>,
+    /// The walls' extrapolation from the fluid, updated each step.
+    walls: WallExtrapolation<R>,
     /// Scratch: neighbour counts from the last `prepare`.
     neighbors: Vec<u32>,
     /// Scratch: `(α_a, neighbour count)` from the factor sweep.
@@ -75,9 +87,10 @@ impl<R: Real> Dfsph<R> {
             tolerances,
             divergence_solve: true,
             min_neighbors,
-            omega: 0.5,
+            omega: None,
             handles: None,
             kappa_step: Vec::new(),
+            walls: WallExtrapolation::new(),
             neighbors: Vec::new(),
             prep: Vec::new(),
             partial: Vec::new(),
@@ -96,39 +109,19 @@ fn project_increment<R: Real>(total: &mut R, increment: R) -> R {
     change
 }
 
-/// What a wall particle `b` presents to fluid particle `a` in the velocity update.
-#[derive(Clone, Copy)]
-pub(crate) enum WallKappa<'a, V: SphVector> {
-    /// `κ_b = κ_a` (pressure mirroring): the derivative of the wall term, for increments.
-    Mirror,
-    /// `κ_b = max(κ_a + g·(x_b − x_a), 0)`: the hydrostatic extrapolation of Band et al.
-    /// 2018 (ACM TOG 37(2), "Pressure boundaries for implicit incompressible SPH").
-    Extrapolated { g: V, x: &'a [V] },
-}
-
 /// One Jacobi iteration's velocity update: `v_a += Δt a^p_a` with
-/// `a^p_a = −Σ_b V_b (κ_a + κ_b) ∇W_ab`, `V_b = m_b/ρ0`, over fluid and wall neighbours, the
-/// walls' `κ_b` from `wall`; `scale = Δt/ρ0`.
+/// `a^p_a = −Σ_b V_b (κ_a + κ_b) ∇W_ab`, `V_b = m_b/ρ0`, over fluid and wall neighbours
+/// (`kappa` holds both, the walls' extrapolated from the fluid); `scale = Δt/ρ0`.
 pub(crate) fn apply_kappa<V: SphVector, K: Kernel>(
     nh: &Neighborhood<'_, V, K>,
     m: &[V::Real],
     kappa: &[V::Real],
     scale: V::Real,
     v: &mut [V],
-    wall: WallKappa<'_, V>,
 ) {
     let n = nh.n_fluid();
     nh.accumulate_pairs(0..n, Sources::All, &mut v[..n], |v, pair| {
-        let ka = kappa[pair.a];
-        let k = if pair.b < n {
-            ka + kappa[pair.b]
-        } else {
-            match wall {
-                WallKappa::Mirror => ka + ka,
-                WallKappa::Extrapolated { g, x } => ka + (ka + g.dot(x[pair.b] - x[pair.a])).max(V::Real::zero()),
-            }
-        };
-        *v -= pair.grad_w() * (m[pair.b] * k * scale);
+        *v -= pair.grad_w() * (m[pair.b] * (kappa[pair.a] + kappa[pair.b]) * scale);
     });
 }
 
@@ -162,6 +155,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
         let n = f.n_fluid;
         let nh = ctx.neighborhood(f.x, n);
         let m: &[V::Real] = f.m;
+        let omega = *self.omega.get_or_insert_with(|| auto_omega(&ctx.kernel, &m[..n], rho0));
         summation_density(&nh, m, f.rho);
         // α_a and the neighbour count, one sweep
         self.prep.resize(n, (V::Real::zero(), 0));
@@ -195,24 +189,28 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
             .zip(&self.prep)
             .with_min_len(4096)
             .for_each(|((alpha, count), p)| (*alpha, *count) = *p);
+        let len = f.x.len();
+        self.walls.update(&nh, ctx.gravity);
         if !self.divergence_solve || ctx.dt <= 0.0 {
             return None;
         }
         let dt = V::Real::of(ctx.dt);
-        let w_dt = V::Real::of(self.omega / ctx.dt);
+        let w_dt = V::Real::of(omega / ctx.dt);
         let eta = self.tolerances.max_divergence_error;
         let (kappa_v, [alpha]) = f.extra.scalar_mut_and_scalars(h_kappa_v, [h_alpha]);
-        self.kappa_step.resize(n, V::Real::zero());
-        // warm start with half the last step's κ^v
+        self.kappa_step.resize(len, V::Real::zero());
+        // warm start with half the last step's κ^v, the walls' extrapolated (no head: κ^v
+        // corrects a rate, it carries no weight)
         kappa_v[..n].par_iter_mut().with_min_len(4096).for_each(|k| *k *= V::Real::of(0.5));
-        apply_kappa(&nh, m, kappa_v, dt * inv_rho0, f.v, WallKappa::Mirror);
+        self.walls.extrapolate(&nh, kappa_v, V::Real::zero(), None);
+        apply_kappa(&nh, m, kappa_v, dt * inv_rho0, f.v);
         let min_nb = self.min_neighbors;
         let counts = &self.neighbors;
         let mut iterations = 0;
         let mut error;
         loop {
             // residual: the density rate where the neighbourhood is full
-            velocity_divergence(&nh, m, f.v, inv_rho0, &mut self.kappa_step, |a, d| {
+            velocity_divergence(&nh, m, f.v, inv_rho0, &mut self.kappa_step[..n], |a, d| {
                 if counts[a] < min_nb { V::Real::zero() } else { d }
             });
             let (ks, kv) = (&self.kappa_step, &*kappa_v);
@@ -221,13 +219,14 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
                 break;
             }
             // κ^v += (Dρ/Dt)/ρ0 · α / Δt, kept ≥ 0
-            self.kappa_step
+            self.kappa_step[..n]
                 .par_iter_mut()
                 .zip(&alpha[..n])
                 .zip(&mut kappa_v[..n])
                 .with_min_len(4096)
                 .for_each(|((k, a), kv)| *k = project_increment(kv, *k * *a * w_dt));
-            apply_kappa(&nh, m, &self.kappa_step, dt * inv_rho0, f.v, WallKappa::Mirror);
+            self.walls.extrapolate(&nh, kappa_v, V::Real::zero(), Some(&mut self.kappa_step));
+            apply_kappa(&nh, m, &self.kappa_step, dt * inv_rho0, f.v);
             iterations += 1;
         }
         Some(SolveReport { iterations, error })
@@ -238,25 +237,28 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
         let rho0 = ctx.material.rho0;
         let inv_rho0 = V::Real::of(1.0 / rho0);
         let dt = V::Real::of(ctx.dt);
-        let w_dt2 = V::Real::of(self.omega / (ctx.dt * ctx.dt));
+        let omega =
+            *self.omega.get_or_insert_with(|| auto_omega(&ctx.kernel, &particles.m()[..particles.n_fluid()], rho0));
+        let w_dt2 = V::Real::of(omega / (ctx.dt * ctx.dt));
         let eta = self.tolerances.max_density_error;
         let f = particles.fields_mut();
-        let n = f.n_fluid;
+        let (n, len) = (f.n_fluid, f.x.len());
         let nh = ctx.neighborhood(f.x, n);
         let m: &[V::Real] = f.m;
         let rho: &[V::Real] = f.rho;
         let (kappa, [alpha]) = f.extra.scalar_mut_and_scalars(h_kappa, [h_alpha]);
-        self.kappa_step.resize(n, V::Real::zero());
+        self.kappa_step.resize(len, V::Real::zero());
         // warm start with half the last step's κ (∝ pressure, so the same across step
-        // sizes), the walls' hydrostatic part with it
-        let walls = WallKappa::Extrapolated { g: ctx.gravity, x: f.x };
+        // sizes), the walls' extrapolated with their hydrostatic head
+        let one = V::Real::one();
         kappa[..n].par_iter_mut().with_min_len(4096).for_each(|k| *k *= V::Real::of(0.5));
-        apply_kappa(&nh, m, kappa, dt * inv_rho0, f.v, walls);
+        self.walls.extrapolate(&nh, kappa, one, None);
+        apply_kappa(&nh, m, kappa, dt * inv_rho0, f.v);
         let mut iterations = 0;
         let mut error;
         loop {
             // residual: the predicted compression ρ*/ρ0 − 1
-            velocity_divergence(&nh, m, f.v, inv_rho0, &mut self.kappa_step, |a, d| {
+            velocity_divergence(&nh, m, f.v, inv_rho0, &mut self.kappa_step[..n], |a, d| {
                 rho[a] * inv_rho0 + d * dt - V::Real::one()
             });
             let (ks, kt) = (&self.kappa_step, &*kappa);
@@ -266,19 +268,21 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
                 break;
             }
             // κ += (ρ*/ρ0 − 1) α / Δt², kept ≥ 0
-            self.kappa_step
+            self.kappa_step[..n]
                 .par_iter_mut()
                 .zip(&alpha[..n])
                 .zip(&mut kappa[..n])
                 .with_min_len(4096)
                 .for_each(|((k, a), kt)| *k = project_increment(kt, *k * *a * w_dt2));
-            apply_kappa(&nh, m, &self.kappa_step, dt * inv_rho0, f.v, WallKappa::Mirror);
+            self.walls.extrapolate(&nh, kappa, one, Some(&mut self.kappa_step));
+            apply_kappa(&nh, m, &self.kappa_step, dt * inv_rho0, f.v);
             iterations += 1;
         }
-        // p = κ ρ²/ρ0
+        // p = κ ρ²/ρ0 (the walls': κ ρ0)
         f.p[..n].par_iter_mut().zip(&kappa[..n]).zip(&rho[..n]).with_min_len(4096).for_each(|((p, k), r)| {
             *p = *k * *r * *r * inv_rho0;
         });
+        f.p[n..].par_iter_mut().zip(&kappa[n..]).with_min_len(4096).for_each(|(p, k)| *p = *k * V::Real::of(rho0));
         SolveReport { iterations, error }
     }
 }

@@ -1,6 +1,6 @@
 //! Implicit incompressible SPH (Ihmsen et al. 2014).
 
-use super::common::{complementarity, mean_of, summation_density};
+use super::common::{WallExtrapolation, auto_omega, complementarity, mean_of, summation_density};
 use crate::{PressureSolver, SolveReport, SolverTolerances, StepContext};
 use rayon::prelude::*;
 use sph_core::{Particles, Sources};
@@ -11,22 +11,25 @@ use sph_kernels::prelude::*;
 /// Koschier, Bender, Solenthaler & Teschner (Eurographics 2019, §4.2): the pressure Poisson
 /// equation `Δt² Σ_b m_b (a^p_a − a^p_b)·∇W_ab = ρ0 − ρ*_a`, with the symmetric pressure
 /// acceleration `a^p_a = −Σ_b m_b (p_a/ρ_a² + p_b/ρ_b²) ∇W_ab` (walls: `p_b/ρ_b²` replaced by
-/// `max(p_a + ρ0 g·(x_b − x_a), 0)/ρ_a²`, the hydrostatic extrapolation of Band et al. 2018,
-/// ACM TOG 37(2)) and the advected density `ρ*_a = ρ_a + Δt Σ_b m_b (v*_a − v*_b)·∇W_ab`,
+/// `p_w/ρ_a²`, the wall pressure extrapolated from the fluid each iteration as in Adami, Hu &
+/// Adams 2012, eq. 27: `p_w = max(Σ_f p_f W_wf/Σ_f W_wf + ρ0 g·Σ_f (x_w − x_f) W_wf/Σ_f W_wf, 0)`)
+/// and the advected density `ρ*_a = ρ_a + Δt Σ_b m_b (v*_a − v*_b)·∇W_ab`,
 /// solved by relaxed Jacobi:
 ///
 /// `p_a ← max(p_a + ω (ρ0 − ρ*_a − (Ap)_a) / a_aa, 0)`,
 /// `a_aa = −(Δt²/ρ_a²) ((g_f + 2 g_w)·(g_f + g_w) + m_a Σ_{b fluid} m_b |∇W_ab|²)`, `g_f`, `g_w`
 /// the sums of `m_b ∇W_ab` over fluid and wall neighbours,
 ///
-/// `ω = 0.5`, warm-started from half the last step's pressure, until the mean density error
+/// `ω` from [`Iisph::omega`] (by default `min(0.5, 1.5/λ_max)`, as DFSPH), warm-started from
+/// half the last step's pressure, until the mean density error
 /// `e_a = (Ap)_a − (ρ0 − ρ*_a)` (its size `|e_a|/ρ0` where `p_a > 0`, the compression
 /// `max(e_a, 0)/ρ0` where `p_a = 0`) is below `max_density_error`. Then `v ← v* + Δt a^p`.
 /// Wall particles stand in with their rest mass `m_b = ρ0 V_b`.
 pub struct Iisph<V: SphVector> {
     tolerances: SolverTolerances,
-    /// The relaxation factor ω (0.5).
-    pub omega: f64,
+    /// The relaxation factor ω; `None` (the default) picks it from the kernel and the spacing
+    /// on the first step, as [`super::Dfsph::omega`] (0.5 in 2D at `h/dx = 1.3`, 0.36 in 3D).
+    pub omega: Option<f64>,
     /// Scratch: the source `ρ0 − ρ*_a` and the diagonal `a_aa`.
     source_diag: Vec<(V::Real, V::Real)>,
     /// Scratch: `p_a/ρ_a²`.
@@ -35,19 +38,22 @@ pub struct Iisph<V: SphVector> {
     ap: Vec<V>,
     /// Scratch: `(Ap)_a`.
     ap_div: Vec<V::Real>,
+    /// The walls' pressure extrapolation from the fluid, updated each step.
+    walls: WallExtrapolation<V::Real>,
     partial: Vec<f64>,
 }
 
 impl<V: SphVector> Iisph<V> {
-    /// IISPH with the given tolerances and ω = 0.5.
+    /// IISPH with the given tolerances and the automatic ω.
     pub fn new(tolerances: SolverTolerances) -> Self {
         Self {
             tolerances,
-            omega: 0.5,
+            omega: None,
             source_diag: Vec::new(),
             q: Vec::new(),
             ap: Vec::new(),
             ap_div: Vec::new(),
+            walls: WallExtrapolation::new(),
             partial: Vec::new(),
         }
     }
@@ -73,18 +79,21 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         let dt = V::Real::of(ctx.dt);
         let dt2 = dt * dt;
         let zero = V::Real::zero();
-        let omega = V::Real::of(self.omega);
+        let omega =
+            *self.omega.get_or_insert_with(|| auto_omega(&ctx.kernel, &particles.m()[..particles.n_fluid()], rho0));
+        let omega = V::Real::of(omega);
         let f = particles.fields_mut();
         let n = f.n_fluid;
         let nh = ctx.neighborhood(f.x, n);
         let (m, rho): (&[V::Real], &[V::Real]) = (f.m, f.rho);
-        let (v, x): (&[V], &[V]) = (f.v, f.x);
-        let g = ctx.gravity;
+        let v: &[V] = f.v;
         self.source_diag.resize(n, (zero, zero));
         self.q.resize(n, zero);
         self.ap.resize(n, V::ZERO);
         self.ap_div.resize(n, zero);
         let r0 = V::Real::of(rho0);
+        // the walls' weights, their heads in pressure units (ρ0 g·r)
+        self.walls.update(&nh, ctx.gravity * r0);
         nh.reduce_pairs(
             0..n,
             Sources::All,
@@ -111,15 +120,16 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
             },
         );
         // warm start: half the last step's pressure
-        let p = &mut f.p[..n];
-        p.par_iter_mut().with_min_len(4096).for_each(|p| *p = (*p * V::Real::of(0.5)).max(zero));
+        let p = &mut f.p[..];
+        p[..n].par_iter_mut().with_min_len(4096).for_each(|p| *p = (*p * V::Real::of(0.5)).max(zero));
         let eta = self.tolerances.max_density_error;
         let mut iterations = 0;
         let mut error;
         loop {
+            self.walls.extrapolate(&nh, p, V::Real::one(), None);
             self.q
                 .par_iter_mut()
-                .zip(&*p)
+                .zip(&p[..n])
                 .zip(&rho[..n])
                 .with_min_len(4096)
                 .for_each(|((q, p), r)| *q = *p / (*r * *r));
@@ -131,13 +141,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
                 |_| V::ZERO,
                 |acc, pair| {
                     let (a, b) = (pair.a, pair.b);
-                    let s = if b < n {
-                        q[a] + q[b]
-                    } else {
-                        // the wall's pressure extrapolated hydrostatically (Band et al. 2018)
-                        let pb = (pr[a] + r0 * g.dot(x[b] - x[a])).max(zero);
-                        q[a] + pb / (rho[a] * rho[a])
-                    };
+                    let s = if b < n { q[a] + q[b] } else { q[a] + pr[b] / (rho[a] * rho[a]) };
                     *acc -= pair.grad_w() * (m[b] * s);
                 },
             );
@@ -159,7 +163,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
             if done || iterations >= self.tolerances.max_iterations {
                 break;
             }
-            p.par_iter_mut().zip(sd).zip(apd).with_min_len(4096).for_each(|((p, (s, d)), ap)| {
+            p[..n].par_iter_mut().zip(sd).zip(apd).with_min_len(4096).for_each(|((p, (s, d)), ap)| {
                 *p = if *d < zero { (*p + omega * (*s - *ap) / *d).max(zero) } else { zero };
             });
             iterations += 1;

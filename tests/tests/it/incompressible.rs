@@ -2,7 +2,7 @@
 //! `p = ρ0 g (H − y)` of a water column at rest, their density error against their own
 //! tolerance, and their determinism and mass conservation.
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use sph_core::{ParticleInit, Particles};
 use sph_kernels::{SmoothingKernel, WendlandC2};
 use sph_neighbors::{Domain, NeighborKind};
@@ -225,5 +225,111 @@ fn a_collapsing_column_follows_martin_and_moyce_and_is_deterministic() {
             "{name}: measured density error {:.3e}",
             totals.mean_density_error()
         );
+    }
+}
+
+type Solver3 = Box<dyn PressureSolver<DVec3, WendlandC2>>;
+
+/// A `6 × 6 × 12` column (dx 0.05 m, H = 0.6 m) in a tank of its own width, 3 wall layers
+/// all round, Wendland C2 at h/dx = 1.3, rest masses as in [`column`].
+fn column_3d(solver: Solver3) -> Simulation<DVec3, WendlandC2> {
+    let (dx, h_over_dx, (nx, nz)) = (0.05, 1.3, (6i64, 12i64));
+    let mut p = Particles::<DVec3>::new();
+    let at = |i: i64, j: i64, k: i64| DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * dx;
+    let m = RHO0 * dx * dx * dx;
+    for k in 0..nz {
+        for j in 0..nx {
+            for i in 0..nx {
+                p.add_fluid(ParticleInit { x: at(i, j, k), v: DVec3::ZERO, m, rho: RHO0 });
+            }
+        }
+    }
+    for k in -3..nz + 4 {
+        for j in -3..nx + 3 {
+            for i in -3..nx + 3 {
+                if (0..nx).contains(&i) && (0..nx).contains(&j) && k >= 0 {
+                    continue;
+                }
+                p.add_boundary(ParticleInit { x: at(i, j, k), v: DVec3::ZERO, m, rho: RHO0 });
+            }
+        }
+    }
+    let h = h_over_dx * dx;
+    let s = SmoothingKernel::<DVec3, _>::new(WendlandC2, h).lattice_sum(dx);
+    p.fields_mut().m.iter_mut().for_each(|m| *m /= s);
+    let mut pipeline = Pipeline::new();
+    pipeline.push(Box::new(Sweep::new(ArtificialViscosity::new(0.02, 0.0), "artificial_viscosity")));
+    pipeline.push(Box::new(BodyForce));
+    let domain = Domain::new(DVec3::splat(-0.3), DVec3::new(0.6, 0.6, 1.2), [false; 3]).unwrap();
+    let mut sim = Simulation::with_pressure_solver(
+        SimulationSetup {
+            particles: p,
+            search: NeighborKind::Grid.build::<DVec3>(2.0 * h, Some(domain)).unwrap(),
+            pipeline,
+            kernel: SmoothingKernel::new(WendlandC2, h),
+            material: Material {
+                rho0: RHO0,
+                c0: 20.0,
+                gamma: 7.0,
+                background_pressure: 0.0,
+                eos: EosKind::Tait,
+                nu: 0.0,
+            },
+            gravity: DVec3::new(0.0, 0.0, -G),
+            integrator: IntegratorKind::PredictorCorrector,
+            time_step: TimeStepControl::Adaptive { cfl: 0.4, force: 0.25, viscous: 0.125 },
+        },
+        solver,
+    )
+    .unwrap();
+    sim.set_max_dt(Some(0.005));
+    sim
+}
+
+#[test]
+fn a_3d_column_stands_with_5_ms_steps() {
+    // Before the automatic ω (0.36 here) and the Adami wall extrapolation, ω = 0.5 blew such
+    // a column up inside within a few steps and mirrored walls within 0.3 s (measured on an
+    // 8 × 8 × 16 column, which now moves at most 0.1 (DFSPH) / 0.2 m/s (IISPH) at 0.3 s).
+    let tol = SolverTolerances::default();
+    let solvers: Vec<(&str, Solver3)> =
+        vec![("dfsph", Box::new(Dfsph::new(tol, 3))), ("iisph", Box::new(Iisph::new(tol)))];
+    for (name, solver) in solvers {
+        let mut sim = column_3d(solver);
+        // the bottom layer's mean pressure and height, averaged over 0.15–0.25 s (the start
+        // from zero pressure leaves an oscillation)
+        let (mut p_sum, mut z_sum, mut samples) = (0.0, 0.0, 0);
+        while sim.time() < 0.25 {
+            sim.step().unwrap_or_else(|e| panic!("{name}: {e}"));
+            if sim.time() > 0.15 {
+                let p = sim.particles();
+                let bottom: Vec<usize> = (0..p.n_fluid()).filter(|&i| p.x()[i].z < 0.05).collect();
+                p_sum += bottom.iter().map(|&i| p.p()[i]).sum::<f64>() / bottom.len() as f64;
+                z_sum += bottom.iter().map(|&i| p.x()[i].z).sum::<f64>() / bottom.len() as f64;
+                samples += 1;
+            }
+        }
+        let p = sim.particles();
+        let n = p.n_fluid();
+        let vmax = p.v()[..n].iter().map(|v| v.length()).fold(0.0, f64::max);
+        let (p_bottom, z_bottom) = (p_sum / samples as f64, z_sum / samples as f64);
+        let exact = RHO0 * G * (0.6 - z_bottom);
+        let totals = sim.solver_totals();
+        println!(
+            "{name}: {} steps, {:.1} iterations/step, max |v| {vmax:.3} m/s, bottom p {p_bottom:.0} vs {exact:.0} Pa",
+            totals.steps,
+            totals.mean_density_iterations()
+        );
+        // stands: below 10% of √(gH) = 2.43 m/s (the unstable models reached 2–4 m/s or
+        // failed a guard); measured 0.09 (DFSPH) and 0.19 m/s (IISPH) at the top corners,
+        // where the free surface meets two walls (docs/validation.md, open items). The bottom
+        // layer carries the column within 5% (measured +3.7% / +2.9%).
+        assert!(vmax < 0.1 * (G * 0.6f64).sqrt(), "{name}: a column at rest moves at {vmax:.3} m/s");
+        // the Jacobi iteration converges: 35 iterations a step (measured, both solvers); with
+        // ω = 0.5 it stalls at 92 of the 100 allowed (measured), its interior mode growing
+        // (ω λ_max = 2.1) and held only by the projection κ ≥ 0
+        let iterations = totals.mean_density_iterations();
+        assert!(iterations < 50.0, "{name}: {iterations:.1} iterations a step: the solve does not converge");
+        assert!((p_bottom - exact).abs() < 0.05 * exact, "{name}: bottom pressure {p_bottom:.0} vs {exact:.0} Pa");
     }
 }
