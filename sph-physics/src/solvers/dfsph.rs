@@ -23,7 +23,7 @@ pub const DFSPH_KAPPA_V: &str = "dfsph_kappa_v";
 /// hydrostatic head in the density solve only. (Extrapolating per pair from `κ_a` alone, as in
 /// Band et al. 2018, pushed the free-surface particles beside a side wall into the wall, and
 /// mirroring `κ_w = κ_a` lets the wall layer slide down the wall: both blew a 3D column at
-/// rest up within 0.3 s, measured; this model holds it at rest within 0.1 m/s.)
+/// rest up within 0.3 s, measured; with this model it moved at most 0.1 m/s at 0.3 s.)
 ///
 /// - the **constant-density solve** (eq. 12) after the non-pressure kick: the predicted
 ///   density ratio `ρ*_a/ρ0 = ρ_a/ρ0 + Δt Σ_b V_b (v_a − v_b)·∇W_ab`, then
@@ -48,8 +48,9 @@ pub const DFSPH_KAPPA_V: &str = "dfsph_kappa_v";
 /// not see, measured in a resting column) and relaxes with [`Dfsph::omega`], by default
 /// `min(0.5, 1.5/λ_max)` from the lattice spectrum of the system
 /// ([`sph_kernels::SmoothingKernel::lattice_jacobi_bound`]: Jacobi diverges for
-/// `ω λ_max > 2`, and λ_max is 2.6 in 2D but 4.2 in 3D at `h/dx = 1.3`). The pressure written to `p` is `p_a = κ_a ρ_a²/ρ0`, which
-/// makes `a^p` the symmetric SPH pressure force `−Σ m_b (p_a/ρ_a² + p_b/ρ_b²) ∇W_ab`.
+/// `ω λ_max > 2`, and λ_max is 2.6 in 2D but 4.2 in 3D at `h/dx = 1.3`). The pressure
+/// written to `p` is `p_a = κ_a ρ_a²/ρ0`, which makes `a^p` the symmetric SPH pressure force
+/// `−Σ m_b (p_a/ρ_a² + p_b/ρ_b²) ∇W_ab`; the walls get `p_w = κ_w ρ0`.
 pub struct Dfsph<R> {
     tolerances: SolverTolerances,
     /// Whether the divergence solve runs (true).
@@ -58,8 +59,8 @@ pub struct Dfsph<R> {
     pub min_neighbors: u32,
     /// The Jacobi relaxation factor ω of both solves, `κ ← max(κ + ω r α / Δt², 0)`; `None`
     /// (the default) picks it from the kernel and the spacing on the first step
-    /// (`min(0.5, 1.5/λ_max)`, see [`sph_kernels::SmoothingKernel::lattice_jacobi_bound`]: 0.5 in 2D at
-    /// `h/dx = 1.3`, 0.36 in 3D).
+    /// (`min(0.5, 1.5/λ_max)`, see [`sph_kernels::SmoothingKernel::lattice_jacobi_bound`]:
+    /// 0.5 in 2D at `h/dx = 1.3`, 0.36 in 3D).
     pub omega: Option<f64>,
     handles: Option<[ScalarField; 3]>,
     /// Scratch: the residual of each fluid particle, then its κ increment (the walls'

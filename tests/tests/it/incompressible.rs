@@ -40,6 +40,11 @@ fn column(nx: usize, ny: usize, tank_nx: i64, jitter: f64) -> Particles<DVec2> {
     p
 }
 
+/// Water without viscosity; c0 and the equation of state are unused by the implicit solvers.
+fn water() -> Material {
+    Material { rho0: RHO0, c0: 20.0, gamma: 7.0, background_pressure: 0.0, eos: EosKind::Tait, nu: 0.0 }
+}
+
 fn simulation(
     particles: Particles<DVec2>,
     solver: Solver,
@@ -60,14 +65,7 @@ fn simulation(
             search: NeighborKind::Grid.build::<DVec2>(2.0 * h, Some(domain)).unwrap(),
             pipeline,
             kernel: SmoothingKernel::new(WendlandC2, h),
-            material: Material {
-                rho0: RHO0,
-                c0: 20.0,
-                gamma: 7.0,
-                background_pressure: 0.0,
-                eos: EosKind::Tait,
-                nu: 0.0,
-            },
+            material: water(),
             gravity: DVec2::new(0.0, -G),
             integrator: IntegratorKind::PredictorCorrector,
             time_step: TimeStepControl::Adaptive { cfl, force: 0.25, viscous: 0.125 },
@@ -267,14 +265,7 @@ fn column_3d(solver: Solver3) -> Simulation<DVec3, WendlandC2> {
             search: NeighborKind::Grid.build::<DVec3>(2.0 * h, Some(domain)).unwrap(),
             pipeline,
             kernel: SmoothingKernel::new(WendlandC2, h),
-            material: Material {
-                rho0: RHO0,
-                c0: 20.0,
-                gamma: 7.0,
-                background_pressure: 0.0,
-                eos: EosKind::Tait,
-                nu: 0.0,
-            },
+            material: water(),
             gravity: DVec3::new(0.0, 0.0, -G),
             integrator: IntegratorKind::PredictorCorrector,
             time_step: TimeStepControl::Adaptive { cfl: 0.4, force: 0.25, viscous: 0.125 },
