@@ -14,6 +14,10 @@
 //!   `F = Σ_w Σ_a m_w m_a (p_a/ρ_a² + p_w/ρ_w²) ∇_a W_aw` — the reaction to the pressure force
 //!   the walls exert on the fluid (the viscous part is not included).
 //! - `Totals(name)`: kinetic energy `½ Σ m v²`, mass `Σ m` and momentum `Σ m v` of the fluid.
+//! - `Solver(name)`: the implicit pressure solver's last step (density and divergence
+//!   iterations and the mean errors they reached; the divergence columns are NaN for IISPH)
+//!   and its mean iterations per step so far. Only with `pressure_solver: Dfsph(..)` or
+//!   `Iisph(..)`.
 //!
 //! A sample is taken every `output.probe_interval` of simulated time (no step is shortened
 //! for it). Each file is rewritten atomically at every frame and at the end.
@@ -74,6 +78,11 @@ pub enum ProbeSpec {
         /// File name.
         name: String,
     },
+    /// The implicit pressure solver's iterations and errors.
+    Solver {
+        /// File name.
+        name: String,
+    },
 }
 
 impl ProbeSpec {
@@ -85,7 +94,8 @@ impl ProbeSpec {
             | Self::WaterHeight { name, .. }
             | Self::Front { name }
             | Self::WallForce { name }
-            | Self::Totals { name } => name,
+            | Self::Totals { name }
+            | Self::Solver { name } => name,
         }
     }
 }
@@ -276,6 +286,20 @@ impl Probes {
                     h.extend(axes[..V::DIM].iter().map(|a| format!("momentum_{a}")));
                     (vec![], h.join(","))
                 }
+                ProbeSpec::Solver { .. } => {
+                    if sim.pressure_solver().is_none() {
+                        return Err(SceneError::Invalid {
+                            path: path.into(),
+                            field: format!("probes[{i}]"),
+                            message: "`Solver` reads an implicit pressure solver, and this scene's \
+                                      `pressure_solver` is `Wcsph`; valid with `Dfsph(..)` or `Iisph(..)`"
+                                .into(),
+                        });
+                    }
+                    let h = "t,steps,density_iterations,density_error,divergence_iterations,divergence_error,\
+                             mean_density_iterations,mean_divergence_iterations";
+                    (vec![], h.into())
+                }
             };
             let mut rows = String::new();
             if let (Some(t_resume), Some(d)) = (resume_time, dir)
@@ -358,6 +382,13 @@ impl Probes {
                         }
                     }
                     let _ = writeln!(row, "{t},{ke},{mass},{}", join(&mom));
+                }
+                ProbeSpec::Solver { .. } => {
+                    let s = sim.solver_totals();
+                    let (d, v) = (s.last_density, s.last_divergence);
+                    let (vi, ve) = v.map_or((f64::NAN, f64::NAN), |v| (f64::from(v.iterations), v.error));
+                    let (md, mv) = (s.mean_density_iterations(), s.mean_divergence_iterations());
+                    let _ = writeln!(row, "{t},{},{},{},{vi},{ve},{md},{mv}", s.steps, d.iterations, d.error);
                 }
             }
         }

@@ -6,6 +6,8 @@
 //! - `WallForce`: at rest the walls carry the fluid's weight, `F_y = −M g` (within 3%),
 //!   `F_x ≈ 0` (the side walls push equally both ways);
 //! - `Totals`: the mass is constant to round-off;
+//! - `Solver`: with DFSPH and IISPH, each row's iterations are within the limit and its
+//!   error within the tolerance or at the limit; a WCSPH scene rejects it, naming the probe;
 //! - a `Point` on `temperature` follows a block cooling against 300 K walls: it starts at
 //!   350 K and falls, never below 300 K or above 350 K (a maximum principle).
 
@@ -108,4 +110,52 @@ fn a_point_probe_follows_the_temperature() {
     assert!((series[0] - 350.0).abs() < 1e-9, "starts at 350 K: {}", series[0]);
     assert!(series.iter().all(|&v| (300.0..=350.0).contains(&v)), "outside [300, 350] K: {series:?}");
     assert!(series.last().unwrap() < &(series[0] - 1e-6), "no cooling seen: {series:?}");
+}
+
+/// A 2D column at rest (0.5 × 0.5 m, dx 0.05) with `pressure_solver`, probed by `Solver`.
+fn implicit_column(solver: &str) -> Result<RunResult, String> {
+    let text = format!(
+        r#"Scene(
+    name: "solver-probe",
+    dimension: 2,
+    precision: F64,
+    spacing: 0.05,
+    kernel: WendlandC2,
+    h_over_dx: 1.3,
+    material: (rho0: 1000.0, expected_max_speed: Some(2.2)),
+    gravity: [0.0, -9.81],
+    fluid: [Block(lo: [0.0, 0.0], hi: [0.5, 0.5], hydrostatic: false, mass: Rest)],
+    walls: [Tank(lo: [0.0, 0.0], hi: [0.5, 0.7], layers: 3, open_top: true)],
+    physics: [ArtificialViscosity(alpha: 0.02), BodyForce],
+    pressure_solver: {solver},
+    time_step: Adaptive(cfl: 0.4, force: 0.25, viscous: 0.125),
+    end_time: 0.2,
+    probes: [Solver(name: "solver")],
+    output: (format: None, probe_interval: 0.05),
+)"#
+    );
+    let scene = parse_scene(&text, "solver.ron").map_err(|e| e.to_string())?;
+    run_scene(&scene, "solver.ron", &RunOptions::default()).map_err(|e| e.to_string())
+}
+
+#[test]
+fn a_solver_probe_records_the_iterations() {
+    for (solver, divergence) in [("Dfsph(max_dt: 0.005)", true), ("Iisph(max_dt: 0.005)", false)] {
+        let r = implicit_column(solver).unwrap_or_else(|e| panic!("{e}"));
+        let (header, table) = rows(&r, "solver");
+        assert_eq!(header[..4], ["t", "steps", "density_iterations", "density_error"]);
+        assert_eq!(table.len(), 5, "samples every 0.05 s from 0 to 0.2 s");
+        for (prev, row) in table.iter().zip(&table[1..]) {
+            println!("{solver}: {row:?}");
+            assert!(row[1] > prev[1], "steps increase");
+            // default tolerances: 100 iterations, mean density error 1e-4
+            assert!(row[2] >= 2.0 && row[2] <= 100.0, "density iterations {}", row[2]);
+            assert!(row[3] >= 0.0 && (row[3] <= 1e-4 || row[2] == 100.0), "density error {}", row[3]);
+            assert_eq!(row[4].is_finite(), divergence, "divergence iterations {}", row[4]);
+            assert!(row[6] >= 2.0, "mean density iterations {}", row[6]);
+        }
+    }
+    let Err(text) = implicit_column("Wcsph") else { panic!("a WCSPH scene rejects the Solver probe") };
+    println!("{text}");
+    assert!(text.contains("probes[0]") && text.contains("Dfsph"), "{text}");
 }
