@@ -132,9 +132,15 @@ impl<R: Real> WallExtrapolation<R> {
         self.new.resize(self.active.len(), R::zero());
     }
 
-    /// Writes the extrapolated walls into `kappa[w]` (`w ≥ n`; the walls out of the fluid's
-    /// reach get 0); with `step`, `step[w]` gets each active wall's change (its share of a
-    /// Jacobi increment; no fluid particle sees the others).
+    /// Sets every wall of `kappa` (`w ≥ n`) to 0, once per solve: the walls out of the
+    /// fluid's reach keep it, as no fluid particle sees them and
+    /// [`WallExtrapolation::extrapolate`] writes only the others.
+    pub(crate) fn clear(kappa: &mut [R], n: usize) {
+        kappa[n..].iter_mut().for_each(|k| *k = R::zero());
+    }
+
+    /// Writes the extrapolated walls into `kappa[w]` for the walls the fluid reaches; with
+    /// `step`, `step[w]` gets each one's change (its share of a Jacobi increment).
     pub(crate) fn extrapolate<V: SphVector<Real = R>, K: Kernel>(
         &mut self,
         nh: &Neighborhood<'_, V, K>,
@@ -167,7 +173,6 @@ impl<R: Real> WallExtrapolation<R> {
                 }
             }
             None => {
-                walls.iter_mut().for_each(|k| *k = R::zero());
                 for (&w, new) in active.iter().zip(new.iter()) {
                     walls[w as usize - n] = *new;
                 }

@@ -203,6 +203,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
         // warm start with half the last step's κ^v, the walls' extrapolated (no head: κ^v
         // corrects a rate, it carries no weight)
         kappa_v[..n].par_iter_mut().with_min_len(4096).for_each(|k| *k *= V::Real::of(0.5));
+        WallExtrapolation::clear(kappa_v, n);
         self.walls.extrapolate(&nh, kappa_v, V::Real::zero(), None);
         apply_kappa(&nh, m, kappa_v, dt * inv_rho0, f.v);
         let min_nb = self.min_neighbors;
@@ -253,6 +254,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
         // sizes), the walls' extrapolated with their hydrostatic head
         let one = V::Real::one();
         kappa[..n].par_iter_mut().with_min_len(4096).for_each(|k| *k *= V::Real::of(0.5));
+        WallExtrapolation::clear(kappa, n);
         self.walls.extrapolate(&nh, kappa, one, None);
         apply_kappa(&nh, m, kappa, dt * inv_rho0, f.v);
         let mut iterations = 0;

@@ -122,6 +122,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         // warm start: half the last step's pressure
         let p = &mut f.p[..];
         p[..n].par_iter_mut().with_min_len(4096).for_each(|p| *p = (*p * V::Real::of(0.5)).max(zero));
+        WallExtrapolation::clear(p, n);
         let eta = self.tolerances.max_density_error;
         let mut iterations = 0;
         let mut error;
