@@ -493,8 +493,8 @@ fn check_pressure_solver(s: &Scene, path: &str) -> Result<(), SceneError> {
         |field: &str, message: String| Err(SceneError::Invalid { path: path.into(), field: field.into(), message });
     let (tol, max_dt, name) = match s.pressure_solver {
         PressureSolverSpec::Wcsph => return Ok(()),
-        PressureSolverSpec::Dfsph { tolerances, max_dt } => (tolerances, max_dt, "Dfsph"),
-        PressureSolverSpec::Iisph { tolerances, max_dt } => (tolerances, max_dt, "Iisph"),
+        PressureSolverSpec::Dfsph { tolerances, max_dt, .. } => (tolerances, max_dt, "Dfsph"),
+        PressureSolverSpec::Iisph { tolerances, max_dt, .. } => (tolerances, max_dt, "Iisph"),
     };
     let f = "pressure_solver";
     if !(max_dt.is_finite() && max_dt > 0.0) {
@@ -542,7 +542,8 @@ fn check_pressure_solver(s: &Scene, path: &str) -> Result<(), SceneError> {
     Ok(())
 }
 
-/// Generates the particles of a checked scene: fluid blocks (hydrostatic density if asked),
+/// Generates the particles of a checked scene: fluid blocks (hydrostatic density if asked,
+/// with the weakly-compressible pressure; ρ0 with an implicit solver),
 /// then wall particles, all of mass `ρ0 dx^d`.
 pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
     let dx = scene.spacing;
@@ -558,6 +559,7 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
     let ms = &scene.material;
     let mut thermal: Vec<(f64, f64, f64)> = Vec::new();
     let mut colours: Vec<f64> = Vec::new();
+    let implicit = scene.pressure_solver.is_implicit();
     for f in &scene.fluid {
         if let FluidSpec::Points { file, velocity, temperature, conductivity, heat_capacity, colour } = f {
             let props = (
@@ -604,7 +606,10 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
                 return;
             }
             let depth = (top - x[up_axis]).abs();
-            let mut rho = if *hydrostatic && g_mag > 0.0 { mat.hydrostatic_density(g_mag, depth) } else { mat.rho0 };
+            // an implicit solver's fluid is incompressible: it starts at ρ0 (its `Hybrid` density
+            // carries the start over, docs/theory.md)
+            let compressed = *hydrostatic && g_mag > 0.0 && !implicit;
+            let mut rho = if compressed { mat.hydrostatic_density(g_mag, depth) } else { mat.rho0 };
             let mut v = v_uniform;
             if let Some(FlowProfile::TaylorGreen { u_max }) = flow {
                 let tau = 2.0 * std::f64::consts::PI / (hi[0] - lo[0]);
@@ -613,7 +618,9 @@ pub fn particles_of<V: SphVector>(scene: &Scene) -> Particles<V> {
                 v += vec_of::<V>(&[-u_max * cx * sy, u_max * sx * cy]);
                 // cos 2θ = 2cos²θ − 1
                 let p = -0.25 * mat.rho0 * u_max * u_max * ((2.0 * cx * cx - 1.0) + (2.0 * cy * cy - 1.0));
-                rho = mat.density(p + mat.background_pressure);
+                if !implicit {
+                    rho = mat.density(p + mat.background_pressure);
+                }
             }
             let m = match mass_rule {
                 ParticleMass::Rest => mass,
@@ -872,14 +879,18 @@ pub fn build_simulation<V: SphVector, K: Kernel>(
     let d = scene.dimension;
     let built = match scene.pressure_solver {
         PressureSolverSpec::Wcsph => Simulation::new(setup),
-        PressureSolverSpec::Dfsph { tolerances, max_dt } => {
-            Simulation::with_pressure_solver(setup, Box::new(Dfsph::new(tolerances, d))).map(|mut s| {
+        PressureSolverSpec::Dfsph { tolerances, max_dt, density } => {
+            let mut solver = Dfsph::new(tolerances, d);
+            solver.density = density;
+            Simulation::with_pressure_solver(setup, Box::new(solver)).map(|mut s| {
                 s.set_max_dt(Some(max_dt));
                 s
             })
         }
-        PressureSolverSpec::Iisph { tolerances, max_dt } => {
-            Simulation::with_pressure_solver(setup, Box::new(Iisph::<V>::new(tolerances))).map(|mut s| {
+        PressureSolverSpec::Iisph { tolerances, max_dt, density } => {
+            let mut solver = Iisph::<V>::new(tolerances);
+            solver.density = density;
+            Simulation::with_pressure_solver(setup, Box::new(solver)).map(|mut s| {
                 s.set_max_dt(Some(max_dt));
                 s
             })

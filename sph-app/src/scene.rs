@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 use sph_kernels::KernelKind;
 use sph_neighbors::NeighborKind;
 use sph_physics::plugins::{DensityDiffusion, ViscosityForm};
-use sph_physics::{EosKind, IntegratorKind, SolverTolerances, TimeStepControl};
+use sph_physics::{DensityEstimate, EosKind, IntegratorKind, SolverTolerances, TimeStepControl};
 
 /// Floating-point precision of a run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -195,6 +195,10 @@ pub enum PressureSolverSpec {
         /// The largest time step (s); the flow-speed CFL condition gives none at rest (0.005).
         #[serde(default = "default_max_dt")]
         max_dt: f64,
+        /// Where the density comes from: `Hybrid` (default: the summation density, but a free
+        /// surface keeps the density the last solve predicted) or `Summation`.
+        #[serde(default)]
+        density: DensityEstimate,
     },
     /// Implicit incompressible SPH (Ihmsen et al. 2014).
     Iisph {
@@ -204,6 +208,9 @@ pub enum PressureSolverSpec {
         /// The largest time step (s) (0.005).
         #[serde(default = "default_max_dt")]
         max_dt: f64,
+        /// Where the density comes from (as `Dfsph`'s).
+        #[serde(default)]
+        density: DensityEstimate,
     },
 }
 
@@ -225,11 +232,11 @@ fn default_max_dt() -> f64 {
 impl PressureSolverSpec {
     /// The solver of `choice` with default tolerances and `max_dt`.
     pub fn of(choice: SolverChoice) -> Self {
-        let (tolerances, max_dt) = (SolverTolerances::default(), default_max_dt());
+        let (tolerances, max_dt, density) = (SolverTolerances::default(), default_max_dt(), DensityEstimate::default());
         match choice {
             SolverChoice::Wcsph => PressureSolverSpec::Wcsph,
-            SolverChoice::Dfsph => PressureSolverSpec::Dfsph { tolerances, max_dt },
-            SolverChoice::Iisph => PressureSolverSpec::Iisph { tolerances, max_dt },
+            SolverChoice::Dfsph => PressureSolverSpec::Dfsph { tolerances, max_dt, density },
+            SolverChoice::Iisph => PressureSolverSpec::Iisph { tolerances, max_dt, density },
         }
     }
     /// Whether the pressure comes from an implicit solve.
@@ -362,7 +369,8 @@ pub enum FluidSpec {
         #[serde(default)]
         velocity: Vec<f64>,
         /// Start with the hydrostatic density of a free surface at the block's top (default
-        /// true; needs gravity).
+        /// true; needs gravity). An implicit pressure solver's fluid starts at ρ0 whatever
+        /// this says: it is incompressible.
         #[serde(default = "default_true")]
         hydrostatic: bool,
         /// The particle mass (default `Rest`).

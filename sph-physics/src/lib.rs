@@ -39,5 +39,5 @@ pub use integrator::{IntegratorKind, TimeStepControl};
 pub use material::{EosKind, Material};
 pub use pipeline::Pipeline;
 pub use plugin::{Access, FieldUse, Plugin, Stage};
-pub use pressure_solver::{PressureSolver, SolveReport, SolverTolerances, SolverTotals};
+pub use pressure_solver::{DensityEstimate, PressureSolver, SolveReport, SolverTolerances, SolverTotals};
 pub use simulation::{PhaseTimes, SimError, Simulation, SimulationSetup};

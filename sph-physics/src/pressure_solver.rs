@@ -52,6 +52,31 @@ impl Default for SolverTolerances {
     }
 }
 
+/// Where an implicit solver takes each fluid particle's density `ρ_a` from at the start of a
+/// step (the `ρ_a` of the predicted density `ρ*_a = ρ_a + Δt Dρ_a/Dt`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DensityEstimate {
+    /// `ρ_a = Σ_b m_b W_ab` at the new positions (Monaghan 1992, eq. 2.7), as DFSPH and IISPH
+    /// are published and SPlisHSPlasH runs them. At a free surface the missing neighbours
+    /// read as expansion: the top layers carry no pressure, the fluid below must hold them,
+    /// and no lattice is an equilibrium, so a surface at rest re-packs. Measured on
+    /// `hydrostatic-2d` (DFSPH, dx = 0.05 m, t = 2 s): the top 0.3 m disordered, the pressure
+    /// 7.7% (L2) off ρ0 g (H − z), 0.098 m/s of motion.
+    Summation,
+    /// `ρ_a = max(Σ_b m_b W_ab, ρ̃_a)`, `ρ̃_a` the density the last solve predicted for the
+    /// particle (the continuity equation the solve enforces, carried to the next step:
+    /// `ρ̃^{n+1} = ρ*` with the corrected velocity; at the start, the store's `ρ`, which must
+    /// be the rest state — the scene's blocks give ρ0). Where the summation is deficient (a
+    /// free surface) the carried density keeps a surface layer at rest at ρ0, so it carries
+    /// its share of the weight as in the continuum and the lattice is an equilibrium;
+    /// elsewhere the summation density rules, so the positions cannot drift into
+    /// compression. Same case: the lattice kept, 1.8% (L2), 1.5e-3 m/s. (The carried density
+    /// alone, without the max, let the summation density drift to 0.82% mean compression in
+    /// a 2D collapse and 0.1% in the 3D dam break, 10× the tolerance: measured.)
+    #[default]
+    Hybrid,
+}
+
 /// What one iterative solve did: iterations and the error it reached.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SolveReport {
@@ -68,8 +93,8 @@ pub struct SolveReport {
 /// 1. `v* = v + Δt a` with the non-pressure accelerations `a` of the pipeline;
 /// 2. [`PressureSolver::project`]: correct `v*` so that the density predicted for the end of
 ///    the step is the rest density, writing `p`;
-/// 3. `x ← x + Δt v*`, update the neighbours, [`PressureSolver::prepare`] (density by
-///    summation, the solver's factors, DFSPH's divergence solve), then the pipeline
+/// 3. `x ← x + Δt v*`, update the neighbours, [`PressureSolver::prepare`] (the density,
+///    [`DensityEstimate`]; the solver's factors, DFSPH's divergence solve), then the pipeline
 ///    (viscosity, gravity, surface tension, heat, …) for the next step's `a`.
 ///
 /// Plugins do not know which solver runs: they read `ρ`, `p`, `v` and add into `a` as they do
@@ -87,7 +112,7 @@ pub trait PressureSolver<V: SphVector, K: Kernel>: Send + Sync {
     fn init(&mut self, _particles: &mut Particles<V>) -> Result<(), FieldError> {
         Ok(())
     }
-    /// At new positions, the neighbours updated: the density (by summation) and whatever the
+    /// At new positions, the neighbours updated: the density ([`DensityEstimate`]) and whatever the
     /// solve needs, and, for DFSPH, the divergence solve on `v` (`ctx.dt` the step just
     /// taken; none at `ctx.dt = 0`). Returns the divergence solve's report, if it ran one.
     fn prepare(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) -> Option<SolveReport>;
@@ -96,6 +121,12 @@ pub trait PressureSolver<V: SphVector, K: Kernel>: Send + Sync {
     fn project(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) -> SolveReport;
     /// The tolerances.
     fn tolerances(&self) -> &SolverTolerances;
+    /// The fluid's summation density `Σ_b m_b W_ab` at the last [`PressureSolver::prepare`],
+    /// from which the simulation measures the density error: `ρ` itself unless the solver
+    /// carries ρ over steps ([`DensityEstimate::Hybrid`]).
+    fn summation_density<'a>(&'a self, particles: &'a Particles<V>) -> &'a [V::Real] {
+        &particles.rho()[..particles.n_fluid()]
+    }
 }
 
 /// Running totals of a pressure solver's work and error over a run.

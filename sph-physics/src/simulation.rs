@@ -439,9 +439,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         };
         if let Some(solver) = self.solver.as_mut() {
             let divergence = solver.prepare(&ctx, &mut self.particles);
-            let n = self.particles.n_fluid();
-            let error =
-                crate::solvers::mean_compression(&self.particles.rho()[..n], self.material.rho0, &mut self.partial);
+            let rho = solver.summation_density(&self.particles);
+            let error = crate::solvers::mean_compression(rho, self.material.rho0, &mut self.partial);
             self.solver_pending = (divergence, error);
         }
         for stage in Stage::ALL {

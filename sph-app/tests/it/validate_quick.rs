@@ -39,18 +39,25 @@ fn dam_break_2d_quick() {
     assert!(r.pass, "dam-break-2d quick: error {} (tolerance {}), details {:?}", r.error, r.tolerance, r.details);
 }
 
-/// The quick dam break with the implicit solvers (`sph validate dam-break-2d --quick --solver
-/// dfsph|iisph`) meets the same 15% as the weakly-compressible run; measured 11.0% (DFSPH) and
-/// 10.9% (IISPH) in ~157 steps.
+/// The quick free-surface cases with the implicit solvers (`sph validate hydrostatic-2d
+/// dam-break-2d --quick --solver dfsph|iisph`) meet the weakly-compressible runs' tolerances
+/// (3% L2 and 1% of √(gH) at rest; 15% front). Measured: hydrostatic-2d 1.82% (DFSPH) and
+/// 1.83% (IISPH), max |v| 1.5e-3 / 1.3e-3 m/s; dam-break-2d 13.5% / 13.5%.
 #[test]
-fn dam_break_2d_quick_with_implicit_solvers() {
+fn free_surface_cases_quick_with_implicit_solvers() {
     use sph_app::scene::SolverChoice;
-    let case = cases().into_iter().find(|c| c.name == "dam-break-2d").unwrap();
-    for solver in [SolverChoice::Dfsph, SolverChoice::Iisph] {
-        let r = run_case(&case, &CaseOptions { solver: Some(solver), ..QUICK }).unwrap();
-        println!("{solver:?}: {r:?}");
-        assert_eq!(r.mass_error, 0.0);
-        assert!(r.pass, "{solver:?}: error {} (tolerance {}), details {:?}", r.error, r.tolerance, r.details);
+    for name in ["hydrostatic-2d", "dam-break-2d"] {
+        let case = cases().into_iter().find(|c| c.name == name).unwrap();
+        for solver in [SolverChoice::Dfsph, SolverChoice::Iisph] {
+            let r = run_case(&case, &CaseOptions { solver: Some(solver), ..QUICK }).unwrap();
+            println!("{name} {solver:?}: {r:?}");
+            assert_eq!(r.mass_error, 0.0);
+            assert!(
+                r.pass,
+                "{name} {solver:?}: error {} (tolerance {}), checks {:?}, details {:?}",
+                r.error, r.tolerance, r.checks, r.details
+            );
+        }
     }
 }
 

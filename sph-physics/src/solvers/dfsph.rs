@@ -1,7 +1,7 @@
 //! Divergence-free SPH (Bender & Koschier 2015, 2017).
 
-use super::common::{WallExtrapolation, auto_omega, complementarity, mean_of, summation_density, velocity_divergence};
-use crate::{Access, FieldUse, PressureSolver, SolveReport, SolverTolerances, StepContext};
+use super::common::{WallExtrapolation, auto_omega, complementarity, mean_of, velocity_divergence};
+use crate::{Access, DensityEstimate, FieldUse, PressureSolver, SolveReport, SolverTolerances, StepContext};
 use rayon::prelude::*;
 use sph_core::{FieldError, Neighborhood, Particles, ScalarField, Sources};
 use sph_kernels::prelude::*;
@@ -62,6 +62,9 @@ pub struct Dfsph<R> {
     /// (`min(0.5, 1.5/λ_max)`, see [`sph_kernels::SmoothingKernel::lattice_jacobi_bound`]:
     /// 0.5 in 2D at `h/dx = 1.3`, 0.36 in 3D).
     pub omega: Option<f64>,
+    /// Where `ρ_a` comes from ([`DensityEstimate`]; by default the larger of the summation
+    /// density and the `ρ*` the last constant-density solve predicted).
+    pub density: DensityEstimate,
     handles: Option<[ScalarField; 3]>,
     /// Scratch: the residual of each fluid particle, then its κ increment (the walls'
     /// increments after the fluid's).
@@ -70,8 +73,10 @@ pub struct Dfsph<R> {
     walls: WallExtrapolation<R>,
     /// Scratch: neighbour counts from the last `prepare`.
     neighbors: Vec<u32>,
-    /// Scratch: `(α_a, neighbour count)` from the factor sweep.
-    prep: Vec<(R, u32)>,
+    /// Scratch: `(α_a, neighbour count, Σ_b m_b W_ab)` from the factor sweep.
+    prep: Vec<(R, u32, R)>,
+    /// The summation density of the last `prepare` (with [`DensityEstimate::Hybrid`]).
+    rho_summation: Vec<R>,
     partial: Vec<f64>,
 }
 
@@ -89,11 +94,13 @@ impl<R: Real> Dfsph<R> {
             divergence_solve: true,
             min_neighbors,
             omega: None,
+            density: DensityEstimate::default(),
             handles: None,
             kappa_step: Vec::new(),
             walls: WallExtrapolation::new(),
             neighbors: Vec::new(),
             prep: Vec::new(),
+            rho_summation: Vec::new(),
             partial: Vec::new(),
         }
     }
@@ -147,6 +154,12 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
     fn tolerances(&self) -> &SolverTolerances {
         &self.tolerances
     }
+    fn summation_density<'a>(&'a self, particles: &'a Particles<V>) -> &'a [V::Real] {
+        match self.density {
+            DensityEstimate::Summation => &particles.rho()[..particles.n_fluid()],
+            DensityEstimate::Hybrid => &self.rho_summation,
+        }
+    }
 
     fn prepare(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) -> Option<SolveReport> {
         let [h_alpha, _, h_kappa_v] = self.handles.expect("init ran");
@@ -157,15 +170,16 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
         let nh = ctx.neighborhood(f.x, n);
         let m: &[V::Real] = f.m;
         let omega = *self.omega.get_or_insert_with(|| auto_omega(&ctx.kernel, &m[..n], rho0));
-        summation_density(&nh, m, f.rho);
-        // α_a and the neighbour count, one sweep
-        self.prep.resize(n, (V::Real::zero(), 0));
+        // α_a, the neighbour count and the summation density ρ_a = Σ_b m_b W_ab (Monaghan
+        // 1992 eq. 2.7, the walls with their rest mass), one sweep
+        self.prep.resize(n, (V::Real::zero(), 0, V::Real::zero()));
         nh.reduce_pairs(
             0..n,
             Sources::All,
             &mut self.prep,
-            |_| (V::ZERO, V::ZERO, V::Real::zero(), 0u32),
-            |(gf, gw, s2, count), pair| {
+            |_| (V::ZERO, V::ZERO, V::Real::zero(), 0u32, V::Real::zero()),
+            |(gf, gw, s2, count, rho), pair| {
+                *rho += m[pair.b] * pair.w();
                 let gv = pair.grad_w() * (m[pair.b] * inv_rho0);
                 if pair.b < n {
                     *gf += gv;
@@ -175,21 +189,34 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
                 }
                 *count += u32::from(pair.b != pair.a);
             },
-            |(gf, gw, s2, count)| {
+            |(gf, gw, s2, count, rho)| {
                 // the walls mirror κ_a, so κ_a acts on them twice (see the type's doc)
                 let d = (gf + gw * V::Real::of(2.0)).dot(gf + gw) + s2;
                 let d = d.max(s2);
-                (if d.as_f64() > 1e-30 { V::Real::one() / d } else { V::Real::zero() }, count)
+                (if d.as_f64() > 1e-30 { V::Real::one() / d } else { V::Real::zero() }, count, rho)
             },
         );
         self.neighbors.resize(n, 0);
+        let rho_out = match self.density {
+            DensityEstimate::Summation => &mut f.rho[..n],
+            DensityEstimate::Hybrid => {
+                self.rho_summation.resize(n, V::Real::zero());
+                &mut self.rho_summation[..]
+            }
+        };
         let alpha = f.extra.scalar_mut(h_alpha);
         alpha[..n]
             .par_iter_mut()
             .zip(&mut self.neighbors)
+            .zip(rho_out)
             .zip(&self.prep)
             .with_min_len(4096)
-            .for_each(|((alpha, count), p)| (*alpha, *count) = *p);
+            .for_each(|(((alpha, count), rho), p)| (*alpha, *count, *rho) = *p);
+        if self.density == DensityEstimate::Hybrid {
+            // ρ_a = max(Σ_b m_b W_ab, ρ*_a of the last solve)
+            let sum = &self.rho_summation;
+            f.rho[..n].par_iter_mut().zip(sum).with_min_len(4096).for_each(|(r, s)| *r = r.max(*s));
+        }
         let len = f.x.len();
         self.walls.update(&nh, ctx.gravity);
         if !self.divergence_solve || ctx.dt <= 0.0 {
@@ -247,7 +274,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
         let (n, len) = (f.n_fluid, f.x.len());
         let nh = ctx.neighborhood(f.x, n);
         let m: &[V::Real] = f.m;
-        let rho: &[V::Real] = f.rho;
+        let rho: &mut [V::Real] = f.rho;
         let (kappa, [alpha]) = f.extra.scalar_mut_and_scalars(h_kappa, [h_alpha]);
         self.kappa_step.resize(len, V::Real::zero());
         // warm start with half the last step's κ (∝ pressure, so the same across step
@@ -286,6 +313,13 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V::Real> {
             *p = *k * *r * *r * inv_rho0;
         });
         f.p[n..].par_iter_mut().zip(&kappa[n..]).with_min_len(4096).for_each(|(p, k)| *p = *k * V::Real::of(rho0));
+        if self.density == DensityEstimate::Hybrid {
+            // ρ^{n+1} = ρ* = ρ0 (1 + r), r the residual of the velocity the step moves with
+            let r0 = V::Real::of(rho0);
+            rho[..n].par_iter_mut().zip(&self.kappa_step[..n]).with_min_len(4096).for_each(|(rho, r)| {
+                *rho = r0 * (V::Real::one() + *r);
+            });
+        }
         SolveReport { iterations, error }
     }
 }

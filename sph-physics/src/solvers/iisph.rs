@@ -1,7 +1,7 @@
 //! Implicit incompressible SPH (Ihmsen et al. 2014).
 
 use super::common::{WallExtrapolation, auto_omega, complementarity, mean_of, summation_density};
-use crate::{PressureSolver, SolveReport, SolverTolerances, StepContext};
+use crate::{DensityEstimate, PressureSolver, SolveReport, SolverTolerances, StepContext};
 use rayon::prelude::*;
 use sph_core::{Particles, Sources};
 use sph_kernels::prelude::*;
@@ -30,6 +30,12 @@ pub struct Iisph<V: SphVector> {
     /// The relaxation factor ω; `None` (the default) picks it from the kernel and the spacing
     /// on the first step, as [`super::Dfsph::omega`] (0.5 in 2D at `h/dx = 1.3`, 0.36 in 3D).
     pub omega: Option<f64>,
+    /// Where `ρ_a` comes from ([`DensityEstimate`]; by default the larger of the summation
+    /// density and the density the last solve predicted,
+    /// `ρ* + Δt² Σ_b m_b (a^p_a − a^p_b)·∇W_ab`).
+    pub density: DensityEstimate,
+    /// The summation density of the last `prepare` (with [`DensityEstimate::Hybrid`]).
+    rho_summation: Vec<V::Real>,
     /// Scratch: the source `ρ0 − ρ*_a` and the diagonal `a_aa`.
     source_diag: Vec<(V::Real, V::Real)>,
     /// Scratch: `p_a/ρ_a²`.
@@ -49,6 +55,8 @@ impl<V: SphVector> Iisph<V> {
         Self {
             tolerances,
             omega: None,
+            density: DensityEstimate::default(),
+            rho_summation: Vec::new(),
             source_diag: Vec::new(),
             q: Vec::new(),
             ap: Vec::new(),
@@ -66,11 +74,26 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
     fn tolerances(&self) -> &SolverTolerances {
         &self.tolerances
     }
+    fn summation_density<'a>(&'a self, particles: &'a Particles<V>) -> &'a [V::Real] {
+        match self.density {
+            DensityEstimate::Summation => &particles.rho()[..particles.n_fluid()],
+            DensityEstimate::Hybrid => &self.rho_summation,
+        }
+    }
 
     fn prepare(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) -> Option<SolveReport> {
         let f = particles.fields_mut();
         let nh = ctx.neighborhood(f.x, f.n_fluid);
-        summation_density(&nh, f.m, f.rho);
+        match self.density {
+            DensityEstimate::Summation => summation_density(&nh, f.m, f.rho),
+            DensityEstimate::Hybrid => {
+                self.rho_summation.resize(f.n_fluid, V::Real::zero());
+                summation_density(&nh, f.m, &mut self.rho_summation);
+                // ρ_a = max(Σ_b m_b W_ab, ρ_a of the last solve)
+                let sum = &self.rho_summation;
+                f.rho[..f.n_fluid].par_iter_mut().zip(sum).with_min_len(4096).for_each(|(r, s)| *r = r.max(*s));
+            }
+        }
         None
     }
 
@@ -171,6 +194,13 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         }
         // v = v* + Δt a^p, a^p from the last p
         f.v[..n].par_iter_mut().zip(&self.ap).with_min_len(4096).for_each(|(v, a)| *v += *a * dt);
+        if self.density == DensityEstimate::Hybrid {
+            // ρ^{n+1} = ρ* + (Ap) = ρ0 + e, e the residual of the pressure the step moves with
+            let (sd, apd) = (&self.source_diag, &self.ap_div);
+            f.rho[..n].par_iter_mut().zip(sd).zip(apd).with_min_len(4096).for_each(|((rho, (s, _)), ap)| {
+                *rho = r0 + (*ap - *s);
+            });
+        }
         SolveReport { iterations, error }
     }
 }

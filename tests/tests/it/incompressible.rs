@@ -150,10 +150,14 @@ fn a_column_at_rest_carries_its_weight_within_the_solvers_tolerance() {
             totals.max_density_error,
         );
         // the time-averaged pressure carries the column's weight (3%) and is hydrostatic
-        // within 10% (L2; the WCSPH case meets 2%: the implicit solvers' pressure is noisier
-        // near the walls)
+        // within hydrostatic-2d's tolerance at this spacing (3%, L2), and the column stands
+        // (max |v| ≤ 1% √(gH), as in hydrostatic-2d). Measured with the default Hybrid
+        // density: L2 0.96% / 0.96%, max |v| 1.5e-3 / 1.9e-3 m/s; with Summation the top
+        // layers re-pack: L2 5.0% / 4.6%, 0.044 / 0.038 m/s (docs/theory.md)
         assert!(mean < 0.03, "{name}: the mean pressure is {:.1}% off the column's weight", 100.0 * mean);
-        assert!(l2 < 0.10, "{name}: the time-averaged pressure is {:.1}% (L2) off hydrostatic", 100.0 * l2);
+        assert!(l2 < 0.03, "{name}: the time-averaged pressure is {:.1}% (L2) off hydrostatic", 100.0 * l2);
+        let v_ref = (G * height).sqrt();
+        assert!(vmax <= 0.01 * v_ref, "{name}: max |v| {vmax:.2e} m/s, more than 1% of √(gH) = {v_ref:.3} m/s");
         assert!(
             totals.mean_density_error() <= 2.0 * tol.max_density_error,
             "{name}: the measured density error {:.3e} is far above the solver's tolerance",
