@@ -522,8 +522,8 @@ fn check_pressure_solver(s: &Scene, path: &str) -> Result<(), SceneError> {
             return bad(
                 &format!("fluid[{i}].mass"),
                 format!(
-                    "Lattice masses follow the hydrostatic density, heavier at depth; {name} holds the density at \
-                     ρ0 and needs mass: Rest"
+                    "Lattice masses (ρ dx^d) read as a 0.5% compression to {name}'s summation density; it holds \
+                     the density at ρ0 and needs mass: Rest"
                 ),
             );
         }

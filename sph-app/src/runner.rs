@@ -211,6 +211,8 @@ impl SceneVisitor for Runner<'_> {
             ck.apply_to(path, sim.particles_mut())?;
             let (t, step, dt) = ck.clock();
             sim.restore_clock(t, step, dt);
+            // the neighbours and an implicit solver's factors of the restored store
+            sim.refresh().map_err(|source| SceneError::Setup { path: path.display().to_string(), source })?;
             let r = &ck.header.runner;
             frame = r.frame;
             next_frame = f64::from_bits(r.next_frame_bits);

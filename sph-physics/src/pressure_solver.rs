@@ -72,7 +72,7 @@ pub enum DensityEstimate {
     /// elsewhere the summation density rules, so the positions cannot drift into
     /// compression. Same case: the lattice kept, 1.8% (L2), 1.5e-3 m/s. (The carried density
     /// alone, without the max, let the summation density drift to 0.82% mean compression in
-    /// a 2D collapse and 0.1% in the 3D dam break, 10× the tolerance: measured.)
+    /// a 2D collapse (16× its tolerance) and 0.1% in the 3D dam break (10×): measured.)
     #[default]
     Hybrid,
 }

@@ -283,6 +283,44 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     pub fn particles_mut(&mut self) -> &mut Particles<V> {
         &mut self.particles
     }
+    /// Brings the neighbour search and an implicit pressure solver's per-step state (its
+    /// [`PressureSolver::prepare`] at `Δt = 0`: factors, density, wall weights; no divergence
+    /// solve) up to the store as it is, without the pipeline: call it after changing the
+    /// store between steps from outside, as a checkpoint being applied does. The first
+    /// projection of the next step reads them before any evaluation. The state is unchanged
+    /// (the `Hybrid` density's max is idempotent), so a resumed run stays bit-identical to one
+    /// done in one go. The weakly-compressible step evaluates before it reads them; there this
+    /// only updates the search.
+    pub fn refresh(&mut self) -> Result<(), SimError> {
+        self.refresh_solver()?;
+        if let Some(solver) = self.solver.as_ref() {
+            let rho = solver.summation_density(&self.particles);
+            self.solver_pending.1 = crate::solvers::mean_compression(rho, self.material.rho0, &mut self.partial);
+        }
+        Ok(())
+    }
+
+    fn refresh_solver(&mut self) -> Result<(), SimError> {
+        self.search.update(self.particles.x(), self.particles.ids()).map_err(|source| SimError::Neighbors {
+            step: self.step,
+            time: self.time,
+            source,
+        })?;
+        if let Some(solver) = self.solver.as_mut() {
+            let ctx = StepContext {
+                search: self.search.as_ref(),
+                kernel: self.kernel,
+                material: &self.material,
+                gravity: self.gravity,
+                time: self.time,
+                dt: 0.0,
+                step: self.step,
+            };
+            solver.prepare(&ctx, &mut self.particles);
+        }
+        Ok(())
+    }
+
     /// Sets the clock — time, steps taken, next time step — as when restoring a checkpoint
     /// written after step `step`.
     pub fn restore_clock(&mut self, time: f64, step: u64, dt: f64) {
@@ -699,8 +737,10 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     }
 
     fn advance(&mut self) -> Result<(), SimError> {
-        if self.reorder_every.is_some_and(|k| self.step % k == 0) {
-            self.reorder();
+        if self.reorder_every.is_some_and(|k| self.step % k == 0) && self.reorder() && self.solver.is_some() {
+            // the projection reads the neighbours and the solver's factors before any
+            // evaluation: bring them to the new order
+            self.refresh_solver()?;
         }
         if let Some(last) = self.last_good.as_mut() {
             last.particles.clone_from(&self.particles);

@@ -86,6 +86,44 @@ fn reordering_the_particles_changes_no_result_and_resumes() {
     }
 }
 
+/// The same with an implicit pressure solver, whose projection reads the neighbours and its
+/// factors before any evaluation: after a reorder and after a checkpoint is applied they are
+/// rebuilt for the store as it is (`Simulation::refresh`), so both runs stay bit-identical.
+#[test]
+fn an_implicit_run_reorders_and_resumes_bit_identically() {
+    let implicit = SCENE
+        .replace(
+            "        Continuity(diffusion: MolteniColagrossi(delta: 0.1)),\n        EquationOfState,\n        AdamiWall,\n        PressureForce,\n",
+            "",
+        )
+        .replace("temperature: Some(350.0))", "temperature: Some(350.0), hydrostatic: false)")
+        .replace(
+            "integrator: PredictorCorrector,",
+            "pressure_solver: Dfsph(),\n    time_step: Adaptive(cfl: 0.4, force: 0.02, viscous: 0.125),\n    integrator: PredictorCorrector,",
+        );
+    assert!(implicit.contains("Dfsph") && !implicit.contains("PressureForce"), "{implicit}");
+    let reordering = implicit.replace("integrator:", "reorder_every: Some(7),\n    integrator:");
+    let (plain, one, half) = (dir("implicit-plain"), dir("implicit-reorder"), dir("implicit-half"));
+    let without = run_text(&implicit, RunOptions { out_dir: Some(plain.clone()), ..Default::default() });
+    assert!(without.steps > 14, "at least two reorders: {} steps", without.steps);
+    let with = run_text(&reordering, RunOptions { out_dir: Some(one.clone()), ..Default::default() });
+    assert!(with.phases.iter().any(|(n, s)| n == "reorder" && *s > 0.0), "the run reordered: {:?}", with.phases);
+    assert_same_state(&without, &with, "implicit, reordered vs not");
+    let first =
+        run_text(&reordering, RunOptions { out_dir: Some(half.clone()), end_time: Some(0.04), ..Default::default() });
+    assert!(first.steps > 0 && first.steps < with.steps);
+    let path = half.join("checkpoint.bin");
+    let ck = checkpoint::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let second = run_text(
+        &reordering,
+        RunOptions { out_dir: Some(half.clone()), resume: Some((path, ck)), ..Default::default() },
+    );
+    assert_same_state(&with, &second, "implicit, resumed vs one go");
+    for d in [plain, one, half] {
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
+
 #[test]
 fn a_resumed_run_ends_bit_identical_to_one_done_in_one_go() {
     let (one, half) = (dir("one"), dir("half"));

@@ -73,6 +73,11 @@ fn an_implicit_pressure_solver_holds_only_its_own_fields() {
     assert_eq!(plugins, ["artificial_viscosity", "body_force"]);
     assert_eq!(scalars, ["dfsph_alpha", "dfsph_kappa", "dfsph_kappa_v"]);
     assert!(vectors.is_empty());
+    // the published summation density is a scene option
+    let (plugins, _, _) = inspect("summation.ron", with("Dfsph(density: Summation)", "BodyForce"));
+    assert_eq!(plugins, ["body_force"]);
+    let e = parse_scene(&with("Iisph(density: Continuity)", "BodyForce"), "c.ron").unwrap_err().to_string();
+    assert!(e.contains("c.ron:") && e.contains("Continuity"), "an unknown density is located: {e}");
     let (plugins, scalars, vectors) = inspect("iisph.ron", with("Iisph()", "BodyForce"));
     assert_eq!(plugins, ["body_force"]);
     assert!(scalars.is_empty() && vectors.is_empty(), "{scalars:?} {vectors:?}");
