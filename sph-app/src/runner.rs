@@ -215,7 +215,8 @@ impl SceneVisitor for Runner<'_> {
             ck.apply_to(path, sim.particles_mut())?;
             let (t, step, dt) = ck.clock();
             sim.restore_clock(t, step, dt);
-            // the neighbours and an implicit solver's factors of the restored store
+            // the next step would rebuild the search and an implicit solver's state itself;
+            // the probes and the run's statistics read the search before that
             sim.refresh().map_err(|source| SceneError::Setup { path: path.display().to_string(), source })?;
             let r = &ck.header.runner;
             frame = r.frame;

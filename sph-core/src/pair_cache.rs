@@ -115,7 +115,6 @@ impl<T: Copy + Send + Sync> PairCache<T> {
             self.blocks.resize_with(used, CacheBlock::default);
         }
         self.targets = count;
-        let kernel = nh.kernel();
         self.blocks[..used].par_iter_mut().zip(out.par_chunks_mut(BLOCK)).enumerate().for_each_init(
             || Vec::with_capacity(64),
             |buf, (c, (block, out))| {
@@ -125,13 +124,11 @@ impl<T: Copy + Send + Sync> PairCache<T> {
                 for (i, o) in out.iter_mut().enumerate() {
                     let a = target(c * BLOCK + i);
                     assert!(a < len, "target {a} beyond the {len} particles");
-                    nh.query(a, sources, buf);
                     let mut acc = start(a);
-                    for n in buf.iter() {
-                        let pair = Pair { a, b: n.j as usize, r_ab: n.r_ab, r: n.r, kernel };
-                        let value = body(&mut acc, &pair);
-                        block.pairs.push((n.j, value));
-                    }
+                    nh.visit(a, sources, buf, |pair| {
+                        let value = body(&mut acc, pair);
+                        block.pairs.push((pair.b as u32, value));
+                    });
                     block.offsets.push(block.pairs.len() as u32);
                     *o = finish(acc);
                 }

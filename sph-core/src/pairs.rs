@@ -33,7 +33,7 @@ pub struct Pair<'k, V: SphVector, K: Kernel> {
     pub r_ab: V,
     /// `|r_ab|`.
     pub r: V::Real,
-    pub(crate) kernel: &'k SmoothingKernel<V, K>,
+    kernel: &'k SmoothingKernel<V, K>,
 }
 
 impl<V: SphVector, K: Kernel> Pair<'_, V, K> {
@@ -125,11 +125,28 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
     /// fluid are the indices `0..n_fluid`, the walls the rest, and the search drops the
     /// others before testing distances.
     #[inline(always)]
-    pub(crate) fn query(&self, a: usize, sources: Sources, buf: &mut Vec<Neighbor<V>>) {
+    fn query(&self, a: usize, sources: Sources, buf: &mut Vec<Neighbor<V>>) {
         match sources {
             Sources::All => self.search.neighbors(a, self.x, buf),
             Sources::Fluid => self.search.neighbors_in(a, self.x, 0..self.n_fluid, buf),
             Sources::Boundary => self.search.neighbors_in(a, self.x, self.n_fluid..self.x.len(), buf),
+        }
+    }
+
+    /// The per-target loop that every sweep runs (the drivers below and
+    /// [`crate::PairCache::build`]): the neighbours of `a` that `sources` selects, queried
+    /// into `buf`, and `each(pair)` for each of them in id order.
+    #[inline(always)]
+    pub(crate) fn visit(
+        &self,
+        a: usize,
+        sources: Sources,
+        buf: &mut Vec<Neighbor<V>>,
+        mut each: impl FnMut(&Pair<'_, V, K>),
+    ) {
+        self.query(a, sources, buf);
+        for n in buf.iter() {
+            each(&Pair { a, b: n.j as usize, r_ab: n.r_ab, r: n.r, kernel: &self.kernel });
         }
     }
 
@@ -212,13 +229,8 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         out_t.par_iter_mut().zip(out_u.par_iter_mut()).enumerate().with_min_len(64).for_each_init(
             || Vec::with_capacity(64),
             |buf, (k, (t, u))| {
-                let a = first + k;
-                self.query(a, sources, buf);
                 let (mut acc_t, mut acc_u) = (*t, *u);
-                for n in buf.iter() {
-                    let pair = Pair { a, b: n.j as usize, r_ab: n.r_ab, r: n.r, kernel: &self.kernel };
-                    body(&mut acc_t, &mut acc_u, &pair);
-                }
+                self.visit(first + k, sources, buf, |pair| body(&mut acc_t, &mut acc_u, pair));
                 *t = acc_t;
                 *u = acc_u;
             },
@@ -288,12 +300,8 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
             || Vec::with_capacity(64),
             |buf, (k, o)| {
                 let a = target(k);
-                self.query(a, sources, buf);
                 let mut acc = start(a, o);
-                for n in buf.iter() {
-                    let pair = Pair { a, b: n.j as usize, r_ab: n.r_ab, r: n.r, kernel: &self.kernel };
-                    body(&mut acc, &pair);
-                }
+                self.visit(a, sources, buf, |pair| body(&mut acc, pair));
                 *o = finish(acc);
             },
         );

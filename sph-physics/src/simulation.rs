@@ -132,8 +132,11 @@ pub struct Simulation<V: SphVector, K: Kernel> {
     solver_pending: (Option<SolveReport>, f64),
     /// An upper bound on the time step (s), if any.
     max_dt: Option<f64>,
-    /// Whether the solver's per-step state (neighbours, factors, pair cache) must be rebuilt
-    /// before the next projection: set by [`Simulation::rewind`].
+    /// Whether an implicit solver's per-step state (the neighbour search, its factors and
+    /// pair cache, which the next projection reads before any evaluation) lags the store:
+    /// set by whatever changes the store between steps ([`Simulation::reorder`],
+    /// [`Simulation::rewind`], [`Simulation::particles_mut`]); cleared by the rebuild at the
+    /// start of the next step or by [`Simulation::refresh`].
     solver_stale: bool,
     /// Scratch for deterministic means.
     partial: Vec<f64>,
@@ -303,25 +306,29 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     /// The particles, for changing the state between steps (restoring a checkpoint,
     /// injecting fluid). The rates (`a`, `drho_dt`, …) are those of the last evaluation and
     /// are used as they are by the next step's first kick, so a restored state must bring its
-    /// rates too; the fields' layout (which fields exist) must not change.
+    /// rates too; the fields' layout (which fields exist) must not change. The next step
+    /// rebuilds an implicit solver's per-step state for the store as changed.
     pub fn particles_mut(&mut self) -> &mut Particles<V> {
+        self.mark_solver_stale();
         &mut self.particles
     }
-    /// Brings the neighbour search and an implicit pressure solver's per-step state (its
+    /// Brings the neighbour search, and an implicit pressure solver's per-step state (its
     /// [`PressureSolver::prepare`] at `Δt = 0`: factors, density, wall weights; no divergence
-    /// solve) up to the store as it is, without the pipeline: call it after changing the
-    /// store between steps from outside, as a checkpoint being applied does. The first
-    /// projection of the next step reads them before any evaluation. The state is unchanged
-    /// (the `Hybrid` density's max is idempotent), so a resumed run stays bit-identical to one
-    /// done in one go. The weakly-compressible step evaluates before it reads them; there this
-    /// only updates the search.
+    /// solve), up to the store as it is now, without the pipeline. The next step does this by
+    /// itself after the store was changed between steps (a checkpoint applied through
+    /// [`Simulation::particles_mut`], [`Simulation::reorder`], [`Simulation::rewind`]); call
+    /// it when something reads [`Simulation::search`] before that step (probes, statistics).
+    /// The state is unchanged (the `Hybrid` density's max is idempotent), so a resumed run
+    /// stays bit-identical to one done in one go.
     pub fn refresh(&mut self) -> Result<(), SimError> {
         self.refresh_solver()?;
-        if let Some(solver) = self.solver.as_ref() {
-            let rho = solver.summation_density(&self.particles);
-            self.solver_pending.1 = crate::solvers::mean_compression(rho, self.material.rho0, &mut self.partial);
-        }
+        self.solver_stale = false;
         Ok(())
+    }
+
+    /// Marks an implicit solver's per-step state as lagging the store (see `solver_stale`).
+    fn mark_solver_stale(&mut self) {
+        self.solver_stale |= self.solver.is_some();
     }
 
     /// Updates the neighbour search to the current positions.
@@ -402,6 +409,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let changed = perm.par_iter().enumerate().with_min_len(4096).any(|(k, &old)| k != old);
         if changed {
             self.particles.permute(&perm).expect("a Morton permutation keeps the fluid and wall ranges");
+            self.mark_solver_stale();
         }
         self.times.reorder += t0.elapsed();
         self.times.reorders += 1;
@@ -446,7 +454,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         std::mem::swap(&mut self.particles, &mut last.particles);
         (self.time, self.step, self.dt) = last.clock;
         self.excluded.truncate(last.excluded);
-        self.solver_stale = self.solver.is_some();
+        self.mark_solver_stale();
         true
     }
     /// The particles excluded so far (leaving the domain, too fast), in the order excluded.
@@ -747,12 +755,13 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     }
 
     fn advance(&mut self) -> Result<(), SimError> {
-        let reordered = self.reorder_every.is_some_and(|k| self.step % k == 0) && self.reorder();
-        if (reordered && self.solver.is_some()) || self.solver_stale {
+        if self.reorder_every.is_some_and(|k| self.step % k == 0) {
+            self.reorder();
+        }
+        if self.solver_stale {
             // the projection reads the neighbours, the solver's factors and its pair cache
-            // before any evaluation: bring them to the new order (or the rewound state)
-            self.refresh_solver()?;
-            self.solver_stale = false;
+            // before any evaluation: bring them to the store as it is now
+            self.refresh()?;
         }
         if let Some(last) = self.last_good.as_mut() {
             last.particles.clone_from(&self.particles);

@@ -104,7 +104,8 @@ fn reordering_the_particles_changes_no_result_and_resumes() {
 
 /// The same with an implicit pressure solver, whose projection reads the neighbours and its
 /// factors before any evaluation: after a reorder and after a checkpoint is applied they are
-/// rebuilt for the store as it is (`Simulation::refresh`), so both runs stay bit-identical.
+/// rebuilt for the store as it is before the next step projects, so both runs stay
+/// bit-identical.
 #[test]
 fn an_implicit_run_reorders_and_resumes_bit_identically() {
     let implicit = SCENE

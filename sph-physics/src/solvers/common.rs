@@ -75,18 +75,6 @@ impl<R: Real> HybridDensity<R> {
     }
 }
 
-/// `ρ_a = Σ_b m_b W_ab` over fluid and wall neighbours (Monaghan 1992 eq. 2.7), the wall
-/// particles standing in with their rest mass `m_b = ρ0 V_b` (Akinci et al. 2012, with the
-/// lattice volume of the filled wall layers as `V_b`).
-pub(crate) fn summation_density<V: SphVector, K: Kernel>(
-    nh: &Neighborhood<'_, V, K>,
-    m: &[V::Real],
-    rho: &mut [V::Real],
-) {
-    let n = nh.n_fluid();
-    nh.for_each_pair(0..n, Sources::All, &mut rho[..n], |_| V::Real::zero(), |r, pair| *r += m[pair.b] * pair.w());
-}
-
 /// `(Dρ/Dt)_a / ρ0 = Σ_b V_b (v_a − v_b)·∇W_ab` with rest volumes `V_b = m_b/ρ0`, over fluid
 /// and wall neighbours (walls with their prescribed velocity), from the step's cached
 /// `V_b ∇W_ab`: the continuity equation in the rest-volume form of Bender & Koschier 2017

@@ -1,6 +1,6 @@
 //! Implicit incompressible SPH (Ihmsen et al. 2014).
 
-use super::common::{HybridDensity, WallExtrapolation, auto_omega, complementarity, mean_of, summation_density};
+use super::common::{HybridDensity, WallExtrapolation, auto_omega, complementarity, mean_of};
 use crate::{DensityEstimate, PressureSolver, SolveReport, SolverTolerances, StepContext};
 use rayon::prelude::*;
 use sph_core::{PairCache, Particles, Sources};
@@ -36,9 +36,14 @@ pub struct Iisph<V: SphVector> {
     pub density: DensityEstimate,
     /// The summation density of the last `prepare` (with [`DensityEstimate::Hybrid`]).
     rho_summation: HybridDensity<V::Real>,
-    /// The step's fluid pairs with `m_b ∇W_ab`, built in the source sweep and read by every
-    /// iteration.
+    /// The step's pairs with `m_b ∇W_ab`, built in the summation-density sweep of `prepare`
+    /// and read by the source sweep and every iteration.
     pairs: PairCache<V>,
+    /// Per fluid particle, from the same sweep: `g_f`, `g_w` (the sums of `m_b ∇W_ab` over
+    /// fluid and wall neighbours) and `Σ_{b fluid} m_b |∇W_ab|²`, for the diagonal.
+    geometry: Vec<(V, V, V::Real)>,
+    /// Scratch: the summation density with the geometry, as the sweep returns them.
+    prep: Vec<(V::Real, (V, V, V::Real))>,
     /// Scratch: the source `ρ0 − ρ*_a` and the diagonal `a_aa`.
     source_diag: Vec<(V::Real, V::Real)>,
     /// Scratch: `p_a/ρ_a²`.
@@ -61,6 +66,8 @@ impl<V: SphVector> Iisph<V> {
             density: DensityEstimate::default(),
             rho_summation: HybridDensity::new(),
             pairs: PairCache::new(),
+            geometry: Vec::new(),
+            prep: Vec::new(),
             source_diag: Vec::new(),
             q: Vec::new(),
             ap: Vec::new(),
@@ -86,8 +93,44 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         let f = particles.fields_mut();
         let nh = ctx.neighborhood(f.x, f.n_fluid);
         let n = f.n_fluid;
-        summation_density(&nh, f.m, self.rho_summation.target(self.density, &mut f.rho[..n]));
+        let m: &[V::Real] = f.m;
+        let zero = V::Real::zero();
+        // ρ_a = Σ_b m_b W_ab (Monaghan 1992 eq. 2.7, the walls with their rest mass) and the
+        // diagonal's geometry, one sweep; m_b ∇W_ab is kept for the step (the positions stay
+        // put until the projection has moved the particles)
+        self.prep.resize(n, (zero, (V::ZERO, V::ZERO, zero)));
+        self.pairs.build(
+            &nh,
+            n,
+            |a| a,
+            Sources::All,
+            &mut self.prep,
+            |_| (zero, V::ZERO, V::ZERO, zero),
+            |(rho, gf, gw, s2), pair| {
+                let mb = m[pair.b];
+                *rho += mb * pair.w();
+                let grad = pair.grad_w();
+                if pair.b < n {
+                    *gf += grad * mb;
+                    *s2 += mb * grad.length_squared();
+                } else {
+                    *gw += grad * mb;
+                }
+                grad * mb
+            },
+            |(rho, gf, gw, s2)| (rho, (gf, gw, s2)),
+        );
+        self.geometry.resize(n, (V::ZERO, V::ZERO, zero));
+        let rho_out = self.rho_summation.target(self.density, &mut f.rho[..n]);
+        rho_out
+            .par_iter_mut()
+            .zip(&mut self.geometry)
+            .zip(&self.prep)
+            .with_min_len(4096)
+            .for_each(|((rho, geometry), p)| (*rho, *geometry) = *p);
         self.rho_summation.combine(self.density, &mut f.rho[..n]);
+        // the walls' weights, their heads in pressure units (ρ0 g·r)
+        self.walls.update(&nh, &self.pairs, ctx.gravity * V::Real::of(ctx.material.rho0));
         None
     }
 
@@ -101,7 +144,6 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         let omega = V::Real::of(omega);
         let f = particles.fields_mut();
         let n = f.n_fluid;
-        let nh = ctx.neighborhood(f.x, n);
         let (m, rho): (&[V::Real], &[V::Real]) = (f.m, f.rho);
         let v: &[V] = f.v;
         self.source_diag.resize(n, (zero, zero));
@@ -109,37 +151,22 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         self.ap.resize(n, V::ZERO);
         self.ap_div.resize(n, zero);
         let r0 = V::Real::of(rho0);
-        // m_b ∇W_ab is kept for the iterations (the positions stay put)
-        self.pairs.build(
-            &nh,
-            n,
-            |a| a,
-            Sources::All,
+        // the source ρ0 − ρ*_a, ρ*_a = ρ_a + Δt Σ_b (v*_a − v*_b)·m_b ∇W_ab, and the diagonal
+        let geometry = &self.geometry;
+        self.pairs.sweep(
             &mut self.source_diag,
-            |a| (a, zero, V::ZERO, V::ZERO, zero),
-            |(_, d, gf, gw, s2), pair| {
-                let grad = pair.grad_w();
-                let mb = m[pair.b];
-                *d += mb * (v[pair.a] - v[pair.b]).dot(grad);
-                if pair.b < n {
-                    *gf += grad * mb;
-                    *s2 += mb * grad.length_squared();
-                } else {
-                    *gw += grad * mb;
-                }
-                grad * mb
-            },
-            |(a, d, gf, gw, s2)| {
+            |a, _| (a, zero),
+            |(a, d), b, gm| *d += (v[*a] - v[b]).dot(*gm),
+            |(a, d)| {
                 let source = r0 - (rho[a] + dt * d);
                 // the walls mirror p_a, so p_a acts on them twice
+                let (gf, gw, s2) = geometry[a];
                 let s2 = m[a] * s2;
                 let sum = ((gf + gw * V::Real::of(2.0)).dot(gf + gw) + s2).max(s2);
                 let diag = -(dt2 / (rho[a] * rho[a])) * sum;
                 (source, diag)
             },
         );
-        // the walls' weights, their heads in pressure units (ρ0 g·r)
-        self.walls.update(&nh, &self.pairs, ctx.gravity * r0);
         // warm start: half the last step's pressure
         let p = &mut f.p[..];
         p[..n].par_iter_mut().with_min_len(4096).for_each(|p| *p = (*p * V::Real::of(0.5)).max(zero));
