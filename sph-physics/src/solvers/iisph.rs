@@ -6,6 +6,9 @@ use rayon::prelude::*;
 use sph_core::{PairCache, Particles, Sources};
 use sph_kernels::prelude::*;
 
+/// Per fluid particle: `(g_f, g_w, Σ_{b fluid} m_b |∇W_ab|²)`.
+type Geometry<V> = (V, V, <V as SphVector>::Real);
+
 /// Implicit incompressible SPH (Ihmsen, Cornelis, Solenthaler, Horvath & Teschner,
 /// "Implicit Incompressible SPH", IEEE TVCG 20(3), 2014), in the form of the SPH tutorial of
 /// Koschier, Bender, Solenthaler & Teschner (Eurographics 2019, §4.2): the pressure Poisson
@@ -41,9 +44,9 @@ pub struct Iisph<V: SphVector> {
     pairs: PairCache<V>,
     /// Per fluid particle, from the same sweep: `g_f`, `g_w` (the sums of `m_b ∇W_ab` over
     /// fluid and wall neighbours) and `Σ_{b fluid} m_b |∇W_ab|²`, for the diagonal.
-    geometry: Vec<(V, V, V::Real)>,
+    geometry: Vec<Geometry<V>>,
     /// Scratch: the summation density with the geometry, as the sweep returns them.
-    prep: Vec<(V::Real, (V, V, V::Real))>,
+    prep: Vec<(V::Real, Geometry<V>)>,
     /// Scratch: the source `ρ0 − ρ*_a` and the diagonal `a_aa`.
     source_diag: Vec<(V::Real, V::Real)>,
     /// Scratch: `p_a/ρ_a²`.
