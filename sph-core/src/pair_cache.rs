@@ -136,6 +136,36 @@ impl<T: Copy + Send + Sync> PairCache<T> {
         );
     }
 
+    /// Fills the table from pair lists the caller already has (a transpose of another
+    /// table, say) instead of a neighbour query: for each target `k = 0..count`, in
+    /// parallel, `out[k] = pairs_of(k, table)`, where `pairs_of` pushes the pairs `(b, value)`
+    /// of target `k` (and only those) onto `table`, in id order. [`PairCache::sweep`] then
+    /// streams them as after [`PairCache::build`].
+    ///
+    /// # Panics
+    /// If `out.len() != count`.
+    pub fn fill<O, P>(&mut self, count: usize, out: &mut [O], pairs_of: P)
+    where
+        O: Send,
+        P: Fn(usize, &mut Vec<(u32, T)>) -> O + Sync,
+    {
+        assert_eq!(out.len(), count, "one output per target");
+        let used = count.div_ceil(BLOCK);
+        if self.blocks.len() < used {
+            self.blocks.resize_with(used, CacheBlock::default);
+        }
+        self.targets = count;
+        self.blocks[..used].par_iter_mut().zip(out.par_chunks_mut(BLOCK)).enumerate().for_each(|(c, (block, out))| {
+            block.offsets.clear();
+            block.pairs.clear();
+            block.offsets.push(0);
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = pairs_of(c * BLOCK + i, &mut block.pairs);
+                block.offsets.push(block.pairs.len() as u32);
+            }
+        });
+    }
+
     /// For each cached target `k`, in parallel: `acc = start(k, &out[k])`, then
     /// `body(&mut acc, b, &value)` for each of its pairs in id order, then
     /// `out[k] = finish(acc)`. No neighbour query, no kernel evaluation. `k` is the target's
@@ -181,6 +211,16 @@ impl<T: Copy + Send + Sync> PairCache<T> {
     /// Every cached neighbour `b`, target by target, in the stored (id) order.
     pub fn neighbor_indices(&self) -> impl Iterator<Item = usize> + '_ {
         self.used().iter().flat_map(|b| b.pairs.iter().map(|(j, _)| *j as usize))
+    }
+
+    /// Every cached pair as `(k, b)`, `k` the target's position in the build's list, target
+    /// by target in the stored (id) order.
+    pub fn target_pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.used().iter().enumerate().flat_map(|(c, block)| {
+            block.offsets.windows(2).enumerate().flat_map(move |(i, w)| {
+                block.pairs[w[0] as usize..w[1] as usize].iter().map(move |(j, _)| (c * BLOCK + i, *j as usize))
+            })
+        })
     }
 
     /// The number of targets of the last build.

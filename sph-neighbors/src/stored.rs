@@ -4,9 +4,10 @@ use crate::search::{in_subset, within};
 use crate::{CellGrid, Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Particles per CSR block.
-const BLOCK: usize = 2048;
+/// Particles per CSR block (the unit in which lists are built on demand).
+const BLOCK: usize = 512;
 
 /// The lists of `BLOCK` consecutive particles: particle `k` of the block has the neighbours
 /// `list[offsets[k]..offsets[k + 1]]`.
@@ -22,6 +23,14 @@ struct CsrBlock {
 /// CSR form (`u32` offsets and one flat `u32` index array) per block of 2048 consecutive
 /// particles. Blocks let the build run in parallel straight into the storage, with no
 /// concatenation, and keep their capacity between rebuilds (no allocation in steady state).
+///
+/// Lists are kept only where they are used: the first build makes every block's lists, and
+/// each later rebuild only those of the blocks queried since the build before (a query marks
+/// its block). A particle of a block without lists is answered from the build's cell grid,
+/// with the same result (the candidates within the enlarged radius at the build, tested at
+/// the current positions and sorted by id), and its block gets lists at the next rebuild.
+/// So wall particles that no loop visits as targets (an implicit solver's walls, reached
+/// through the fluid's lists only) cost neither rebuild time nor memory.
 ///
 /// [`NeighborSearch::update`] rebuilds it when `rebuild_every` updates have passed since the
 /// last build, or earlier, as soon as any particle has moved more than `skin·r/2` from where
@@ -49,6 +58,10 @@ pub struct StoredList<V: SphVector> {
     rebuild_every: usize,
     grid: CellGrid<V>,
     blocks: Vec<CsrBlock>,
+    /// Whether block `c` holds lists for the current build.
+    listed: Vec<bool>,
+    /// Whether block `c` was queried since the last build.
+    queried: Vec<AtomicBool>,
     x_built: Vec<V>,
     updates_since_build: usize,
     built: bool,
@@ -77,6 +90,8 @@ impl<V: SphVector> StoredList<V> {
             rebuild_every,
             grid: CellGrid::new(outer, domain)?,
             blocks: Vec::new(),
+            listed: Vec::new(),
+            queried: Vec::new(),
             x_built: Vec::new(),
             updates_since_build: 0,
             built: false,
@@ -89,19 +104,41 @@ impl<V: SphVector> StoredList<V> {
         self.rebuilds
     }
 
-    /// Stored pairs (the total length of the CSR index arrays).
+    /// Stored pairs (the total length of the CSR index arrays of the blocks with lists).
     pub fn stored_pairs(&self) -> usize {
-        self.blocks.iter().map(|b| b.list.len()).sum()
+        self.blocks.iter().zip(&self.listed).filter(|(_, l)| **l).map(|(b, _)| b.list.len()).sum()
     }
 
-    /// The stored candidates of `a` that pass `keep` and are within the radius now, in the
-    /// stored (id) order.
+    /// The particles with stored lists in the current build (whole blocks of 512).
+    pub fn listed_particles(&self) -> usize {
+        let len = self.x_built.len();
+        self.listed.iter().enumerate().filter(|(_, l)| **l).map(|(c, _)| BLOCK.min(len - c * BLOCK)).sum()
+    }
+
+    /// The candidates of `a` that pass `keep` and are within the radius now, in id order:
+    /// from its stored list, or from the cell grid where its block has none.
     #[inline(always)]
     fn copy_list(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>, keep: impl Fn(u32) -> bool) {
         out.clear();
         let r2 = self.radius * self.radius;
         let p = x[a];
-        let block = &self.blocks[a / BLOCK];
+        let c = a / BLOCK;
+        let queried = &self.queried[c];
+        if !queried.load(Ordering::Relaxed) {
+            queried.store(true, Ordering::Relaxed);
+        }
+        if !self.listed[c] {
+            // the grid holds every particle within (1+skin)·r of p at the build (see
+            // `neighbors_of_point`)
+            self.grid.for_each_candidate(p, |j, _| {
+                if keep(j) {
+                    out.extend(within(j, self.grid.min_image(p - x[j as usize]), r2));
+                }
+            });
+            self.grid.keys().sort(out);
+            return;
+        }
+        let block = &self.blocks[c];
         let k = a % BLOCK;
         for &j in block.list[block.offsets[k] as usize..block.offsets[k + 1] as usize].iter().filter(|j| keep(**j)) {
             out.extend(within(j, self.grid.min_image(p - x[j as usize]), r2));
@@ -130,13 +167,24 @@ impl<V: SphVector> StoredList<V> {
         let outer2 = self.grid.radius() * self.grid.radius();
         let grid = &self.grid;
         let keys = grid.keys();
-        self.blocks.resize_with(x.len().div_ceil(BLOCK), CsrBlock::default);
+        let blocks = x.len().div_ceil(BLOCK);
+        self.blocks.resize_with(blocks, CsrBlock::default);
+        self.listed.resize(blocks, false);
+        self.queried.resize_with(blocks, || AtomicBool::new(false));
+        let every = !self.built;
         // only the indices are stored: test r² (no square root) and sort bare u32 indices
-        self.blocks.par_iter_mut().enumerate().for_each_init(
+        self.blocks.par_iter_mut().zip(&mut self.listed).zip(&mut self.queried).enumerate().for_each_init(
             || Vec::with_capacity(128),
-            |buf: &mut Vec<u32>, (c, block)| {
+            |buf: &mut Vec<u32>, (c, ((block, listed), queried))| {
+                *listed = every || std::mem::replace(queried.get_mut(), false);
                 block.offsets.clear();
                 block.list.clear();
+                if !*listed {
+                    // unused since the last build: give the memory back
+                    block.offsets.shrink_to_fit();
+                    block.list.shrink_to_fit();
+                    return;
+                }
                 block.offsets.push(0);
                 for p in &x[c * BLOCK..((c + 1) * BLOCK).min(x.len())] {
                     buf.clear();
@@ -195,6 +243,8 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
         self.grid.memory_bytes()
             + self.blocks.iter().map(|b| (b.offsets.capacity() + b.list.capacity()) * 4).sum::<usize>()
             + self.blocks.capacity() * std::mem::size_of::<CsrBlock>()
+            + self.listed.capacity()
+            + self.queried.capacity()
             + self.x_built.capacity() * std::mem::size_of::<V>()
     }
     fn domain(&self) -> Option<Domain<V>> {

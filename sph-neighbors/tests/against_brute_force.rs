@@ -183,6 +183,65 @@ fn stored_list_reuses_when_nothing_moves_and_rebuilds_every_k() {
     assert!(list.update(&x2, &ids2).unwrap().rebuilt);
 }
 
+/// Lists are rebuilt only for the blocks (512 particles) queried since the last build; the
+/// others are answered from the cell grid, and every answer equals the brute-force list at
+/// the current positions, listed or not, while the particles move.
+#[test]
+fn stored_list_keeps_lists_only_where_queried_and_answers_the_rest_alike() {
+    let n = 2000; // 4 blocks: 3 of 512 and one of 464
+    let x0: Vec<DVec3> =
+        (0..n).map(|i| DVec3::new((i % 16) as f64, ((i / 16) % 16) as f64, (i / 256) as f64) * 0.1).collect();
+    let ids: Vec<u64> = (0..n as u64).map(|i| i * 7 % n as u64).collect(); // ids not in index order
+    let mut list = StoredList::new(0.25, 0.3, 3, None).unwrap();
+    let mut brute = BruteForce::new(0.25, None).unwrap();
+    let (mut want, mut got) = (Vec::new(), Vec::new());
+    let mut x = x0.clone();
+    let moved = |x: &mut Vec<DVec3>, step: usize| {
+        for (a, p) in x.iter_mut().enumerate() {
+            *p = x0[a] + DVec3::splat(((a * 31 + step * 17) % 13) as f64 * 1e-3);
+        }
+    };
+    // the first build lists every block
+    assert!(list.update(&x, &ids).unwrap().rebuilt);
+    assert_eq!(list.listed_particles(), n);
+    let all_pairs = list.stored_pairs();
+    // only the first block is queried until the next rebuild (every 3 updates)
+    for step in 1..3 {
+        moved(&mut x, step);
+        assert!(!list.update(&x, &ids).unwrap().rebuilt);
+        brute.update(&x, &ids).unwrap();
+        for a in 0..512 {
+            list.neighbors(a, &x, &mut got);
+            brute.neighbors(a, &x, &mut want);
+            assert_eq!(got, want, "step {step} particle {a}");
+        }
+    }
+    moved(&mut x, 3);
+    assert!(list.update(&x, &ids).unwrap().rebuilt);
+    assert_eq!(list.listed_particles(), 512);
+    assert!(list.stored_pairs() < all_pairs / 3, "{} of {all_pairs}", list.stored_pairs());
+    // the unlisted blocks answer from the grid, subsets included
+    brute.update(&x, &ids).unwrap();
+    for a in 0..n {
+        list.neighbors(a, &x, &mut got);
+        brute.neighbors(a, &x, &mut want);
+        assert_eq!(got, want, "particle {a}");
+        list.neighbors_in(a, &x, 1000..n, &mut got);
+        want.retain(|nb| nb.j >= 1000);
+        assert_eq!(got, want, "particle {a}, subset");
+    }
+    // and, queried now, all have lists again after the next rebuild
+    for step in 4..7 {
+        moved(&mut x, step);
+        list.update(&x, &ids).unwrap();
+    }
+    assert_eq!(list.rebuilds(), 3);
+    assert_eq!(list.listed_particles(), n);
+    let mut fresh = StoredList::new(0.25, 0.3, 3, None).unwrap();
+    fresh.update(&x, &ids).unwrap();
+    assert_eq!(list.stored_pairs(), fresh.stored_pairs());
+}
+
 #[test]
 fn bad_positions_give_clear_errors() {
     for kind in KINDS.into_iter().chain([NeighborKind::BruteForce]) {

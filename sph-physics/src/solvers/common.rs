@@ -4,7 +4,7 @@
 
 use crate::DensityEstimate;
 use rayon::prelude::*;
-use sph_core::{Neighborhood, PairCache, Sources};
+use sph_core::{Neighborhood, PairCache};
 use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
 
@@ -107,10 +107,15 @@ pub(crate) fn complementarity<R: Real>(r: R, kappa: R) -> f64 {
 pub(crate) struct WallExtrapolation<R> {
     /// The number of fluid particles (the walls are the indices after them).
     n_fluid: usize,
-    /// Scratch: whether each wall particle is some fluid particle's neighbour.
-    seen: Vec<bool>,
+    /// Scratch, per wall particle: its number of fluid neighbours, then where its next one
+    /// goes in `fluid`.
+    cursor: Vec<u32>,
     /// The wall particles with fluid neighbours, ascending.
     active: Vec<u32>,
+    /// Scratch: the active walls' fluid neighbours (the fluid table transposed), wall by
+    /// wall from `offsets`, in fluid index order.
+    fluid: Vec<u32>,
+    offsets: Vec<u32>,
     /// `(1/Σ_f W_wf, h_w)` of the active walls.
     weights: Vec<(R, R)>,
     /// The active walls' fluid neighbours with `W_wf`, at the step's positions.
@@ -123,8 +128,10 @@ impl<R: Real> WallExtrapolation<R> {
     pub(crate) fn new() -> Self {
         Self {
             n_fluid: 0,
-            seen: Vec::new(),
+            cursor: Vec::new(),
             active: Vec::new(),
+            fluid: Vec::new(),
+            offsets: Vec::new(),
             weights: Vec::new(),
             pairs: PairCache::new(),
             sums: Vec::new(),
@@ -133,48 +140,72 @@ impl<R: Real> WallExtrapolation<R> {
 
     /// The weights at the current positions, `g` in the units of the extrapolated value per
     /// metre (`g` for DFSPH's κ, `ρ0 g` for a pressure), for the walls among the neighbours
-    /// in `fluid_pairs` (the step's table of the fluid's pairs); keeps each one's `W_wf` for
-    /// the step's extrapolations.
+    /// in `fluid_pairs` (the step's table of the fluid's pairs, all sources); keeps each
+    /// one's `W_wf` for the step's extrapolations. The walls' fluid neighbours are the fluid
+    /// table transposed (the neighbourhood is symmetric: `|r_fw| < κh` both ways), sorted by
+    /// the ids `id`, so no wall is queried: the same pairs, in the same order, as a query of
+    /// the walls' fluid neighbours would give.
     pub(crate) fn update<V: SphVector<Real = R>, K: Kernel, T: Copy + Send + Sync>(
         &mut self,
         nh: &Neighborhood<'_, V, K>,
         fluid_pairs: &PairCache<T>,
+        id: &[u64],
         g: V,
     ) {
         let (n, len) = (nh.n_fluid(), nh.x().len());
         debug_assert_eq!(fluid_pairs.targets(), n, "the fluid's table (all sources) finds the walls in reach");
         self.n_fluid = n;
-        self.seen.clear();
-        self.seen.resize(len - n, false);
+        let cursor = &mut self.cursor;
+        cursor.clear();
+        cursor.resize(len - n, 0);
         for b in fluid_pairs.neighbor_indices().filter(|&b| b >= n) {
-            self.seen[b - n] = true;
+            cursor[b - n] += 1;
         }
         self.active.clear();
-        self.active.extend(self.seen.iter().enumerate().filter(|(_, s)| **s).map(|(k, _)| (n + k) as u32));
-        let active = &self.active;
+        self.offsets.clear();
+        self.offsets.push(0);
+        let mut total = 0u32;
+        for (k, c) in cursor.iter_mut().enumerate() {
+            if *c > 0 {
+                self.active.push((n + k) as u32);
+                let count = *c;
+                *c = total;
+                total += count;
+                self.offsets.push(total);
+            }
+        }
+        self.fluid.resize(total as usize, 0);
+        for (a, b) in fluid_pairs.target_pairs().filter(|&(_, b)| b >= n) {
+            let slot = &mut cursor[b - n];
+            self.fluid[*slot as usize] = a as u32;
+            *slot += 1;
+        }
+        let (active, offsets, fluid) = (&self.active, &self.offsets, &self.fluid);
+        let (x, kernel, domain) = (nh.x(), nh.kernel(), nh.search().domain());
+        let r_wf = |w: usize, f: usize| {
+            let d = x[w] - x[f];
+            domain.as_ref().map_or(d, |dom| dom.min_image(d))
+        };
         self.weights.resize(active.len(), (R::zero(), R::zero()));
-        self.pairs.build(
-            nh,
-            active.len(),
-            |k| active[k] as usize,
-            Sources::Fluid,
-            &mut self.weights,
-            |_| (R::zero(), V::ZERO),
-            |(sw, srw), pair| {
-                let w = pair.w();
-                *sw += w;
-                *srw += pair.r_ab * w;
-                w
-            },
-            |(sw, srw)| {
-                if sw > R::zero() {
-                    let inv = R::one() / sw;
-                    (inv, g.dot(srw) * inv)
-                } else {
-                    (R::zero(), R::zero())
-                }
-            },
-        );
+        self.pairs.fill(active.len(), &mut self.weights, |k, table| {
+            let w = active[k] as usize;
+            let start = table.len();
+            table.extend(fluid[offsets[k] as usize..offsets[k + 1] as usize].iter().map(|&f| (f, R::zero())));
+            table[start..].sort_unstable_by_key(|&(f, _)| id[f as usize]);
+            let (mut sw, mut srw) = (R::zero(), V::ZERO);
+            for (f, w_wf) in &mut table[start..] {
+                let d = r_wf(w, *f as usize);
+                *w_wf = kernel.w(d.length_squared().sqrt());
+                sw += *w_wf;
+                srw += d * *w_wf;
+            }
+            if sw > R::zero() {
+                let inv = R::one() / sw;
+                (inv, g.dot(srw) * inv)
+            } else {
+                (R::zero(), R::zero())
+            }
+        });
         self.sums.resize(active.len(), R::zero());
     }
 
@@ -223,4 +254,76 @@ pub(crate) fn auto_omega<V: SphVector, K: Kernel>(kernel: &SmoothingKernel<V, K>
     let dx = (m0.as_f64() / rho0).powf(1.0 / V::DIM as f64);
     let lambda = kernel.lattice_jacobi_bound(dx);
     if lambda > 0.0 { (1.5 / lambda).min(0.5) } else { 0.5 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec2;
+    use sph_core::Sources;
+    use sph_kernels::WendlandC2;
+    use sph_neighbors::{CellGrid, NeighborSearch};
+
+    /// The walls' pairs taken from the fluid's table transposed are those a query of each
+    /// wall's fluid neighbours gives, in the same (id) order: the weights, the heads and an
+    /// extrapolation are bit-identical to the sums over the query, with ids in another order
+    /// than the indices (as after a Morton reorder).
+    #[test]
+    fn transposed_fluid_table_gives_the_walls_query_bit_identically() {
+        let dx = 0.1;
+        // fluid 0..n in a 12 × 10 block above a floor of 3 wall rows 30 wide, slightly shaken
+        let mut x = Vec::new();
+        for i in 0..120 {
+            let (c, r) = ((i % 12) as f64, (i / 12) as f64);
+            x.push(DVec2::new(c * dx + 0.003 * (i as f64 * 1.7).sin(), (r + 0.5) * dx + 0.002 * (i as f64).cos()));
+        }
+        let n = x.len();
+        for i in 0..90 {
+            x.push(DVec2::new((i % 30) as f64 * dx - 0.5, -((i / 30) as f64 + 0.5) * dx));
+        }
+        let len = x.len() as u64;
+        let id: Vec<u64> = (0..len).map(|i| if (i as usize) < n { (i * 37) % n as u64 } else { i }).collect();
+        let kernel = SmoothingKernel::new(WendlandC2, 1.3 * dx);
+        let mut grid = CellGrid::new(kernel.support_radius(), None).unwrap();
+        grid.update(&x, &id).unwrap();
+        let nh = Neighborhood::new(&grid, &x, kernel, n);
+        let mut fluid_pairs = PairCache::<()>::new();
+        let mut unit = vec![(); n];
+        fluid_pairs.build(&nh, n, |a| a, Sources::All, &mut unit, |_| (), |_, _| (), |_| ());
+        let g = DVec2::new(0.0, -9.81);
+        let mut walls = WallExtrapolation::new();
+        walls.update(&nh, &fluid_pairs, &id, g);
+        assert!(!walls.active.is_empty() && walls.active.len() < 90, "{} active walls", walls.active.len());
+        // the same from a query of each active wall's fluid neighbours
+        let mut want = vec![(0.0, 0.0); walls.active.len()];
+        nh.reduce_pairs_at(
+            &walls.active,
+            Sources::Fluid,
+            &mut want,
+            |_| (0.0, DVec2::ZERO),
+            |(sw, srw), pair| {
+                *sw += pair.w();
+                *srw += pair.r_ab * pair.w();
+            },
+            |(sw, srw): (f64, DVec2)| (1.0 / sw, g.dot(srw) * (1.0 / sw)),
+        );
+        assert_eq!(walls.weights, want);
+        let mut kappa: Vec<f64> =
+            (0..x.len()).map(|i| if i < n { 1.0 + (i as f64 * 0.3).sin() } else { 0.0 }).collect();
+        walls.extrapolate(&mut kappa, 2.0, None);
+        let mut sums = vec![0.0; walls.active.len()];
+        let fluid_kappa = kappa[..n].to_vec();
+        nh.reduce_pairs_at(
+            &walls.active,
+            Sources::Fluid,
+            &mut sums,
+            |_| 0.0,
+            |s, pair| *s += fluid_kappa[pair.b] * pair.w(),
+            |s| s,
+        );
+        for (k, &w) in walls.active.iter().enumerate() {
+            let value = (sums[k] * want[k].0 + 2.0 * want[k].1).max(0.0);
+            assert_eq!(kappa[w as usize].to_bits(), value.to_bits(), "wall {w}");
+        }
+    }
 }

@@ -206,7 +206,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
             .for_each(|(((alpha, count), rho), p)| (*alpha, *count, *rho) = *p);
         self.rho_summation.combine(self.density, &mut f.rho[..n]);
         let len = f.x.len();
-        self.walls.update(&nh, &self.pairs, ctx.gravity);
+        self.walls.update(&nh, &self.pairs, f.id, ctx.gravity);
         if !self.divergence_solve || ctx.dt <= 0.0 {
             return None;
         }

@@ -133,7 +133,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
             .for_each(|((rho, geometry), p)| (*rho, *geometry) = *p);
         self.rho_summation.combine(self.density, &mut f.rho[..n]);
         // the walls' weights, their heads in pressure units (ρ0 g·r)
-        self.walls.update(&nh, &self.pairs, ctx.gravity * V::Real::of(ctx.material.rho0));
+        self.walls.update(&nh, &self.pairs, f.id, ctx.gravity * V::Real::of(ctx.material.rho0));
         None
     }
 
