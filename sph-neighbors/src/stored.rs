@@ -128,14 +128,7 @@ impl<V: SphVector> StoredList<V> {
             queried.store(true, Ordering::Relaxed);
         }
         if !self.listed[c] {
-            // the grid holds every particle within (1+skin)·r of p at the build (see
-            // `neighbors_of_point`)
-            self.grid.for_each_candidate(p, |j, _| {
-                if keep(j) {
-                    out.extend(within(j, self.grid.min_image(p - x[j as usize]), r2));
-                }
-            });
-            self.grid.keys().sort(out);
+            self.query_grid(p, x, out, keep);
             return;
         }
         let block = &self.blocks[c];
@@ -143,6 +136,21 @@ impl<V: SphVector> StoredList<V> {
         for &j in block.list[block.offsets[k] as usize..block.offsets[k + 1] as usize].iter().filter(|j| keep(**j)) {
             out.extend(within(j, self.grid.min_image(p - x[j as usize]), r2));
         }
+    }
+
+    /// The particles within the radius of `p` now that pass `keep`, sorted by id, from the
+    /// build's grid: a particle now within `r` of `p` was within `r + skin·r/2 < (1+skin)·r`
+    /// of it at the build, so the grid's candidates hold it.
+    #[inline(always)]
+    fn query_grid(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>, keep: impl Fn(u32) -> bool) {
+        out.clear();
+        let r2 = self.radius * self.radius;
+        self.grid.for_each_candidate(p, |j, _| {
+            if keep(j) {
+                out.extend(within(j, self.grid.min_image(p - x[j as usize]), r2));
+            }
+        });
+        self.grid.keys().sort(out);
     }
 
     fn needs_rebuild(&self, x: &[V], ids: &[u64]) -> bool {
@@ -231,13 +239,8 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
         self.copy_list(a, x, out, in_subset(subset));
     }
     fn neighbors_of_point(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>) {
-        // Candidates come from the grid of the last build at the enlarged radius: a particle
-        // now within r of p was within r + skin·r/2 < (1+skin)·r of it at the build.
-        out.clear();
-        let r2 = self.radius * self.radius;
         let p = self.grid.domain().map_or(p, |d| d.wrap(p));
-        self.grid.for_each_candidate(p, |j, _| out.extend(within(j, self.grid.min_image(p - x[j as usize]), r2)));
-        self.grid.keys().sort(out);
+        self.query_grid(p, x, out, |_| true);
     }
     fn memory_bytes(&self) -> usize {
         self.grid.memory_bytes()
