@@ -16,6 +16,11 @@ pub const EXAMPLES: &[(&str, &str, &str)] = &[
         include_str!("../../../scenes/dam_break_3d.ron"),
     ),
     (
+        "dam-break-3d-dfsph",
+        "the 3D dam break with DFSPH and the cubic spline at h/dx = 1 (SPlisHSPlasH's setup)",
+        include_str!("../../../scenes/dam_break_3d_dfsph.ron"),
+    ),
+    (
         "hydrostatic-2d",
         "a water column at rest, settling under damping",
         include_str!("../../../scenes/hydrostatic_2d.ron"),

@@ -103,6 +103,7 @@ fn shipped_scenes_parse_and_step() {
         ("../scenes/hydrostatic_2d.ron", 4.0),
         ("../scenes/dam_break_2d.ron", 4.0),
         ("../scenes/dam_break_3d.ron", 4.0),
+        ("../scenes/dam_break_3d_dfsph.ron", 4.0),
         ("../scenes/poiseuille_2d.ron", 2.0),
         ("../scenes/taylor_green_2d.ron", 2.0),
         ("../scenes/heat_conduction_2d.ron", 2.0),
@@ -237,4 +238,35 @@ fn surface_tension_fields_exist_only_with_surface_tension() {
         scene_text("PressureForce, SurfaceTension()").replace("material: (", "material: (surface_tension: -1.0, ");
     let e = parse_scene(&text, "bad.ron").unwrap_err().to_string();
     assert!(e.contains("material.surface_tension"), "{e}");
+}
+
+/// The DFSPH scene (cubic spline at h/dx = 1, 2 wall layers) collapses the column at a
+/// coarse spacing (dx = 0.05 m, 2 000 fluid particles) to t = 0.15 s: the density measured
+/// at each step stays within twice the solver's 0.01% tolerance (the solve's prediction is
+/// first order; docs/validation.md), no mass is lost, and the front stays within 25% of
+/// Martin & Moyce 1952 (the issue puts SPlisHSPlasH 12–24% ahead on this scene).
+#[test]
+fn the_dfsph_scene_collapses_within_its_density_tolerance() {
+    let path = "../scenes/dam_break_3d_dfsph.ron";
+    let mut scene = load_scene(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
+    scene.spacing = 0.05;
+    let opts = sph_app::runner::RunOptions { end_time: Some(0.15), ..Default::default() };
+    let r = sph_app::runner::run_scene(&scene, path, &opts).unwrap_or_else(|e| panic!("{e}"));
+    let (name, totals) = r.pressure_solver.as_ref().expect("the scene runs DFSPH");
+    assert_eq!(name, "dfsph");
+    let tolerance = sph_physics::SolverTolerances::default().max_density_error;
+    println!(
+        "{} steps, {:.2} iterations/step, density error mean {:.3e} max {:.3e}",
+        r.steps,
+        totals.mean_density_iterations(),
+        totals.mean_density_error(),
+        totals.max_density_error
+    );
+    assert!(totals.max_density_error <= 2.0 * tolerance, "{}", totals.max_density_error);
+    assert_eq!(r.mass.0, r.mass.1, "no fluid lost");
+    assert!(r.excluded.is_empty(), "{:?}", r.excluded);
+    let front = sph_app::validate::martin_moyce(&r, 0.5);
+    println!("front: {:.1}% {:?}", 100.0 * front.error, front.details);
+    assert!(front.details.len() >= 2, "the front was sampled: {:?}", front.details);
+    assert!(front.error < 0.25, "front {:.1}% off: {:?}", 100.0 * front.error, front.details);
 }
