@@ -236,6 +236,12 @@ impl<V: SphVector> CellGrid<V> {
         });
     }
 
+    /// Whether any axis is periodic (so that displacements need [`CellGrid::min_image`]).
+    #[inline(always)]
+    pub(crate) fn any_periodic(&self) -> bool {
+        self.domain.as_ref().is_some_and(|d| d.any_periodic())
+    }
+
     #[inline(always)]
     pub(crate) fn min_image(&self, d: V) -> V {
         match &self.domain {

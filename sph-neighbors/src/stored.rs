@@ -4,6 +4,7 @@ use crate::search::{in_subset, within};
 use crate::{CellGrid, Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
+use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Particles per CSR block (the unit in which lists are built on demand).
@@ -115,10 +116,10 @@ impl<V: SphVector> StoredList<V> {
         self.listed.iter().enumerate().filter(|(_, l)| **l).map(|(c, _)| BLOCK.min(len - c * BLOCK)).sum()
     }
 
-    /// The candidates of `a` that pass `keep` and are within the radius now, in id order:
-    /// from its stored list, or from the cell grid where its block has none.
+    /// The candidates of `a` (of index in `subset`, if given) within the radius now, in id
+    /// order: from its stored list, or from the cell grid where its block has none.
     #[inline(always)]
-    fn copy_list(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>, keep: impl Fn(u32) -> bool) {
+    fn copy_list(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>, subset: Option<Range<usize>>) {
         out.clear();
         let r2 = self.radius * self.radius;
         let p = x[a];
@@ -128,13 +129,26 @@ impl<V: SphVector> StoredList<V> {
             queried.store(true, Ordering::Relaxed);
         }
         if !self.listed[c] {
-            self.query_grid(p, x, out, keep);
+            match subset {
+                Some(s) => self.query_grid(p, x, out, in_subset(s)),
+                None => self.query_grid(p, x, out, |_| true),
+            }
             return;
         }
         let block = &self.blocks[c];
         let k = a % BLOCK;
-        for &j in block.list[block.offsets[k] as usize..block.offsets[k + 1] as usize].iter().filter(|j| keep(**j)) {
-            out.extend(within(j, self.grid.min_image(p - x[j as usize]), r2));
+        let list = &block.list[block.offsets[k] as usize..block.offsets[k + 1] as usize];
+        match subset {
+            // a subset (a wall asking for its fluid neighbours, say) is tested by index first,
+            // so the rest of the list is skipped unread
+            Some(s) => {
+                let keep = in_subset(s);
+                for &j in list.iter().filter(|j| keep(**j)) {
+                    out.extend(within(j, self.grid.min_image(p - x[j as usize]), r2));
+                }
+            }
+            None if self.grid.any_periodic() => filter_list(list, p, x, r2, out, |d| self.grid.min_image(d)),
+            None => filter_list(list, p, x, r2, out, |d| d),
         }
     }
 
@@ -215,6 +229,35 @@ impl<V: SphVector> StoredList<V> {
     }
 }
 
+/// The entries of a stored `list` now within `sqrt(r2)` of `p`, in list order, into `out`
+/// (cleared first); `image` maps a displacement to its minimum image. Branch-free: every
+/// entry is written at the next free slot, and the slot advances only when the entry is
+/// within the radius, so the distance test costs no mispredicted branch (about 40% of a list
+/// with a 20% skin is outside the radius, in no predictable pattern). Measured on 100 000
+/// random 3D points (criterion, `neighbors/3D/100000/stored_list/query_all`, the two
+/// versions interleaved three times): 38–41 ms against 77–91 ms with the branch on one
+/// thread, 19–31 against 36–52 ms on two (docs/performance.md).
+#[inline(always)]
+fn filter_list<V: SphVector>(
+    list: &[u32],
+    p: V,
+    x: &[V],
+    r2: V::Real,
+    out: &mut Vec<Neighbor<V>>,
+    image: impl Fn(V) -> V,
+) {
+    out.clear();
+    out.resize(list.len(), Neighbor { j: 0, r_ab: V::ZERO, r: V::Real::zero() });
+    let mut kept = 0;
+    for &j in list {
+        let d = image(p - x[j as usize]);
+        let d2 = d.length_squared();
+        out[kept] = Neighbor { j, r_ab: d, r: d2.sqrt() };
+        kept += usize::from(d2 < r2);
+    }
+    out.truncate(kept);
+}
+
 impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
     fn name(&self) -> &'static str {
         "stored_list"
@@ -233,10 +276,10 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
         }
     }
     fn neighbors(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>) {
-        self.copy_list(a, x, out, |_| true);
+        self.copy_list(a, x, out, None);
     }
     fn neighbors_in(&self, a: usize, x: &[V], subset: std::ops::Range<usize>, out: &mut Vec<Neighbor<V>>) {
-        self.copy_list(a, x, out, in_subset(subset));
+        self.copy_list(a, x, out, Some(subset));
     }
     fn neighbors_of_point(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>) {
         let p = self.grid.domain().map_or(p, |d| d.wrap(p));
