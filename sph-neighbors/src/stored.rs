@@ -21,7 +21,7 @@ struct CsrBlock {
 /// The stored neighbour list ("Neighbors List" of Rocky; the Verlet list of Verlet 1967 with a
 /// skin, as in GPUSPH): for each particle the indices of all particles within the enlarged
 /// radius `(1 + skin)·r`, built with the [`CellGrid`] and sorted by id, stored compactly in
-/// CSR form (`u32` offsets and one flat `u32` index array) per block of 2048 consecutive
+/// CSR form (`u32` offsets and one flat `u32` index array) per block of 512 consecutive
 /// particles. Blocks let the build run in parallel straight into the storage, with no
 /// concatenation, and keep their capacity between rebuilds (no allocation in steady state).
 ///
@@ -116,8 +116,8 @@ impl<V: SphVector> StoredList<V> {
         self.listed.iter().enumerate().filter(|(_, l)| **l).map(|(c, _)| BLOCK.min(len - c * BLOCK)).sum()
     }
 
-    /// The candidates of `a` (of index in `subset`, if given) within the radius now, in id
-    /// order: from its stored list, or from the cell grid where its block has none.
+    /// The candidates of `a` within the radius now (only those whose index is in `subset`,
+    /// if given), in id order: from its stored list, or from the cell grid where its block has none.
     #[inline(always)]
     fn copy_list(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>, subset: Option<Range<usize>>) {
         out.clear();
@@ -140,7 +140,7 @@ impl<V: SphVector> StoredList<V> {
         let list = &block.list[block.offsets[k] as usize..block.offsets[k + 1] as usize];
         match subset {
             // a subset (a wall asking for its fluid neighbours, say) is tested by index first,
-            // so the rest of the list is skipped unread
+            // so the positions of the others are never loaded
             Some(s) => {
                 let keep = in_subset(s);
                 for &j in list.iter().filter(|j| keep(**j)) {
@@ -233,7 +233,8 @@ impl<V: SphVector> StoredList<V> {
 /// (cleared first); `image` maps a displacement to its minimum image. Branch-free: every
 /// entry is written at the next free slot, and the slot advances only when the entry is
 /// within the radius, so the distance test costs no mispredicted branch (about 40% of a list
-/// with a 20% skin is outside the radius, in no predictable pattern). Measured on 100 000
+/// with the default 20% skin is outside the radius, 1 − 1/1.2³, in no predictable pattern;
+/// 25% with the bench's 10%). Measured on 100 000
 /// random 3D points (criterion, `neighbors/3D/100000/stored_list/query_all`, the two
 /// versions interleaved three times): 38–41 ms against 77–91 ms with the branch on one
 /// thread, 19–31 against 36–52 ms on two (docs/performance.md).
@@ -278,7 +279,7 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
     fn neighbors(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>) {
         self.copy_list(a, x, out, None);
     }
-    fn neighbors_in(&self, a: usize, x: &[V], subset: std::ops::Range<usize>, out: &mut Vec<Neighbor<V>>) {
+    fn neighbors_in(&self, a: usize, x: &[V], subset: Range<usize>, out: &mut Vec<Neighbor<V>>) {
         self.copy_list(a, x, out, Some(subset));
     }
     fn neighbors_of_point(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>) {

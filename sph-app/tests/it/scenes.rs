@@ -241,20 +241,23 @@ fn surface_tension_fields_exist_only_with_surface_tension() {
 }
 
 /// The DFSPH scene (cubic spline at h/dx = 1, 2 wall layers) collapses the column at a
-/// coarse spacing (dx = 0.05 m, 2 000 fluid particles) to t = 0.15 s: the density measured
-/// at each step stays within twice the solver's 0.01% tolerance (the solve's prediction is
-/// first order; docs/validation.md), no mass is lost, and the front stays within 25% of
-/// Martin & Moyce 1952 (the issue puts SPlisHSPlasH 12–24% ahead on this scene).
+/// coarse spacing (dx = 0.05 m, 2 000 fluid particles) to t = 0.2 s, past T = 1.19 where the
+/// front's lead on Martin & Moyce 1952 peaks (19.2% at dx = 0.0317 m, docs/validation.md):
+/// the density measured at each step stays within twice the scene's density tolerance (the
+/// allowance the implicit-solver tests give the solve's first-order prediction), no mass is
+/// lost, and the front stays within 25% of the experiment (the issue puts SPlisHSPlasH
+/// 12–24% ahead on this scene between t = 0.1 and 0.4 s).
 #[test]
 fn the_dfsph_scene_collapses_within_its_density_tolerance() {
+    use sph_app::scene::PressureSolverSpec;
     let path = "../scenes/dam_break_3d_dfsph.ron";
     let mut scene = load_scene(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
+    let PressureSolverSpec::Dfsph { tolerances, .. } = scene.pressure_solver else { panic!("the scene runs DFSPH") };
     scene.spacing = 0.05;
-    let opts = sph_app::runner::RunOptions { end_time: Some(0.15), ..Default::default() };
+    let opts = sph_app::runner::RunOptions { end_time: Some(0.2), ..Default::default() };
     let r = sph_app::runner::run_scene(&scene, path, &opts).unwrap_or_else(|e| panic!("{e}"));
     let (name, totals) = r.pressure_solver.as_ref().expect("the scene runs DFSPH");
     assert_eq!(name, "dfsph");
-    let tolerance = sph_physics::SolverTolerances::default().max_density_error;
     println!(
         "{} steps, {:.2} iterations/step, density error mean {:.3e} max {:.3e}",
         r.steps,
@@ -262,11 +265,11 @@ fn the_dfsph_scene_collapses_within_its_density_tolerance() {
         totals.mean_density_error(),
         totals.max_density_error
     );
-    assert!(totals.max_density_error <= 2.0 * tolerance, "{}", totals.max_density_error);
+    assert!(totals.max_density_error <= 2.0 * tolerances.max_density_error, "{}", totals.max_density_error);
     assert_eq!(r.mass.0, r.mass.1, "no fluid lost");
     assert!(r.excluded.is_empty(), "{:?}", r.excluded);
     let front = sph_app::validate::martin_moyce(&r, 0.5);
     println!("front: {:.1}% {:?}", 100.0 * front.error, front.details);
-    assert!(front.details.len() >= 2, "the front was sampled: {:?}", front.details);
+    assert!(front.details.len() >= 3, "the front was sampled to T = 1.19: {:?}", front.details);
     assert!(front.error < 0.25, "front {:.1}% off: {:?}", 100.0 * front.error, front.details);
 }
