@@ -262,7 +262,7 @@ impl<V: SphVector> CellGrid<V> {
         out.clear();
         let p = self.domain.map_or(p, |d| d.wrap(p));
         let r2 = self.radius * self.radius;
-        let periodic = self.domain.is_some_and(|d| d.any_periodic());
+        let periodic = self.any_periodic();
         self.for_each_run(p, |range| {
             let (pos, order) = (&self.pos[range.clone()], &self.order[range]);
             if periodic {

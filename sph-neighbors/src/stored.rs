@@ -129,10 +129,7 @@ impl<V: SphVector> StoredList<V> {
             queried.store(true, Ordering::Relaxed);
         }
         if !self.listed[c] {
-            match subset {
-                Some(s) => self.query_grid(p, x, out, in_subset(s)),
-                None => self.query_grid(p, x, out, |_| true),
-            }
+            self.query_grid(p, x, out, in_subset(subset.unwrap_or(0..usize::MAX)));
             return;
         }
         let block = &self.blocks[c];
