@@ -64,13 +64,25 @@ fn bench_dim<V: SphVector<Real = f32>>(c: &mut Criterion, sizes: &[usize]) {
                 } else {
                     g.sample_size(20).warm_up_time(Duration::from_millis(300)).measurement_time(Duration::from_secs(2));
                 }
+                // for the stored list an update is a rebuild (rebuild_every = 1), which lists
+                // only the blocks queried since the last one: alone, after the first, it is
+                // the cell grid's rebuild; `rebuild_query_all` lists every block
                 g.bench_function(BenchmarkId::new("rebuild", format!("{threads}t")), |b| {
                     b.iter(|| pool.install(|| s.update(&x, &ids).unwrap()))
                 });
-                // for the stored list the update above is a rebuild (rebuild_every = 1); the
-                // query reuses the lists
                 // a gather loop: each particle writes its own slot (its neighbour count)
                 let mut counts = vec![0u32; n];
+                // what a step with one neighbour loop costs: the update, then every particle's
+                // neighbours (for the stored list: the lists written, then filtered)
+                g.bench_function(BenchmarkId::new("rebuild_query_all", format!("{threads}t")), |b| {
+                    b.iter(|| {
+                        pool.install(|| {
+                            s.update(&x, &ids).unwrap();
+                            par_map_particles(s.as_ref(), &x, &mut counts, |_, nb| nb.len() as u32)
+                        })
+                    })
+                });
+                // the query reuses the lists
                 g.bench_function(BenchmarkId::new("query_all", format!("{threads}t")), |b| {
                     b.iter(|| pool.install(|| par_map_particles(s.as_ref(), &x, &mut counts, |_, nb| nb.len() as u32)))
                 });

@@ -1,7 +1,7 @@
 //! [`CellGrid`]: a uniform cell list built by a counting sort each update.
 
 use crate::domain::check_search_radius;
-use crate::search::{OrderKeys, in_subset, within};
+use crate::search::{OrderKeys, in_subset};
 use crate::{Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
@@ -236,6 +236,38 @@ impl<V: SphVector> CellGrid<V> {
         });
     }
 
+    /// The indices of the particles in the stencil cells around `p` that lie within
+    /// `sqrt(r2)` of it (minimum image on periodic axes), in slot order, into `out` (cleared
+    /// first). Branch-free, as the stored list's query is (`filter_list` in `stored.rs`):
+    /// every candidate is written at the next free slot, and the slot advances only when the
+    /// candidate is within the radius. Of the 3^d cells of edge `r` only a sphere's share is
+    /// within `r` (4π/81 ≈ 16% in 3D), in no predictable pattern, so a branch on the test
+    /// mispredicts often.
+    #[inline(always)]
+    pub(crate) fn indices_within(&self, p: V, r2: V::Real, out: &mut Vec<u32>) {
+        let mut total = 0;
+        self.for_each_run(p, |range| total += range.len());
+        out.clear();
+        out.resize(total, 0);
+        let mut kept = 0;
+        let periodic = self.any_periodic();
+        self.for_each_run(p, |range| {
+            let (pos, order) = (&self.pos[range.clone()], &self.order[range]);
+            if periodic {
+                for (&xb, &j) in pos.iter().zip(order) {
+                    out[kept] = j;
+                    kept += usize::from(self.min_image(p - xb).length_squared() < r2);
+                }
+            } else {
+                for (&xb, &j) in pos.iter().zip(order) {
+                    out[kept] = j;
+                    kept += usize::from((p - xb).length_squared() < r2);
+                }
+            }
+        });
+        out.truncate(kept);
+    }
+
     /// Whether any axis is periodic (so that displacements need [`CellGrid::min_image`]).
     #[inline(always)]
     pub(crate) fn any_periodic(&self) -> bool {
@@ -256,27 +288,41 @@ impl<V: SphVector> CellGrid<V> {
     }
 
     /// The particles within the radius of `p` whose index passes `keep`, sorted by id:
-    /// candidates from the 3^d stencil, tested by index first (cheap), then by distance.
+    /// candidates from the 3^d stencil, tested branch-free as in
+    /// [`CellGrid::indices_within`] (each candidate written at the next free slot, the slot
+    /// advanced only if it passes both tests), `|r_ab|` taken for the kept ones only.
     #[inline(always)]
     fn query(&self, p: V, out: &mut Vec<Neighbor<V>>, keep: impl Fn(u32) -> bool) {
-        out.clear();
         let p = self.domain.map_or(p, |d| d.wrap(p));
         let r2 = self.radius * self.radius;
+        let mut total = 0;
+        self.for_each_run(p, |range| total += range.len());
+        out.clear();
+        out.resize(total, Neighbor { j: 0, r_ab: V::ZERO, r: V::Real::zero() });
+        let mut kept = 0;
         let periodic = self.any_periodic();
         self.for_each_run(p, |range| {
             let (pos, order) = (&self.pos[range.clone()], &self.order[range]);
             if periodic {
-                out.extend(
-                    pos.iter()
-                        .zip(order)
-                        .filter_map(|(&xb, &j)| if keep(j) { within(j, self.min_image(p - xb), r2) } else { None }),
-                );
+                for (&xb, &j) in pos.iter().zip(order) {
+                    let d = self.min_image(p - xb);
+                    let d2 = d.length_squared();
+                    out[kept] = Neighbor { j, r_ab: d, r: d2 };
+                    kept += usize::from(keep(j) & (d2 < r2));
+                }
             } else {
-                out.extend(
-                    pos.iter().zip(order).filter_map(|(&xb, &j)| if keep(j) { within(j, p - xb, r2) } else { None }),
-                );
+                for (&xb, &j) in pos.iter().zip(order) {
+                    let d = p - xb;
+                    let d2 = d.length_squared();
+                    out[kept] = Neighbor { j, r_ab: d, r: d2 };
+                    kept += usize::from(keep(j) & (d2 < r2));
+                }
             }
         });
+        out.truncate(kept);
+        for n in out.iter_mut() {
+            n.r = n.r.sqrt();
+        }
         self.ids.sort(out);
     }
 

@@ -206,12 +206,7 @@ impl<V: SphVector> StoredList<V> {
                 }
                 block.offsets.push(0);
                 for p in &x[c * BLOCK..((c + 1) * BLOCK).min(x.len())] {
-                    buf.clear();
-                    grid.for_each_candidate(*p, |j, xb| {
-                        if grid.min_image(*p - xb).length_squared() < outer2 {
-                            buf.push(j);
-                        }
-                    });
+                    grid.indices_within(*p, outer2, buf);
                     keys.sort_indices(buf);
                     block.list.extend_from_slice(buf);
                     block.offsets.push(block.list.len() as u32);
