@@ -996,12 +996,14 @@ pub trait SceneVisitor {
 /// Dispatches once on the scene's dimension, precision and kernel to monomorphised code.
 ///
 /// The solver is compiled once per dimension × precision × kernel type. Wendland C2, the
-/// default and the kernel of every shipped scene, is a concrete type (its pair loops
-/// specialised); the other kernels run through the enum [`KernelKind`], whose evaluation
-/// matches on the variant. That keeps the solver to 8 copies instead of 24, a quarter of the
-/// release build time. Built with the feature `all-kernels`, every kernel is a concrete
-/// type: faster pair loops for the other kernels (see `cargo bench -p sph-app --bench
-/// kernel_dispatch` and docs/performance.md), three times the build time.
+/// default and the kernel of every shipped scene but one, is a concrete type (its pair loops
+/// specialised), and so is the cubic spline in 3D f32, the combination of the shipped
+/// `scenes/dam_break_3d_dfsph.ron`; the other combinations run through the enum
+/// [`KernelKind`], whose evaluation matches on the variant. That keeps the solver to 9
+/// copies instead of 24, about a third of the release build time. Built with the feature
+/// `all-kernels`, every kernel is a concrete type: faster pair loops for the other kernels
+/// (see `cargo bench -p sph-app --bench kernel_dispatch` and docs/performance.md), about
+/// three times the build time.
 pub fn dispatch<Vis: SceneVisitor>(scene: &Scene, vis: Vis) -> Vis::Output {
     #[cfg(feature = "all-kernels")]
     fn by_kernel<Vis: SceneVisitor, V: SphVector>(kind: KernelKind, vis: Vis) -> Vis::Output {
@@ -1022,6 +1024,10 @@ pub fn dispatch<Vis: SceneVisitor>(scene: &Scene, vis: Vis) -> Vis::Output {
         }
     }
     match (scene.dimension, scene.precision) {
+        #[cfg(not(feature = "all-kernels"))]
+        (3, Precision::F32) if scene.kernel == KernelKind::CubicSpline => {
+            vis.visit::<Vec3, sph_kernels::CubicSpline>(sph_kernels::CubicSpline)
+        }
         (2, Precision::F64) => by_kernel::<Vis, DVec2>(scene.kernel, vis),
         (2, Precision::F32) => by_kernel::<Vis, Vec2>(scene.kernel, vis),
         (_, Precision::F64) => by_kernel::<Vis, DVec3>(scene.kernel, vis),
