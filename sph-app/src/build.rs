@@ -1000,10 +1000,10 @@ pub trait SceneVisitor {
 /// specialised), and so is the cubic spline in 3D f32, the combination of the shipped
 /// `scenes/dam_break_3d_dfsph.ron`; the other combinations run through the enum
 /// [`KernelKind`], whose evaluation matches on the variant. That keeps the solver to 9
-/// copies instead of 24, about a third of the release build time. Built with the feature
-/// `all-kernels`, every kernel is a concrete type: faster pair loops for the other kernels
-/// (see `cargo bench -p sph-app --bench kernel_dispatch` and docs/performance.md), about
-/// three times the build time.
+/// copies instead of 24 (24 took about three times the release build time of 8,
+/// docs/performance.md). Built with the feature `all-kernels`, every kernel is a concrete
+/// type: faster pair loops for the other kernels (see `cargo bench -p sph-app --bench
+/// kernel_dispatch` and docs/performance.md).
 pub fn dispatch<Vis: SceneVisitor>(scene: &Scene, vis: Vis) -> Vis::Output {
     #[cfg(feature = "all-kernels")]
     fn by_kernel<Vis: SceneVisitor, V: SphVector>(kind: KernelKind, vis: Vis) -> Vis::Output {
@@ -1025,7 +1025,7 @@ pub fn dispatch<Vis: SceneVisitor>(scene: &Scene, vis: Vis) -> Vis::Output {
     }
     match (scene.dimension, scene.precision) {
         #[cfg(not(feature = "all-kernels"))]
-        (3, Precision::F32) if scene.kernel == KernelKind::CubicSpline => {
+        (3, Precision::F32) if matches!(scene.kernel, KernelKind::CubicSpline) => {
             vis.visit::<Vec3, sph_kernels::CubicSpline>(sph_kernels::CubicSpline)
         }
         (2, Precision::F64) => by_kernel::<Vis, DVec2>(scene.kernel, vis),

@@ -82,7 +82,13 @@ fn bench_dim<V: SphVector<Real = f32>>(c: &mut Criterion, sizes: &[usize]) {
                         })
                     })
                 });
-                // the query reuses the lists
+                // the query reuses the lists: one untimed update and full query first, so
+                // that the stored list has listed every block whichever benches ran before
+                pool.install(|| {
+                    s.update(&x, &ids).unwrap();
+                    par_map_particles(s.as_ref(), &x, &mut counts, |_, nb| nb.len() as u32);
+                    s.update(&x, &ids).unwrap();
+                });
                 g.bench_function(BenchmarkId::new("query_all", format!("{threads}t")), |b| {
                     b.iter(|| pool.install(|| par_map_particles(s.as_ref(), &x, &mut counts, |_, nb| nb.len() as u32)))
                 });

@@ -1,7 +1,7 @@
 //! [`CellGrid`]: a uniform cell list built by a counting sort each update.
 
 use crate::domain::check_search_radius;
-use crate::search::{OrderKeys, in_subset};
+use crate::search::{OrderKeys, in_subset, within};
 use crate::{Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
@@ -238,11 +238,13 @@ impl<V: SphVector> CellGrid<V> {
 
     /// The indices of the particles in the stencil cells around `p` that lie within
     /// `sqrt(r2)` of it (minimum image on periodic axes), in slot order, into `out` (cleared
-    /// first). Branch-free, as the stored list's query is (`filter_list` in `stored.rs`):
-    /// every candidate is written at the next free slot, and the slot advances only when the
-    /// candidate is within the radius. Of the 3^d cells of edge `r` only a sphere's share is
-    /// within `r` (4π/81 ≈ 16% in 3D), in no predictable pattern, so a branch on the test
-    /// mispredicts often.
+    /// first). `p` is used as given (not wrapped into a periodic domain): a position from the
+    /// last update, as the stored list's rebuild passes. Branch-free, as the stored list's
+    /// query is (`filter_list` in `stored.rs`): every candidate is written at the next free
+    /// slot, and the slot advances only when the candidate is within the radius. Of the 3^d
+    /// cells (edge at least the grid radius r) only a ball's share is within r (at most
+    /// 4π/81 ≈ 16% in 3D), in no predictable pattern, so a branch on the test mispredicts
+    /// often.
     #[inline(always)]
     pub(crate) fn indices_within(&self, p: V, r2: V::Real, out: &mut Vec<u32>) {
         let mut total = 0;
@@ -287,10 +289,12 @@ impl<V: SphVector> CellGrid<V> {
         self.domain
     }
 
-    /// The particles within the radius of `p` whose index passes `keep`, sorted by id:
-    /// candidates from the 3^d stencil, tested branch-free as in
-    /// [`CellGrid::indices_within`] (each candidate written at the next free slot, the slot
-    /// advanced only if it passes both tests), `|r_ab|` taken for the kept ones only.
+    /// The particles within the radius of `p` whose index passes `keep` (tested with the
+    /// distance, without a branch; the full queries pass `|_| true`, and a subset goes to
+    /// [`CellGrid::query_subset`]), sorted by id: the 3^d stencil's candidates tested
+    /// branch-free, as [`CellGrid::indices_within`] does (each written at the next
+    /// free slot, the slot advanced only if it is within the radius; `|r_ab|` taken for the
+    /// kept ones only).
     #[inline(always)]
     fn query(&self, p: V, out: &mut Vec<Neighbor<V>>, keep: impl Fn(u32) -> bool) {
         let p = self.domain.map_or(p, |d| d.wrap(p));
@@ -303,6 +307,7 @@ impl<V: SphVector> CellGrid<V> {
         let periodic = self.any_periodic();
         self.for_each_run(p, |range| {
             let (pos, order) = (&self.pos[range.clone()], &self.order[range]);
+            // `r` holds |r_ab|² until the root below
             if periodic {
                 for (&xb, &j) in pos.iter().zip(order) {
                     let d = self.min_image(p - xb);
@@ -323,6 +328,35 @@ impl<V: SphVector> CellGrid<V> {
         for n in out.iter_mut() {
             n.r = n.r.sqrt();
         }
+        self.ids.sort(out);
+    }
+
+    /// The particles within the radius of `p` whose index lies in `subset`, sorted by id:
+    /// the index tested first, the distance only for those that pass, as the stored list does
+    /// for its subsets. There most candidates fail the cheap index test (a wall's fluid-only
+    /// query), and writing each of them, as [`CellGrid::query`] does, costs more than the
+    /// branch.
+    #[inline(always)]
+    fn query_subset(&self, p: V, out: &mut Vec<Neighbor<V>>, subset: std::ops::Range<usize>) {
+        out.clear();
+        let p = self.domain.map_or(p, |d| d.wrap(p));
+        let r2 = self.radius * self.radius;
+        let periodic = self.any_periodic();
+        let keep = in_subset(subset);
+        self.for_each_run(p, |range| {
+            let (pos, order) = (&self.pos[range.clone()], &self.order[range]);
+            if periodic {
+                out.extend(
+                    pos.iter()
+                        .zip(order)
+                        .filter_map(|(&xb, &j)| if keep(j) { within(j, self.min_image(p - xb), r2) } else { None }),
+                );
+            } else {
+                out.extend(
+                    pos.iter().zip(order).filter_map(|(&xb, &j)| if keep(j) { within(j, p - xb, r2) } else { None }),
+                );
+            }
+        });
         self.ids.sort(out);
     }
 
@@ -383,7 +417,7 @@ impl<V: SphVector> NeighborSearch<V> for CellGrid<V> {
         self.query(x[a], out, |_| true);
     }
     fn neighbors_in(&self, a: usize, x: &[V], subset: std::ops::Range<usize>, out: &mut Vec<Neighbor<V>>) {
-        self.query(x[a], out, in_subset(subset));
+        self.query_subset(x[a], out, subset);
     }
     fn neighbors_of_point(&self, p: V, _x: &[V], out: &mut Vec<Neighbor<V>>) {
         self.query(p, out, |_| true);

@@ -27,6 +27,13 @@ fn check_all<V: SphVector<Real = f64>>(x: &[V], ids: &[u64], radius: f64, domain
             s.neighbors(a, x, &mut got);
             assert_eq!(got, want, "{} particle {a} of {}", s.name(), x.len());
             assert!(want.iter().any(|n| n.j as usize == a), "a particle is its own neighbour");
+            // a subset query is the full list's entries with their index in the subset
+            let n = x.len();
+            for subset in [0..n / 3, n / 3..n, n / 4..(3 * n / 4).max(n / 4)] {
+                s.neighbors_in(a, x, subset.clone(), &mut got);
+                let expected: Vec<_> = want.iter().filter(|nb| subset.contains(&(nb.j as usize))).copied().collect();
+                assert_eq!(got, expected, "{} particle {a}, subset {subset:?}", s.name());
+            }
         }
         for &p in probes {
             brute.neighbors_of_point(p, x, &mut want);
