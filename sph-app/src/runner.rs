@@ -96,6 +96,8 @@ pub struct RunResult {
     pub neighbor_strategy: String,
     /// Heap bytes of the neighbour structure at the end.
     pub neighbor_bytes: usize,
+    /// Rebuilds of the neighbour structure during this run (a resumed run's own).
+    pub neighbor_rebuilds: u64,
     /// Mean neighbours per particle (self included) at the end, fluid and walls.
     pub mean_neighbors: f64,
     /// Heap bytes of the particle store (every field, fluid and walls).
@@ -297,6 +299,7 @@ impl SceneVisitor for Runner<'_> {
         res.gauges.push(gauges(sim.time(), p));
         // phases of this run's steps only (not the set-up evaluation, not a resumed run's past)
         let phases_before = phase_seconds(&sim);
+        let rebuilds_before = sim.phase_times().neighbor_rebuilds;
         let start = Instant::now();
         let mut last_checkpoint = start;
         let mut progress = Progress::new(&self.opts.progress, sim.time(), end, n);
@@ -390,6 +393,7 @@ impl SceneVisitor for Runner<'_> {
         let search = sim.search();
         res.neighbor_strategy = search.name().to_string();
         res.neighbor_bytes = search.memory_bytes();
+        res.neighbor_rebuilds = sim.phase_times().neighbor_rebuilds - rebuilds_before;
         res.mean_neighbors = sph_neighbors::neighbor_stats(search, p.x()).mean;
         res.particle_bytes = p.memory_bytes();
         res.excluded = sim.excluded().to_vec();

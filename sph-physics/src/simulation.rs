@@ -86,6 +86,10 @@ pub struct PhaseTimes {
     pub pressure_solver: Duration,
     /// Rates evaluations.
     pub evaluations: u64,
+    /// Neighbour-structure rebuilds ([`sph_neighbors::UpdateInfo::rebuilt`]): one per update
+    /// for the grid and the kd-tree; for the stored list, how often its skin ran out or its
+    /// `rebuild_every` came round.
+    pub neighbor_rebuilds: u64,
     /// Reorderings done.
     pub reorders: u64,
 }
@@ -335,7 +339,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     fn update_search(&mut self) -> Result<(), SimError> {
         let (step, time) = (self.step, self.time);
         let (x, ids) = (self.particles.x(), self.particles.ids());
-        self.search.update(x, ids).map_err(|source| SimError::Neighbors { step, time, source })?;
+        let info = self.search.update(x, ids).map_err(|source| SimError::Neighbors { step, time, source })?;
+        self.times.neighbor_rebuilds += u64::from(info.rebuilt);
         Ok(())
     }
 

@@ -113,6 +113,7 @@ pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u6
         "neighbor_strategy": r.neighbor_strategy,
         "reorder_every": scene.reorder_every,
         "neighbor_bytes": r.neighbor_bytes,
+        "neighbor_rebuilds": r.neighbor_rebuilds,
         "particle_bytes": r.particle_bytes,
         "peak_rss_bytes": peak_rss,
         "phases": phases,
@@ -162,11 +163,12 @@ pub fn to_table(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u
     t += &format!("wall time         {:.3} s\n", r.wall_s);
     t += &format!("particle-steps/s  {:.3e} (fluid)\n", r.particle_steps_per_s());
     t += &format!(
-        "neighbours        {}, mean {:.1} per particle, {:.1} MB ({:.0} bytes/particle)\n",
+        "neighbours        {}, mean {:.1} per particle, {:.1} MB ({:.0} bytes/particle), {} rebuilds\n",
         r.neighbor_strategy,
         r.mean_neighbors,
         mb(r.neighbor_bytes as f64),
-        r.neighbor_bytes as f64 / all
+        r.neighbor_bytes as f64 / all,
+        r.neighbor_rebuilds
     );
     t += &format!(
         "particle store    {:.1} MB ({:.0} bytes/particle)\n",

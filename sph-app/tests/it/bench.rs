@@ -48,6 +48,7 @@ fn bench_prints_the_documented_json() {
         "particle_steps_per_s",
         "peak_rss_bytes",
         "neighbor_bytes",
+        "neighbor_rebuilds",
         "phases",
     ] {
         assert!(j.get(key).is_some(), "missing `{key}` in {j}");

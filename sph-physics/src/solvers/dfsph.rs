@@ -219,8 +219,12 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         // corrects a rate, it carries no weight)
         kappa_v[..n].par_iter_mut().with_min_len(4096).for_each(|k| *k *= V::Real::of(0.5));
         WallExtrapolation::clear(kappa_v, n);
-        self.walls.extrapolate(kappa_v, V::Real::zero(), None);
-        apply_kappa(&self.pairs, kappa_v, dt, f.v);
+        // a warm start of zeros (the last step's solve took no iteration, as it mostly does
+        // at the 0.1% default) moves nothing: the walls' extrapolation of zeros is zero
+        if kappa_v[..n].par_iter().with_min_len(4096).any(|k| *k != V::Real::zero()) {
+            self.walls.extrapolate(kappa_v, V::Real::zero(), None);
+            apply_kappa(&self.pairs, kappa_v, dt, f.v);
+        }
         let min_nb = self.min_neighbors;
         let counts = &self.neighbors;
         let mut iterations = 0;

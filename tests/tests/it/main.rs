@@ -9,5 +9,6 @@ mod guards;
 mod heat;
 mod incompressible;
 mod internal_flows;
+mod neighbor_upkeep;
 mod operators;
 mod surface_tension;

@@ -1,0 +1,64 @@
+//! The neighbour-upkeep counter ([`sph_physics::PhaseTimes::neighbor_rebuilds`], reported by
+//! `sph bench`): the grid rebuilds at every update; the stored list only every
+//! `rebuild_every` updates while no particle has moved half its skin, and at every update
+//! once they all move farther than that per step (Verlet-list bookkeeping, as in GPUSPH).
+
+use glam::DVec2;
+use sph_kernels::{SmoothingKernel, WendlandC2};
+use sph_neighbors::NeighborKind;
+use sph_physics::{EosKind, IntegratorKind, Material, Pipeline, Simulation, SimulationSetup, TimeStepControl};
+use sph_tests::lattice_2d;
+
+const DX: f64 = 0.01;
+const DT: f64 = 1e-3;
+const STEPS: usize = 20;
+
+/// A 10 × 10 lattice moving at the uniform velocity `u`, with no forces, for `STEPS` fixed
+/// kick–drift–kick steps; returns (rebuilds, rates evaluations).
+fn count(neighbors: NeighborKind, u: f64) -> (u64, u64) {
+    let mut particles = lattice_2d(10, 10, DX, 1000.0, 0.0);
+    particles.fields_mut().v.iter_mut().for_each(|v| *v = DVec2::new(u, 0.0));
+    let kernel = SmoothingKernel::new(WendlandC2, 1.3 * DX);
+    let mut sim = Simulation::new(SimulationSetup {
+        particles,
+        search: neighbors.build::<DVec2>(kernel.support_radius(), None).unwrap(),
+        pipeline: Pipeline::new(),
+        kernel,
+        material: Material {
+            rho0: 1000.0,
+            c0: 10.0,
+            gamma: 7.0,
+            background_pressure: 0.0,
+            eos: EosKind::Tait,
+            nu: 0.0,
+        },
+        gravity: DVec2::ZERO,
+        integrator: IntegratorKind::KickDriftKick,
+        time_step: TimeStepControl::Fixed(DT),
+    })
+    .unwrap();
+    for _ in 0..STEPS {
+        sim.step().unwrap();
+    }
+    let t = sim.phase_times();
+    (t.neighbor_rebuilds, t.evaluations)
+}
+
+#[test]
+fn the_grid_rebuilds_every_update_and_the_stored_list_only_when_due() {
+    let (grid, evaluations) = count(NeighborKind::Grid, 0.0);
+    assert!(evaluations >= STEPS as u64, "{evaluations} evaluations for {STEPS} steps");
+    // one update per evaluation, and at most one more when the simulation starts
+    assert!((evaluations..=evaluations + 1).contains(&grid), "grid: {grid} rebuilds, {evaluations} evaluations");
+    let every = 5;
+    let stored = NeighborKind::StoredList { skin: 0.2, rebuild_every: every };
+    // at rest: a rebuild every 5th update
+    let (resting, e) = count(stored, 0.0);
+    assert_eq!(e, evaluations);
+    assert_eq!(resting, grid.div_ceil(every as u64), "at rest: {resting} rebuilds of {grid} updates");
+    // moving 2 × 10⁻³ m a step, more than half the skin (0.1 × 2.6 × 10⁻² m = 2.6 × 10⁻³ m)
+    // every second step: the skin runs out before the interval
+    let (moving, _) = count(stored, 2.0);
+    println!("{evaluations} evaluations: grid {grid}, stored list at rest {resting}, moving {moving} rebuilds");
+    assert!(moving > resting && moving <= grid, "moving: {moving} rebuilds, at rest {resting}, grid {grid}");
+}
