@@ -87,8 +87,8 @@ pub struct PhaseTimes {
     /// Rates evaluations.
     pub evaluations: u64,
     /// Neighbour-structure rebuilds ([`sph_neighbors::UpdateInfo::rebuilt`]): one per update
-    /// for the grid and the kd-tree; for the stored list, how often its skin ran out or its
-    /// `rebuild_every` came round.
+    /// for the grid, the kd-tree and brute force; for the stored list, how often its skin ran
+    /// out, its `rebuild_every` came round, or the particles were reordered or excluded.
     pub neighbor_rebuilds: u64,
     /// Reorderings done.
     pub reorders: u64,

@@ -219,8 +219,10 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         // corrects a rate, it carries no weight)
         kappa_v[..n].par_iter_mut().with_min_len(4096).for_each(|k| *k *= V::Real::of(0.5));
         WallExtrapolation::clear(kappa_v, n);
-        // a warm start of zeros (the last step's solve took no iteration, as it mostly does
-        // at the 0.1% default) moves nothing: the walls' extrapolation of zeros is zero
+        // a warm start of zeros moves nothing (the walls' extrapolation of zeros is zero):
+        // κ^v is all zero until the divergence solve first iterates (on the shipped DFSPH
+        // scene it never does at the 0.1% default) and again ~150 f32 steps after its last
+        // iteration, when the halving reaches zero
         if kappa_v[..n].par_iter().with_min_len(4096).any(|k| *k != V::Real::zero()) {
             self.walls.extrapolate(kappa_v, V::Real::zero(), None);
             apply_kappa(&self.pairs, kappa_v, dt, f.v);

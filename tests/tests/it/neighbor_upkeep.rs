@@ -1,7 +1,7 @@
 //! The neighbour-upkeep counter ([`sph_physics::PhaseTimes::neighbor_rebuilds`], reported by
-//! `sph bench`): the grid rebuilds at every update; the stored list only every
-//! `rebuild_every` updates while no particle has moved half its skin, and at every update
-//! once they all move farther than that per step (Verlet-list bookkeeping, as in GPUSPH).
+//! `sph bench`): the grid rebuilds at every update; the stored list every `rebuild_every`
+//! updates while no particle has moved half its skin since the last build, and as soon as any
+//! particle has (Verlet-list bookkeeping, as in GPUSPH).
 
 use glam::DVec2;
 use sph_kernels::{SmoothingKernel, WendlandC2};
@@ -48,17 +48,20 @@ fn count(neighbors: NeighborKind, u: f64) -> (u64, u64) {
 fn the_grid_rebuilds_every_update_and_the_stored_list_only_when_due() {
     let (grid, evaluations) = count(NeighborKind::Grid, 0.0);
     assert!(evaluations >= STEPS as u64, "{evaluations} evaluations for {STEPS} steps");
-    // one update per evaluation, and at most one more when the simulation starts
-    assert!((evaluations..=evaluations + 1).contains(&grid), "grid: {grid} rebuilds, {evaluations} evaluations");
+    // one update per evaluation (the constructor's included)
+    assert_eq!(grid, evaluations, "grid: {grid} rebuilds, {evaluations} evaluations");
     let every = 5;
     let stored = NeighborKind::StoredList { skin: 0.2, rebuild_every: every };
     // at rest: a rebuild every 5th update
     let (resting, e) = count(stored, 0.0);
     assert_eq!(e, evaluations);
     assert_eq!(resting, grid.div_ceil(every as u64), "at rest: {resting} rebuilds of {grid} updates");
-    // moving 2 × 10⁻³ m a step, more than half the skin (0.1 × 2.6 × 10⁻² m = 2.6 × 10⁻³ m)
-    // every second step: the skin runs out before the interval
+    // moving 2 × 10⁻³ m a step: half the skin (0.1 × 2.6 × 10⁻² m = 2.6 × 10⁻³ m) is passed
+    // after two steps (4 × 10⁻³ m), so a rebuild every second update
     let (moving, _) = count(stored, 2.0);
-    println!("{evaluations} evaluations: grid {grid}, stored list at rest {resting}, moving {moving} rebuilds");
-    assert!(moving > resting && moving <= grid, "moving: {moving} rebuilds, at rest {resting}, grid {grid}");
+    // moving 3 × 10⁻³ m a step: passed after every step
+    let (fast, _) = count(stored, 3.0);
+    println!("{evaluations} evaluations: grid {grid}, stored list at rest {resting}, moving {moving}, fast {fast}");
+    assert_eq!(moving, grid.div_ceil(2), "moving: {moving} rebuilds of {grid} updates");
+    assert_eq!(fast, grid, "fast: {fast} rebuilds of {grid} updates");
 }
