@@ -72,13 +72,16 @@ fn bench_dim<V: SphVector<Real = f32>>(c: &mut Criterion, sizes: &[usize]) {
                 });
                 // a gather loop: each particle writes its own slot (its neighbour count)
                 let mut counts = vec![0u32; n];
+                let query_all = |s: &dyn NeighborSearch<V>, counts: &mut [u32]| {
+                    par_map_particles(s, &x, counts, |_, nb| nb.len() as u32)
+                };
                 // what a step with one neighbour loop costs: the update, then every particle's
                 // neighbours (for the stored list: the lists written, then filtered)
                 g.bench_function(BenchmarkId::new("rebuild_query_all", format!("{threads}t")), |b| {
                     b.iter(|| {
                         pool.install(|| {
                             s.update(&x, &ids).unwrap();
-                            par_map_particles(s.as_ref(), &x, &mut counts, |_, nb| nb.len() as u32)
+                            query_all(s.as_ref(), &mut counts)
                         })
                     })
                 });
@@ -86,11 +89,11 @@ fn bench_dim<V: SphVector<Real = f32>>(c: &mut Criterion, sizes: &[usize]) {
                 // that the stored list has listed every block whichever benches ran before
                 pool.install(|| {
                     s.update(&x, &ids).unwrap();
-                    par_map_particles(s.as_ref(), &x, &mut counts, |_, nb| nb.len() as u32);
+                    query_all(s.as_ref(), &mut counts);
                     s.update(&x, &ids).unwrap();
                 });
                 g.bench_function(BenchmarkId::new("query_all", format!("{threads}t")), |b| {
-                    b.iter(|| pool.install(|| par_map_particles(s.as_ref(), &x, &mut counts, |_, nb| nb.len() as u32)))
+                    b.iter(|| pool.install(|| query_all(s.as_ref(), &mut counts)))
                 });
                 if kind == NeighborKind::Grid {
                     // the same query through the concrete type: no virtual call per particle,

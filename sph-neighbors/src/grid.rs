@@ -51,6 +51,26 @@ struct AxisCells {
     len: usize,
 }
 
+/// The runs of slots of a 3^d stencil ([`CellGrid::stencil_runs`]): at most 3^(d−1) rows of
+/// merged x cells, more only where a periodic x axis splits a row (27 at most in 3D).
+struct StencilRuns {
+    runs: [(u32, u32); 27],
+    len: usize,
+}
+
+impl StencilRuns {
+    /// The slot ranges.
+    #[inline(always)]
+    fn iter(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        self.runs[..self.len].iter().map(|&(s, e)| s as usize..e as usize)
+    }
+    /// The number of candidates.
+    #[inline(always)]
+    fn candidates(&self) -> usize {
+        self.runs[..self.len].iter().map(|&(s, e)| (e - s) as usize).sum()
+    }
+}
+
 impl<V: SphVector> CellGrid<V> {
     /// A grid for search radius `radius` over an optional (periodic) domain. Without a domain
     /// the grid spans the particles' bounding box at each update.
@@ -194,6 +214,18 @@ impl<V: SphVector> CellGrid<V> {
         out
     }
 
+    /// The runs of slots of the 3^d stencil around `p`, collected once for a caller that walks
+    /// them twice (first to size its output, then to fill it).
+    #[inline(always)]
+    fn stencil_runs(&self, p: V) -> StencilRuns {
+        let mut out = StencilRuns { runs: [(0, 0); 27], len: 0 };
+        self.for_each_run(p, |range| {
+            out.runs[out.len] = (range.start as u32, range.end as u32);
+            out.len += 1;
+        });
+        out
+    }
+
     /// Calls `f(slot_range)` for every run of slots in the 3^d stencil around `p`.
     #[inline(always)]
     fn for_each_run(&self, p: V, mut f: impl FnMut(std::ops::Range<usize>)) {
@@ -247,13 +279,12 @@ impl<V: SphVector> CellGrid<V> {
     /// often.
     #[inline(always)]
     pub(crate) fn indices_within(&self, p: V, r2: V::Real, out: &mut Vec<u32>) {
-        let mut total = 0;
-        self.for_each_run(p, |range| total += range.len());
+        let runs = self.stencil_runs(p);
         out.clear();
-        out.resize(total, 0);
+        out.resize(runs.candidates(), 0);
         let mut kept = 0;
         let periodic = self.any_periodic();
-        self.for_each_run(p, |range| {
+        for range in runs.iter() {
             let (pos, order) = (&self.pos[range.clone()], &self.order[range]);
             if periodic {
                 for (&xb, &j) in pos.iter().zip(order) {
@@ -266,7 +297,7 @@ impl<V: SphVector> CellGrid<V> {
                     kept += usize::from((p - xb).length_squared() < r2);
                 }
             }
-        });
+        }
         out.truncate(kept);
     }
 
@@ -295,17 +326,22 @@ impl<V: SphVector> CellGrid<V> {
     /// branch-free, as [`CellGrid::indices_within`] does (each written at the next
     /// free slot, the slot advanced only if it is within the radius; `|r_ab|` taken for the
     /// kept ones only).
+    ///
+    /// The loop is written out rather than shared with [`CellGrid::indices_within`] through a
+    /// generic compaction helper, and keeps its `keep` parameter: both variants compiled
+    /// slower here (100 000 random 3D points, criterion `grid/query_all`, one thread: a
+    /// shared helper 64–76 ms, the helper with `keep` 59 ms, this loop without `keep`
+    /// 59–60 ms, this loop 51–52 ms).
     #[inline(always)]
     fn query(&self, p: V, out: &mut Vec<Neighbor<V>>, keep: impl Fn(u32) -> bool) {
         let p = self.domain.map_or(p, |d| d.wrap(p));
         let r2 = self.radius * self.radius;
-        let mut total = 0;
-        self.for_each_run(p, |range| total += range.len());
+        let runs = self.stencil_runs(p);
         out.clear();
-        out.resize(total, Neighbor { j: 0, r_ab: V::ZERO, r: V::Real::zero() });
+        out.resize(runs.candidates(), Neighbor { j: 0, r_ab: V::ZERO, r: V::Real::zero() });
         let mut kept = 0;
         let periodic = self.any_periodic();
-        self.for_each_run(p, |range| {
+        for range in runs.iter() {
             let (pos, order) = (&self.pos[range.clone()], &self.order[range]);
             // `r` holds |r_ab|² until the root below
             if periodic {
@@ -323,7 +359,7 @@ impl<V: SphVector> CellGrid<V> {
                     kept += usize::from(keep(j) & (d2 < r2));
                 }
             }
-        });
+        }
         out.truncate(kept);
         for n in out.iter_mut() {
             n.r = n.r.sqrt();
