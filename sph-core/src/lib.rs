@@ -46,6 +46,7 @@ mod ordering;
 mod pair_cache;
 mod pairs;
 mod particles;
+mod records;
 
 pub use fields::{FieldError, FieldSet, ScalarField, VectorField};
 pub use ordering::{morton_code, morton_permutation};

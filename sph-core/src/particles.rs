@@ -45,7 +45,7 @@ pub enum StoreError {
 }
 
 /// Operations every column supports, so that all fields stay in step.
-trait ColumnOps {
+pub(crate) trait ColumnOps {
     fn swap(&mut self, i: usize, j: usize);
     fn truncate(&mut self, len: usize);
     fn permute(&mut self, perm: &[usize]);
@@ -100,17 +100,17 @@ impl<T: Copy + Send + Sync> ColumnOps for Vec<T> {
 /// ```
 #[derive(Debug, Default)]
 pub struct Particles<V: SphVector> {
-    n_fluid: usize,
-    id: Vec<u64>,
-    x: Vec<V>,
-    v: Vec<V>,
-    a: Vec<V>,
-    m: Vec<V::Real>,
-    rho: Vec<V::Real>,
-    p: Vec<V::Real>,
-    extra: FieldSet<V>,
-    next_fluid_id: u64,
-    next_boundary_id: u64,
+    pub(crate) n_fluid: usize,
+    pub(crate) id: Vec<u64>,
+    pub(crate) x: Vec<V>,
+    pub(crate) v: Vec<V>,
+    pub(crate) a: Vec<V>,
+    pub(crate) m: Vec<V::Real>,
+    pub(crate) rho: Vec<V::Real>,
+    pub(crate) p: Vec<V::Real>,
+    pub(crate) extra: FieldSet<V>,
+    pub(crate) next_fluid_id: u64,
+    pub(crate) next_boundary_id: u64,
 }
 
 impl<V: SphVector> Clone for Particles<V> {
@@ -202,7 +202,7 @@ impl<V: SphVector> Particles<V> {
         self.n_fluid..self.len()
     }
 
-    fn push(&mut self, id: u64, init: ParticleInit<V>) {
+    pub(crate) fn push(&mut self, id: u64, init: ParticleInit<V>) {
         self.id.push(id);
         self.x.push(init.x);
         self.v.push(init.v);
@@ -218,7 +218,7 @@ impl<V: SphVector> Particles<V> {
         }
     }
 
-    fn columns(&mut self) -> Vec<&mut dyn ColumnOps> {
+    pub(crate) fn columns(&mut self) -> Vec<&mut dyn ColumnOps> {
         let mut cols: Vec<&mut dyn ColumnOps> =
             vec![&mut self.id, &mut self.x, &mut self.v, &mut self.a, &mut self.m, &mut self.rho, &mut self.p];
         cols.extend(self.extra.scalars.iter_mut().map(|c| &mut c.data as &mut dyn ColumnOps));

@@ -21,6 +21,7 @@
 //!   ([`Simulation::with_pressure_solver`]).
 
 mod context;
+pub mod distributed;
 mod fused;
 pub mod guards;
 mod integrator;

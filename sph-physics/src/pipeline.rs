@@ -74,6 +74,15 @@ impl<V: SphVector, K: Kernel> Pipeline<V, K> {
             }
         }
     }
+    /// Whether some plugin runs in `stage`.
+    pub fn runs(&self, stage: Stage) -> bool {
+        self.plugins.iter().any(|p| p.stage() == stage)
+    }
+    /// The most neighbour sweeps one plugin chains ([`Plugin::sweeps`]); 1 for an empty
+    /// pipeline.
+    pub fn max_sweeps(&self) -> usize {
+        self.plugins.iter().map(|p| p.sweeps()).max().unwrap_or(1).max(1)
+    }
     /// Wall time spent in each plugin so far, by name.
     pub fn timings(&self) -> Vec<(&'static str, Duration)> {
         self.plugins.iter().zip(&self.timings).map(|(p, t)| (p.name(), *t)).collect()

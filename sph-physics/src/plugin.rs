@@ -70,6 +70,15 @@ pub trait Plugin<V: SphVector, K: Kernel>: Send + Sync {
     fn init(&mut self, _particles: &mut Particles<V>) -> Result<(), FieldError> {
         Ok(())
     }
+    /// How many neighbour sweeps one [`Plugin::run`] chains, each reading what the one before
+    /// it wrote for the neighbours (1: one sweep, or sweeps that read only what earlier stages
+    /// wrote). A distributed run ([`crate::distributed`]) gives each sub-domain a halo this
+    /// many support radii deep, so that a particle's sums see its neighbours' values as one
+    /// process would: a plugin that chains two sweeps (normals, then curvature from them) says
+    /// 2 here. Pointwise loops in between do not count.
+    fn sweeps(&self) -> usize {
+        1
+    }
     /// Runs the plugin for one rates evaluation.
     fn run(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>);
 }

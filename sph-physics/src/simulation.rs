@@ -1,5 +1,6 @@
 //! [`Simulation`]: particles + neighbour search + pipeline + integrator, stepped in time.
 
+use crate::distributed::{Halo, HaloError};
 use crate::guards::{Excluded, ExclusionReason, GuardViolation, Guards};
 use crate::{
     Access, IntegratorKind, Material, Pipeline, PressureSolver, SolveReport, SolverTotals, Stage, StepContext,
@@ -49,6 +50,16 @@ pub enum SimError {
         time: f64,
         /// What is wrong.
         violation: GuardViolation,
+    },
+    /// The domain decomposition of a distributed run cannot go on.
+    #[error("step {step}, t = {time:.6} s: {source}")]
+    Halo {
+        /// The step.
+        step: u64,
+        /// The time.
+        time: f64,
+        /// The cause.
+        source: HaloError,
     },
 }
 
@@ -144,6 +155,11 @@ pub struct Simulation<V: SphVector, K: Kernel> {
     solver_stale: bool,
     /// Scratch for deterministic means.
     partial: Vec<f64>,
+    /// The domain decomposition of a distributed run ([`Simulation::set_halo`]).
+    halo: Option<Box<dyn Halo<V>>>,
+    /// A bound on how far a fluid particle moves in the next step (m), from the global
+    /// largest speed and acceleration: the halo's allowance for motion.
+    motion: f64,
 }
 
 /// The state at the start of a step, to rewind to when the step fails a guard.
@@ -281,6 +297,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             max_dt: None,
             solver_stale: false,
             partial: Vec::new(),
+            halo: None,
+            motion: 0.0,
         };
         sim.evaluate()?;
         sim.dt = sim.next_dt(None)?;
@@ -302,6 +320,38 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         if let Some(m) = self.max_dt {
             self.dt = self.dt.min(m);
         }
+    }
+    /// Runs this simulation as one rank of a distributed run: `halo` decomposes the domain
+    /// ([`crate::distributed::SlabDecomposition`]); each step then starts with its
+    /// [`Halo::prepare`] (migration, the halo copies), each stage of an evaluation ends with
+    /// its [`Halo::refresh`], and the time step comes from the global largest speed and
+    /// acceleration. The store must hold the whole initial state (every rank the same); from
+    /// the first step on it holds this rank's particles and its halo copies
+    /// ([`Simulation::is_owned`]). The owned particles' state is then bit-identical to one
+    /// process's, whatever the number of ranks (the `distributed` tests check it).
+    ///
+    /// An implicit pressure solver (DFSPH, IISPH) does not run across ranks yet: its
+    /// iterations would need a halo refresh each and a global sum of the density error.
+    pub fn set_halo(&mut self, halo: Box<dyn Halo<V>>) -> Result<(), SimError> {
+        if let Some(solver) = self.solver.as_ref() {
+            let source = HaloError::Unsupported(solver.name());
+            return Err(SimError::Halo { step: self.step, time: self.time, source });
+        }
+        self.halo = Some(halo);
+        Ok(())
+    }
+    /// The domain decomposition, in a distributed run.
+    pub fn halo(&self) -> Option<&dyn Halo<V>> {
+        self.halo.as_deref()
+    }
+    /// The domain decomposition, in a distributed run (for its collective operations).
+    pub fn halo_mut(&mut self) -> Option<&mut (dyn Halo<V> + 'static)> {
+        self.halo.as_deref_mut()
+    }
+    /// Whether particle `i` of the store is this rank's own (always, outside a distributed
+    /// run) rather than a halo copy: output, probes and statistics read the owned ones.
+    pub fn is_owned(&self, i: usize) -> bool {
+        self.halo.as_ref().is_none_or(|h| !h.is_halo(self.particles.ids()[i]))
     }
     /// The particles.
     pub fn particles(&self) -> &Particles<V> {
@@ -488,7 +538,11 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     /// afterwards `a` and `drho_dt` hold the rates.
     fn evaluate(&mut self) -> Result<(), SimError> {
         let t0 = Instant::now();
+        let len = self.particles.len();
         self.exclude()?;
+        if let Some(h) = self.halo.as_mut().filter(|_| self.particles.len() != len) {
+            h.reindex(&self.particles);
+        }
         self.update_search()?;
         self.times.neighbors += t0.elapsed();
         self.times.evaluations += 1;
@@ -511,6 +565,9 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         }
         for stage in Stage::ALL {
             self.pipeline.run_stage(stage, &ctx, &mut self.particles);
+            if let Some(h) = self.halo.as_mut().filter(|_| self.pipeline.runs(stage)) {
+                h.refresh(&mut self.particles);
+            }
         }
         Ok(())
     }
@@ -592,9 +649,19 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     /// chooses the next step. At t = 0 (`taken` none) only the step is chosen: the guards are
     /// set after [`Simulation::new`], which then checks the initial state with
     /// [`Simulation::check_state`].
-    fn next_dt(&self, taken: Option<f64>) -> Result<f64, SimError> {
+    fn next_dt(&mut self, taken: Option<f64>) -> Result<f64, SimError> {
+        let mut scan = self.scan();
+        if let Some(h) = self.halo.as_mut() {
+            // every rank stops when one finds a bad particle; the maxima are global
+            let bad = h.max(if scan.bad.is_some() { 1.0 } else { 0.0 }) > 0.0;
+            if bad && scan.bad.is_none() {
+                let source = HaloError::OtherRank { step: self.step };
+                return Err(SimError::Halo { step: self.step, time: self.time, source });
+            }
+            scan.v_max2 = h.max(scan.v_max2);
+            scan.a_max2 = h.max(scan.a_max2);
+        }
         let guard = |violation| SimError::Guard { step: self.step, time: self.time, violation };
-        let scan = self.scan();
         if let Some((_, violation)) = scan.bad.filter(|_| taken.is_some()) {
             return Err(guard(violation));
         }
@@ -623,6 +690,9 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         if dt < self.guards.min_dt {
             return Err(guard(GuardViolation::TimeStep { dt, min_dt: self.guards.min_dt }));
         }
+        // twice the PC/KDK displacement bound |v| Δt + |a| Δt², and a floor for a flow at rest
+        let a_max = scan.a_max2.sqrt();
+        self.motion = 2.0 * (v_max * dt + a_max * dt * dt) + 1e-3 * h;
         Ok(dt)
     }
 
@@ -762,6 +832,15 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     fn advance(&mut self) -> Result<(), SimError> {
         if self.reorder_every.is_some_and(|k| self.step % k == 0) {
             self.reorder();
+        }
+        if let Some(halo) = self.halo.as_mut() {
+            let reach = self.pipeline.max_sweeps() as f64 * self.search.radius().as_f64();
+            let (step, time) = (self.step, self.time);
+            halo.prepare(&mut self.particles, step, reach, self.motion).map_err(|source| SimError::Halo {
+                step,
+                time,
+                source,
+            })?;
         }
         if self.solver_stale {
             // the projection reads the neighbours, the solver's factors and its pair cache

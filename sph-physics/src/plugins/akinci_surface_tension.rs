@@ -125,6 +125,10 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for AkinciSurfaceTension {
     fn name(&self) -> &'static str {
         "surface_tension_akinci"
     }
+    /// Normals, then the cohesion and curvature forces that read them.
+    fn sweeps(&self) -> usize {
+        2
+    }
     fn stage(&self) -> Stage {
         Stage::Forces
     }

@@ -86,6 +86,11 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity<V> {
     fn name(&self) -> &'static str {
         "continuity_density"
     }
+    /// With Antuono's diffusion the renormalised density gradient (correction matrices, then
+    /// the gradient) comes before the continuity sweep that reads it.
+    fn sweeps(&self) -> usize {
+        if matches!(self.diffusion, DensityDiffusion::Antuono { .. }) { 3 } else { 1 }
+    }
     fn stage(&self) -> Stage {
         Stage::Density
     }
@@ -267,6 +272,10 @@ impl<V: SphVector, T> ContinuityWithForces<V, T> {
 impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for ContinuityWithForces<V, T> {
     fn name(&self) -> &'static str {
         self.name
+    }
+    /// Those of the continuity equation it carries.
+    fn sweeps(&self) -> usize {
+        Plugin::<V, K>::sweeps(&self.continuity)
     }
     fn stage(&self) -> Stage {
         Stage::Forces

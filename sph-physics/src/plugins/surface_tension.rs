@@ -37,6 +37,10 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuumSurfaceForce<V> {
     fn name(&self) -> &'static str {
         "surface_tension_csf"
     }
+    /// Colour gradient (normals), then the curvature from the unit normals.
+    fn sweeps(&self) -> usize {
+        2
+    }
     fn stage(&self) -> Stage {
         Stage::Forces
     }

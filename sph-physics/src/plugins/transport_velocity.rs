@@ -38,6 +38,10 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for TransportVelocity {
     fn name(&self) -> &'static str {
         "transport_velocity"
     }
+    /// The background-pressure velocity, then the stress term that reads it.
+    fn sweeps(&self) -> usize {
+        2
+    }
     fn stage(&self) -> Stage {
         Stage::Transport
     }

@@ -3,6 +3,7 @@
 
 mod conservation;
 mod density_diffusion;
+mod distributed;
 mod extremes;
 mod fused_continuity;
 mod guards;

@@ -1,0 +1,298 @@
+//! [`SlabDecomposition`]: each rank steps its slab of the domain with a halo of copies.
+
+use super::{Communicator, Halo, HaloError, HaloStats, Slabs};
+use sph_core::Particles;
+use sph_kernels::prelude::*;
+use sph_neighbors::Domain;
+use std::collections::HashMap;
+
+/// The particles a rank sends to one peer after each stage, and where the peer's copies of
+/// its own particles sit here.
+#[derive(Clone, Debug, Default)]
+struct Plan {
+    /// Ids of this rank's particles that the peer holds copies of, in the order sent.
+    send_ids: Vec<u64>,
+    send_at: Vec<usize>,
+    /// Ids of the peer's particles held here as copies, in the order the peer sends them.
+    recv_ids: Vec<u64>,
+    recv_at: Vec<usize>,
+}
+
+/// A domain decomposition into slabs ([`Slabs`]) along the longest axis, one per rank,
+/// balanced by fluid particle count and re-balanced every `rebalance_every` steps as the flow
+/// moves. At the start of each step ([`Halo::prepare`]) a rank drops its halo, sends the
+/// particles that left its slab to their new owners (migration), and receives from every
+/// other rank copies of the particles within the halo width of its slab; after every stage
+/// of an evaluation ([`Halo::refresh`]) the copies are brought up to their originals.
+///
+/// **Why the halo makes the run bit-identical.** A sum over the neighbours of an owned
+/// particle runs in id order over the same neighbours with the same values as in one process:
+/// the neighbours are there (the halo is as deep as the longest chain of sweeps in one
+/// plugin, [`crate::Plugin::sweeps`], plus what the particles can move in a step), and their
+/// values are their owners' (refreshed after each stage; the integrator updates a copy from
+/// its refreshed rates as the owner updates the original). The time step is the minimum of
+/// the same bound over the global maxima. So the owned particles hold exactly the values one
+/// process computes, whatever the number of ranks.
+///
+/// Every rank starts from the whole initial store (each builds the same scene, or reads the
+/// same checkpoint); the first [`Halo::prepare`] keeps only its own slab.
+pub struct SlabDecomposition<C: Communicator> {
+    comm: C,
+    slabs: Slabs,
+    rebalance_every: u64,
+    /// The axis' extent for the balance (the domain's, or the initial particles').
+    extent: (f64, f64),
+    started: bool,
+    /// Ids of the halo copies held now, sorted.
+    halo_ids: Vec<u64>,
+    plans: Vec<Plan>,
+    /// Ids and positions of the owned particles at the start of the step, and the motion
+    /// (m) the halo allowed them.
+    start: (Vec<u64>, Vec<[f64; 3]>, f64),
+    send: Vec<Vec<u64>>,
+    recv: Vec<Vec<u64>>,
+    stats: HaloStats,
+}
+
+impl<C: Communicator> SlabDecomposition<C> {
+    /// The decomposition of `particles` (the whole initial store, the same on every rank) in
+    /// `domain` (the search's, if bounded) over the ranks of `comm`.
+    pub fn new<V: SphVector>(
+        comm: C,
+        domain: Option<&Domain<V>>,
+        particles: &Particles<V>,
+        rebalance_every: u64,
+    ) -> Self {
+        let (lo, hi) = match domain {
+            Some(d) => (d.lo().to_f64x3(), d.hi().to_f64x3()),
+            None => bounding_box(particles.x()),
+        };
+        let axis = (0..V::DIM).max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b]))).unwrap_or(0);
+        let period = domain.filter(|d| d.is_periodic(axis)).map(|_| hi[axis] - lo[axis]);
+        let size = comm.size();
+        let n = comm.size();
+        SlabDecomposition {
+            comm,
+            slabs: Slabs::balanced(axis, lo[axis], hi[axis], period, size, &mut []),
+            rebalance_every: rebalance_every.max(1),
+            extent: (lo[axis], hi[axis]),
+            started: false,
+            halo_ids: Vec::new(),
+            plans: vec![Plan::default(); n],
+            start: (Vec::new(), Vec::new(), 0.0),
+            send: vec![Vec::new(); n],
+            recv: vec![Vec::new(); n],
+            stats: HaloStats::default(),
+        }
+    }
+
+    /// The slabs as they are now.
+    pub fn slabs(&self) -> &Slabs {
+        &self.slabs
+    }
+
+    /// Whether the particle with `id` is a halo copy here.
+    pub fn is_copy(&self, id: u64) -> bool {
+        self.halo_ids.binary_search(&id).is_ok()
+    }
+
+    /// The transport.
+    pub fn comm(&mut self) -> &mut C {
+        &mut self.comm
+    }
+
+    fn coordinate<V: SphVector>(&self, x: V) -> f64 {
+        x.component(self.slabs.axis).as_f64()
+    }
+
+    /// Re-cuts the slabs at equal shares of the fluid (every rank's owned fluid coordinates,
+    /// gathered; at the start each rank holds them all).
+    fn rebalance<V: SphVector>(&mut self, particles: &Particles<V>) {
+        let own: Vec<u64> = particles.x()[..particles.n_fluid()]
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| !self.is_copy(particles.ids()[i]))
+            .map(|(_, &x)| self.coordinate(x).to_bits())
+            .collect();
+        let mut s: Vec<f64> = if self.started {
+            self.comm.all_gather(&own).into_iter().flatten().map(f64::from_bits).collect()
+        } else {
+            own.into_iter().map(f64::from_bits).collect()
+        };
+        let (lo, hi) = self.extent;
+        self.slabs = Slabs::balanced(self.slabs.axis, lo, hi, self.slabs.period, self.comm.size(), &mut s);
+        self.stats.rebalances += 1;
+    }
+
+    /// Fails if an owned particle moved farther in the step than its halo allowed for.
+    fn check_motion<V: SphVector>(&self, particles: &Particles<V>) -> Result<(), HaloError> {
+        let (ids, x0, allowed) = &self.start;
+        if ids.is_empty() {
+            return Ok(());
+        }
+        let at: HashMap<u64, usize> = particles.ids().iter().enumerate().map(|(i, &id)| (id, i)).collect();
+        for (id, x0) in ids.iter().zip(x0) {
+            let Some(&i) = at.get(id) else { continue }; // excluded in the step
+            let x = particles.x()[i].to_f64x3();
+            let mut d = (x[self.slabs.axis] - x0[self.slabs.axis]).abs();
+            if let Some(l) = self.slabs.period {
+                d = d.min((d - l).abs());
+            }
+            if d > *allowed {
+                return Err(HaloError::TooFast { id: *id, moved: d, allowed: *allowed });
+            }
+        }
+        Ok(())
+    }
+
+    /// Removes the particles at `indices` after packing them into `self.send[to(i)]`.
+    fn ship<V: SphVector>(&mut self, particles: &mut Particles<V>, to: impl Fn(&Self, usize) -> Option<usize>) {
+        let me = self.comm.rank();
+        for b in &mut self.send {
+            b.clear();
+        }
+        let mut leaving = Vec::new();
+        for i in 0..particles.len() {
+            if let Some(r) = to(self, i).filter(|&r| r != me) {
+                particles.pack(&[i], &mut self.send[r]);
+                leaving.push(i);
+            }
+        }
+        self.stats.migrated += leaving.len() as u64;
+        particles.remove(&leaving).expect("indices of the store");
+    }
+
+    /// Index lists of every plan for the store as it is now (after the step's halo was
+    /// appended, or after particles were excluded).
+    fn index_plans<V: SphVector>(&mut self, particles: &Particles<V>) {
+        let at: HashMap<u64, usize> = particles.ids().iter().enumerate().map(|(i, &id)| (id, i)).collect();
+        for p in &mut self.plans {
+            p.send_ids.retain(|id| at.contains_key(id));
+            p.recv_ids.retain(|id| at.contains_key(id));
+            p.send_at = p.send_ids.iter().map(|id| at[id]).collect();
+            p.recv_at = p.recv_ids.iter().map(|id| at[id]).collect();
+        }
+        self.halo_ids.retain(|id| at.contains_key(id));
+    }
+}
+
+fn bounding_box<V: SphVector>(x: &[V]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in x {
+        let p = p.to_f64x3();
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
+}
+
+impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
+    fn rank(&self) -> usize {
+        self.comm.rank()
+    }
+    fn size(&self) -> usize {
+        self.comm.size()
+    }
+
+    fn prepare(&mut self, particles: &mut Particles<V>, step: u64, reach: f64, motion: f64) -> Result<(), HaloError> {
+        let t0 = std::time::Instant::now();
+        self.check_motion(particles)?;
+        let me = self.comm.rank();
+        // drop the halo
+        let halo: Vec<usize> = (0..particles.len()).filter(|&i| self.is_copy(particles.ids()[i])).collect();
+        particles.remove(&halo).expect("indices of the store");
+        self.halo_ids.clear();
+        if !self.started || step % self.rebalance_every == 0 {
+            self.rebalance(particles);
+        }
+        // migration: every particle to the owner of its slab (at the start each rank holds
+        // the whole store and keeps its own slab)
+        let owner = |s: &Self, i: usize| Some(s.slabs.owner(s.coordinate(particles.x()[i])));
+        let owners: Vec<usize> = (0..particles.len()).map(|i| owner(self, i).unwrap_or(me)).collect();
+        if self.started {
+            self.ship(particles, |_, i| Some(owners[i]));
+            self.comm.exchange(&self.send, &mut self.recv);
+            for r in (0..self.comm.size()).filter(|&r| r != me) {
+                particles.append_records(&self.recv[r]);
+            }
+        } else {
+            let foreign: Vec<usize> = (0..particles.len()).filter(|&i| owners[i] != me).collect();
+            particles.remove(&foreign).expect("indices of the store");
+            self.started = true;
+        }
+        // the halo: copies of the particles within `width` of another rank's slab
+        let width = reach + 2.0 * motion;
+        for b in &mut self.send {
+            b.clear();
+        }
+        for p in &mut self.plans {
+            p.send_ids.clear();
+            p.recv_ids.clear();
+        }
+        for i in 0..particles.len() {
+            let s = self.coordinate(particles.x()[i]);
+            for r in (0..self.comm.size()).filter(|&r| r != me) {
+                if self.slabs.distance(s, r) <= width {
+                    particles.pack(&[i], &mut self.send[r]);
+                    self.plans[r].send_ids.push(particles.ids()[i]);
+                }
+            }
+        }
+        self.start = (particles.ids().to_vec(), particles.x().iter().map(|x| x.to_f64x3()).collect(), motion);
+        self.comm.exchange(&self.send, &mut self.recv);
+        let words = particles.record_words();
+        for r in (0..self.comm.size()).filter(|&r| r != me) {
+            particles.append_records(&self.recv[r]);
+            let ids = self.recv[r].chunks_exact(words).map(|w| w[0]);
+            self.plans[r].recv_ids.extend(ids.clone());
+            self.halo_ids.extend(ids);
+        }
+        self.halo_ids.sort_unstable();
+        self.index_plans(particles);
+        self.stats.copies = self.halo_ids.len();
+        self.stats.prepare_s += t0.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    fn refresh(&mut self, particles: &mut Particles<V>) {
+        if self.comm.size() == 1 {
+            return;
+        }
+        let t0 = std::time::Instant::now();
+        let words = particles.record_words();
+        for (r, p) in self.plans.iter().enumerate() {
+            self.send[r].clear();
+            particles.pack(&p.send_at, &mut self.send[r]);
+            self.recv[r].resize(p.recv_at.len() * words, 0);
+        }
+        self.comm.exchange_sized(&self.send, &mut self.recv);
+        for (r, p) in self.plans.iter().enumerate().filter(|&(r, _)| r != self.comm.rank()) {
+            particles.overwrite_records(&p.recv_at, &self.recv[r]);
+        }
+        self.stats.refresh_s += t0.elapsed().as_secs_f64();
+        self.stats.refreshes += 1;
+    }
+
+    fn reindex(&mut self, particles: &Particles<V>) {
+        self.index_plans(particles);
+    }
+
+    fn is_halo(&self, id: u64) -> bool {
+        self.is_copy(id)
+    }
+
+    fn max(&mut self, x: f64) -> f64 {
+        self.comm.max(x)
+    }
+
+    fn gather(&mut self, words: &[u64]) -> Option<Vec<Vec<u64>>> {
+        self.comm.gather(words)
+    }
+
+    fn stats(&self) -> HaloStats {
+        self.stats
+    }
+}

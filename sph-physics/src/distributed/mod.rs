@@ -1,0 +1,107 @@
+//! Distributed runs: the domain decomposed across ranks, each stepping its part with a halo
+//! of copies of its neighbours' particles, bit-identical to one process.
+//!
+//! - [`Communicator`]: the collective messages a run needs (MPI in `sph-app`'s `mpi`
+//!   feature; [`ThreadComm`] between threads; [`SingleRank`]).
+//! - [`Slabs`] and [`SlabDecomposition`]: slabs along the longest axis, balanced by fluid
+//!   particle count, with migration and the halo exchange.
+//! - [`Halo`]: what [`crate::Simulation`] asks of a decomposition during a step
+//!   ([`crate::Simulation::set_halo`]).
+//!
+//! ```
+//! use sph_physics::distributed::{Halo, SingleRank, SlabDecomposition};
+//! use sph_core::{Particles, ParticleInit};
+//! use glam::DVec2;
+//! let mut p = Particles::<DVec2>::new();
+//! p.add_fluid(ParticleInit { x: DVec2::X, v: DVec2::ZERO, m: 1.0, rho: 1000.0 });
+//! let mut d = SlabDecomposition::new(SingleRank, None, &p, 50);
+//! Halo::<DVec2>::prepare(&mut d, &mut p, 0, 0.1, 0.01).unwrap();
+//! assert_eq!(p.len(), 1); // one rank owns everything and holds no copies
+//! ```
+
+mod comm;
+mod decomposition;
+mod slabs;
+mod threads;
+
+pub use comm::{Communicator, SingleRank};
+pub use decomposition::SlabDecomposition;
+pub use slabs::Slabs;
+pub use threads::ThreadComm;
+
+use sph_core::Particles;
+use sph_kernels::prelude::*;
+use thiserror::Error;
+
+/// Why a decomposition cannot go on.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum HaloError {
+    /// An owned particle moved farther in one step than the halo width allowed for: its
+    /// neighbours may have been missing.
+    #[error(
+        "particle {id} moved {moved:.3e} m along the decomposition axis in one step, more than the {allowed:.3e} m the halo allows for; shorten the time step (max_dt)"
+    )]
+    TooFast {
+        /// The particle's id.
+        id: u64,
+        /// How far it moved (m).
+        moved: f64,
+        /// How far the halo allowed (m).
+        allowed: f64,
+    },
+    /// The simulation uses something that does not run across ranks yet.
+    #[error("{0} does not run across ranks yet")]
+    Unsupported(&'static str),
+    /// Another rank stopped the run (its error is in its own output).
+    #[error("step {step}: another rank stopped the run (see that rank's error)")]
+    OtherRank {
+        /// The step.
+        step: u64,
+    },
+}
+
+/// What a [`crate::Simulation`] asks of a domain decomposition. Every method is collective:
+/// all ranks call it in the same order.
+pub trait Halo<V: SphVector>: Send {
+    /// This rank.
+    fn rank(&self) -> usize;
+    /// The number of ranks.
+    fn size(&self) -> usize;
+    /// At the start of a step: drops the halo copies, moves particles that left this rank's
+    /// part to their owners, and fetches copies of every particle within `reach + 2 motion`
+    /// of it, where `reach` is how far one evaluation's sums look (the longest chain of
+    /// sweeps times the support radius) and `motion` bounds how far a particle moves in the
+    /// step. Fails if a particle moved farther in the last step than its `motion` allowed.
+    fn prepare(&mut self, particles: &mut Particles<V>, step: u64, reach: f64, motion: f64) -> Result<(), HaloError>;
+    /// After a stage of an evaluation: writes each copy over with its original's fields.
+    fn refresh(&mut self, particles: &mut Particles<V>);
+    /// After particles were removed within a step (exclusion): maps the halo to the store
+    /// as it is now. The same particles are removed on their owners and their copies.
+    fn reindex(&mut self, particles: &Particles<V>);
+    /// Whether the particle with `id` is a halo copy here (not owned).
+    fn is_halo(&self, id: u64) -> bool;
+    /// The largest `x` over all ranks.
+    fn max(&mut self, x: f64) -> f64;
+    /// Every rank's `words` on rank 0, in rank order.
+    fn gather(&mut self, words: &[u64]) -> Option<Vec<Vec<u64>>>;
+    /// What the decomposition did and cost on this rank so far.
+    fn stats(&self) -> HaloStats;
+}
+
+/// What a decomposition did and cost on one rank.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct HaloStats {
+    /// Wall seconds in the refreshes after each stage (packing, exchange, unpacking).
+    pub refresh_s: f64,
+    /// Wall seconds in the preparations at the start of each step (dropping the halo,
+    /// re-balancing, migration, selecting and fetching the new halo).
+    pub prepare_s: f64,
+    /// Refreshes done.
+    pub refreshes: u64,
+    /// Particles that this rank sent to another owner (migration).
+    pub migrated: u64,
+    /// Re-balancings of the slabs.
+    pub rebalances: u64,
+    /// Halo copies held now.
+    pub copies: usize,
+}

@@ -1,0 +1,254 @@
+//! Distributed runs are bit-identical to one process: the same scene stepped on 1, 2 and 3
+//! ranks (threads over [`ThreadComm`], the same decomposition and messages as over MPI)
+//! leaves every particle with the same bits in every field as the plain run, after enough
+//! steps that particles migrate between slabs and the slabs are re-balanced.
+//!
+//! Cases:
+//! - a 2D dam break with the WCSPH pipeline of the scenes (continuity with Fourtakas
+//!   diffusion, Tait, Adami walls, fused pressure + artificial viscosity, gravity),
+//!   predictor–corrector, cell grid;
+//! - a stirred periodic box (the slabs cut the periodic axis, so the halo wraps across the
+//!   faces) with summation density, Akinci surface tension (a plugin chaining two sweeps,
+//!   [`sph_physics::Plugin::sweeps`]) and kick–drift–kick, over the stored neighbour list with
+//!   Morton reordering every 7 steps.
+//!
+//! No tolerance: the comparison is of bits.
+
+use glam::DVec2;
+use sph_core::{ParticleInit, Particles};
+use sph_kernels::{SmoothingKernel, WendlandC2};
+use sph_neighbors::{Domain, NeighborKind};
+use sph_physics::distributed::{SlabDecomposition, ThreadComm};
+use sph_physics::plugins::{
+    AdamiWall, AkinciSurfaceTension, ArtificialViscosity, BodyForce, ContinuityDensity, DensityDiffusion,
+    EquationOfState, PressureForce, SummationDensity,
+};
+use sph_physics::{
+    EosKind, IntegratorKind, Material, Pipeline, Plugin, Simulation, SimulationSetup, Sweep, TimeStepControl,
+};
+use sph_tests::{lattice_2d, uniform};
+
+const RHO0: f64 = 1000.0;
+const DX: f64 = 0.02;
+
+type Sim = Simulation<DVec2, WendlandC2>;
+
+fn pipeline(plugins: Vec<Box<dyn Plugin<DVec2, WendlandC2>>>) -> Pipeline<DVec2, WendlandC2> {
+    let mut pipeline = Pipeline::new();
+    for p in plugins {
+        pipeline.push(p);
+    }
+    pipeline
+}
+
+/// A 0.4 × 0.6 m water column (20 × 30 particles) in the corner of a 1.2 m wide tank with
+/// three layers of wall particles, c0 = 10 √(2 g H).
+fn dam_break() -> Sim {
+    let mut p = lattice_2d(20, 30, DX, RHO0, 0.0);
+    let m = RHO0 * DX * DX;
+    for j in -3..40 {
+        for i in -3..63 {
+            if !(0..60).contains(&i) || j < 0 {
+                let x = DVec2::new(i as f64 + 0.5, j as f64 + 0.5) * DX;
+                p.add_boundary(ParticleInit { x, v: DVec2::ZERO, m, rho: RHO0 });
+            }
+        }
+    }
+    let c0 = 10.0 * (2.0 * 9.81 * 0.6f64).sqrt();
+    let kernel = SmoothingKernel::new(WendlandC2, 1.3 * DX);
+    Simulation::new(SimulationSetup {
+        particles: p,
+        search: NeighborKind::Grid.build::<DVec2>(kernel.support_radius(), None).unwrap(),
+        pipeline: pipeline(vec![
+            Box::new(ContinuityDensity::new(DensityDiffusion::Fourtakas { delta: 0.1 })),
+            Box::new(EquationOfState),
+            Box::new(AdamiWall::new()),
+            Box::new(Sweep::new((PressureForce, ArtificialViscosity::new(0.02, 0.0)), "pressure+av")),
+            Box::new(BodyForce),
+        ]),
+        kernel,
+        material: Material { rho0: RHO0, c0, gamma: 7.0, background_pressure: 0.0, eos: EosKind::Tait, nu: 0.0 },
+        gravity: DVec2::new(0.0, -9.81),
+        integrator: IntegratorKind::PredictorCorrector,
+        time_step: TimeStepControl::default(),
+    })
+    .unwrap()
+}
+
+/// A 24 × 12 periodic box, jittered and stirred (up to 1 m/s per component) on a drift of
+/// 3 m/s along x, so that particles cross every cut and the periodic faces.
+fn stirred_box() -> Sim {
+    let mut p = lattice_2d(24, 12, DX, RHO0, 0.1);
+    let mut rnd = uniform(7);
+    p.fields_mut().v.iter_mut().for_each(|v| *v = DVec2::new(3.0 + rnd(), rnd()));
+    let domain = Domain::new(DVec2::ZERO, DVec2::new(24.0, 12.0) * DX, [true, true, false]).unwrap();
+    let kernel = SmoothingKernel::new(WendlandC2, 1.5 * DX);
+    let search = NeighborKind::StoredList { skin: 0.2, rebuild_every: 10 };
+    let mut sim = Simulation::new(SimulationSetup {
+        particles: p,
+        search: search.build::<DVec2>(kernel.support_radius(), Some(domain)).unwrap(),
+        pipeline: pipeline(vec![
+            Box::new(SummationDensity),
+            Box::new(EquationOfState),
+            Box::new(Sweep::new((PressureForce, ArtificialViscosity::new(0.1, 0.0)), "pressure+av")),
+            Box::new(AkinciSurfaceTension::new(0.0728, 0.0)),
+        ]),
+        kernel,
+        material: Material { rho0: RHO0, c0: 20.0, gamma: 7.0, background_pressure: 0.0, eos: EosKind::Tait, nu: 0.0 },
+        gravity: DVec2::ZERO,
+        integrator: IntegratorKind::KickDriftKick,
+        time_step: TimeStepControl::Adaptive { cfl: 0.1, force: 0.25, viscous: 0.125 },
+    })
+    .unwrap();
+    sim.set_reorder_every(Some(7));
+    sim
+}
+
+/// Every particle's record (every field's bits), in id order, with the clock.
+type State = (Vec<Vec<u64>>, (u64, u64, u64));
+
+fn records(p: &Particles<DVec2>, owned: impl Fn(usize) -> bool) -> Vec<u64> {
+    let mine: Vec<usize> = (0..p.len()).filter(|&i| owned(i)).collect();
+    let mut words = Vec::new();
+    p.pack(&mine, &mut words);
+    words
+}
+
+fn by_id(words: &[u64], n: usize) -> Vec<Vec<u64>> {
+    let mut r: Vec<Vec<u64>> = words.chunks_exact(n).map(<[u64]>::to_vec).collect();
+    r.sort_by_key(|w| w[0]);
+    r
+}
+
+fn clock(sim: &Sim) -> (u64, u64, u64) {
+    (sim.steps(), sim.time().to_bits(), sim.dt().to_bits())
+}
+
+/// `steps` steps in one process, no decomposition.
+fn alone(make: fn() -> Sim, steps: usize) -> State {
+    let mut sim = make();
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    let n = sim.particles().record_words();
+    (by_id(&records(sim.particles(), |_| true), n), clock(&sim))
+}
+
+/// `steps` steps on `ranks` thread ranks, re-balancing every 25; the owned particles of all
+/// ranks gathered, and how many particles rank 0 held as halo copies and owned at the end.
+fn on_ranks(make: fn() -> Sim, steps: usize, ranks: usize) -> (State, Vec<usize>) {
+    let results: Vec<Option<(State, Vec<usize>)>> = std::thread::scope(|s| {
+        let handles: Vec<_> = ThreadComm::world(ranks)
+            .into_iter()
+            .map(|comm| {
+                s.spawn(move || {
+                    let mut sim = make();
+                    let halo = SlabDecomposition::new(comm, sim.search().domain().as_ref(), sim.particles(), 25);
+                    sim.set_halo(Box::new(halo)).unwrap();
+                    for _ in 0..steps {
+                        sim.step().unwrap();
+                    }
+                    let words = records(sim.particles(), |i| sim.is_owned(i));
+                    let owned = words.len() / sim.particles().record_words();
+                    let migrated = sim.halo().unwrap().stats().migrated as usize;
+                    let held = [owned, sim.particles().len() - owned, migrated];
+                    let c = clock(&sim);
+                    let n = sim.particles().record_words();
+                    let halo = sim.halo_mut().unwrap();
+                    let counts = halo.gather(&held.iter().map(|&c| c as u64).collect::<Vec<_>>());
+                    halo.gather(&words).map(|all| {
+                        let counts: Vec<usize> = counts.unwrap().concat().into_iter().map(|c| c as usize).collect();
+                        ((by_id(&all.concat(), n), c), counts)
+                    })
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    results.into_iter().next().flatten().expect("rank 0 gathers")
+}
+
+fn check(make: fn() -> Sim, steps: usize, what: &str) {
+    let reference = alone(make, steps);
+    for ranks in [1, 2, 3] {
+        let (state, counts) = on_ranks(make, steps, ranks);
+        assert_eq!(state.1, reference.1, "{what}, {ranks} ranks: clock (steps, time, dt bits)");
+        assert_eq!(state.0.len(), reference.0.len(), "{what}, {ranks} ranks: particle count");
+        for (a, b) in state.0.iter().zip(&reference.0) {
+            assert_eq!(a, b, "{what}, {ranks} ranks: particle {} differs", b[0]);
+        }
+        println!("{what}, {ranks} ranks: owned / halo copies / migrated per rank {counts:?}");
+        if ranks > 1 {
+            // every rank owns a share, holds copies, and particles crossed between slabs
+            assert!(counts.chunks(3).all(|c| c[0] > 0 && c[1] > 0), "{what}: {counts:?}");
+            assert!(counts.chunks(3).map(|c| c[2]).sum::<usize>() > 0, "{what}: nothing migrated");
+        }
+    }
+}
+
+#[test]
+fn a_dam_break_on_two_and_three_ranks_is_bit_identical() {
+    check(dam_break, 1000, "dam break");
+}
+
+#[test]
+fn a_periodic_box_with_a_two_sweep_plugin_on_two_and_three_ranks_is_bit_identical() {
+    check(stirred_box, 80, "stirred periodic box");
+}
+
+/// The test is not vacuous: a halo one sweep too thin (a plugin chaining two sweeps that
+/// claims one) changes the result.
+#[test]
+fn a_halo_too_thin_for_a_plugin_breaks_the_identity() {
+    struct OneSweep(AkinciSurfaceTension);
+    impl Plugin<DVec2, WendlandC2> for OneSweep {
+        fn name(&self) -> &'static str {
+            "akinci claiming one sweep"
+        }
+        fn stage(&self) -> sph_physics::Stage {
+            Plugin::<DVec2, WendlandC2>::stage(&self.0)
+        }
+        fn fields(&self) -> Vec<sph_physics::FieldUse> {
+            Plugin::<DVec2, WendlandC2>::fields(&self.0)
+        }
+        fn init(&mut self, p: &mut Particles<DVec2>) -> Result<(), sph_core::FieldError> {
+            Plugin::<DVec2, WendlandC2>::init(&mut self.0, p)
+        }
+        fn run(&mut self, ctx: &sph_physics::StepContext<'_, DVec2, WendlandC2>, p: &mut Particles<DVec2>) {
+            self.0.run(ctx, p)
+        }
+    }
+    fn thin() -> Sim {
+        let mut p = lattice_2d(24, 12, DX, RHO0, 0.1);
+        let mut rnd = uniform(7);
+        p.fields_mut().v.iter_mut().for_each(|v| *v = DVec2::new(rnd(), rnd()));
+        let domain = Domain::new(DVec2::ZERO, DVec2::new(24.0, 12.0) * DX, [true, true, false]).unwrap();
+        let kernel = SmoothingKernel::new(WendlandC2, 1.5 * DX);
+        Simulation::new(SimulationSetup {
+            particles: p,
+            search: NeighborKind::Grid.build::<DVec2>(kernel.support_radius(), Some(domain)).unwrap(),
+            pipeline: pipeline(vec![
+                Box::new(SummationDensity),
+                Box::new(EquationOfState),
+                Box::new(Sweep::new((PressureForce, ArtificialViscosity::new(0.1, 0.0)), "pressure+av")),
+                Box::new(OneSweep(AkinciSurfaceTension::new(0.0728, 0.0))),
+            ]),
+            kernel,
+            material: Material {
+                rho0: RHO0,
+                c0: 20.0,
+                gamma: 7.0,
+                background_pressure: 0.0,
+                eos: EosKind::Tait,
+                nu: 0.0,
+            },
+            gravity: DVec2::ZERO,
+            integrator: IntegratorKind::KickDriftKick,
+            time_step: TimeStepControl::Adaptive { cfl: 0.1, force: 0.25, viscous: 0.125 },
+        })
+        .unwrap()
+    }
+    let reference = alone(thin, 20);
+    let (state, _) = on_ranks(thin, 20, 2);
+    assert_ne!(state.0, reference.0, "a halo one support too thin went unnoticed");
+}
