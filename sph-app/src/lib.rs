@@ -20,6 +20,7 @@
 pub mod build;
 pub mod checkpoint;
 pub mod commands;
+pub mod distributed;
 pub mod output;
 pub mod plot;
 pub mod points;
@@ -73,6 +74,12 @@ where
             let _ = e.print();
             return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
         }
+    };
+    // under an MPI launcher, MPI is initialised for a run or a benchmark and finalised after
+    #[cfg(feature = "mpi")]
+    let _universe = match &cli.command {
+        Command::Run(_) | Command::Bench(_) => distributed::launched_by_mpi().then(distributed::init_mpi).flatten(),
+        _ => None,
     };
     let result = match cli.command {
         Command::Kernels(args) => commands::kernels::run(&args, &mut std::io::stdout().lock()),

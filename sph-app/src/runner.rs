@@ -2,11 +2,12 @@
 
 use crate::build::{SceneError, SceneVisitor, build_simulation, dispatch};
 use crate::checkpoint::{Checkpoint, RunnerState, save};
-use crate::output::{Collection, write_csv_frame, write_vtp};
+use crate::output::{Collection, write_csv_frame, write_pvtu, write_vtp, write_vtu};
 use crate::probes::Probes;
 use crate::scene::{OutputFormat, Scene};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
+use sph_physics::distributed::SlabDecomposition;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -107,6 +108,9 @@ pub struct RunResult {
     /// The implicit pressure solver's name and its iterations and errors over this run
     /// (a resumed run counts from the resume).
     pub pressure_solver: Option<(String, sph_physics::SolverTotals)>,
+    /// In a distributed run: the number of ranks and what the domain decomposition did and
+    /// cost on this rank.
+    pub ranks: Option<(usize, sph_physics::distributed::HaloStats)>,
 }
 
 impl RunResult {
@@ -161,11 +165,44 @@ fn state_of<V: SphVector>(p: &sph_core::Particles<V>) -> FinalState {
     }
 }
 
-fn gauges<V: SphVector>(time: f64, p: &sph_core::Particles<V>) -> GaugeSample {
+fn gauges<V: SphVector, K: Kernel>(sim: &mut sph_physics::Simulation<V, K>) -> GaugeSample {
+    let p = sim.particles();
     let (x, v) = (&p.x()[p.fluid()], &p.v()[p.fluid()]);
     let front_x = x.par_iter().map(|p| p.component(0).as_f64()).reduce(|| f64::NEG_INFINITY, f64::max);
     let max_speed = v.par_iter().map(|u| u.length_squared().as_f64()).reduce(|| 0.0, f64::max).sqrt();
-    GaugeSample { time, front_x, max_speed }
+    let time = sim.time();
+    match sim.halo_mut() {
+        // a rank's copies are copies of other ranks' particles: the maxima over all ranks
+        // of the local maxima are the global ones
+        Some(h) => GaugeSample { time, front_x: h.max(front_x), max_speed: h.max(max_speed) },
+        None => GaugeSample { time, front_x, max_speed },
+    }
+}
+
+/// How often a distributed run re-balances its slabs (steps).
+const REBALANCE_EVERY: u64 = 50;
+
+/// In a distributed run, every rank's own particles gathered on rank 0 (`Some` there,
+/// `None` on the other ranks), with the exclusions of all ranks; in a plain run, `None`.
+#[allow(clippy::type_complexity)]
+fn gathered<V: SphVector, K: Kernel>(
+    sim: &mut sph_physics::Simulation<V, K>,
+) -> Option<(sph_core::Particles<V>, Vec<sph_physics::Excluded>)> {
+    sim.halo()?;
+    let p = sim.particles();
+    let owned: Vec<usize> = (0..p.len()).filter(|&i| sim.is_owned(i)).collect();
+    let mut words = Vec::new();
+    p.pack(&owned, &mut words);
+    let excluded = crate::distributed::to_words(&sim.excluded().to_vec());
+    let h = sim.halo_mut().expect("a distributed run");
+    let all = h.gather(&words);
+    let all_excluded = h.gather(&excluded);
+    let (all, all_excluded) = all.zip(all_excluded)?;
+    let store = crate::distributed::assemble(sim.particles(), &all);
+    let mut excluded: Vec<sph_physics::Excluded> =
+        all_excluded.iter().filter_map(|w| crate::distributed::from_words::<Vec<_>>(w)).flatten().collect();
+    excluded.sort_by(|a, b| a.step.cmp(&b.step).then(a.id.cmp(&b.id)));
+    Some((store, excluded))
 }
 
 /// Seconds spent so far per phase: neighbours, integration, reordering and the pressure
@@ -227,8 +264,24 @@ impl SceneVisitor for Runner<'_> {
             sim.restore_excluded(r.excluded.clone());
             res.steps_before = step;
         }
+        let comm = crate::distributed::take_comm();
+        let (rank, size) = comm.as_ref().map_or((0, 1), |c| (c.rank(), c.size()));
+        if comm.is_some() && !self.scene.probes.is_empty() {
+            return Err(SceneError::Invalid {
+                path: self.path.into(),
+                field: "probes".into(),
+                message: "probes do not run across ranks yet: run this scene in one process (without mpirun), \
+                          or remove its probes"
+                    .into(),
+            });
+        }
+        if comm.is_some() && rank > 0 {
+            // rank 0 restored the exclusions: the others would count them again
+            sim.restore_excluded(Vec::new());
+        }
         // a step that fails a guard is undone, so the checkpoint holds the last good state
-        sim.set_keep_last_good(self.opts.out_dir.is_some());
+        // (a distributed run writes no failure checkpoint: the last periodic one stands)
+        sim.set_keep_last_good(self.opts.out_dir.is_some() && comm.is_none());
         let p = sim.particles();
         let moving_walls = p.v()[p.boundary()].iter().any(|v| *v != V::ZERO);
         fn io(dir: &std::path::Path) -> impl Fn(std::io::Error) -> SceneError + '_ {
@@ -237,12 +290,19 @@ impl SceneVisitor for Runner<'_> {
         if let Some(dir) = frames
             && p.n_boundary() > 0
             && self.opts.resume.is_none()
+            && rank == 0
         {
             match format {
                 OutputFormat::Vtk => write_vtp(&dir.join("walls.vtp"), 0.0, p, p.boundary()),
                 _ => write_csv_frame(&dir.join("walls.csv"), 0.0, p, p.boundary()),
             }
             .map_err(io(dir))?;
+        }
+        if let Some(comm) = comm {
+            // every rank holds the whole scene until here; from now on, its slab and halo
+            let domain = sim.search().domain();
+            let halo = SlabDecomposition::new(comm, domain.as_ref(), sim.particles(), REBALANCE_EVERY);
+            sim.set_halo(Box::new(halo)).map_err(|source| SceneError::Setup { path: self.path.into(), source })?;
         }
         let write = |sim: &sph_physics::Simulation<V, K>,
                      frame: usize,
@@ -251,6 +311,23 @@ impl SceneVisitor for Runner<'_> {
             if let Some(dir) = frames {
                 let (t, p) = (sim.time(), sim.particles());
                 let frame_range = if moving_walls { 0..p.len() } else { p.fluid() };
+                if size > 1 {
+                    // each rank its piece, rank 0 the parallel file that assembles them
+                    let owned: Vec<usize> = frame_range.filter(|&i| sim.is_owned(i)).collect();
+                    return match format {
+                        OutputFormat::Vtk => {
+                            let piece = |r: usize| format!("frame_{frame:05}_{r}.vtu");
+                            let file = format!("frame_{frame:05}.pvtu");
+                            write_vtu(&dir.join(piece(rank)), t, p, &owned).and_then(|_| match rank {
+                                0 => write_pvtu(&dir.join(&file), p, &(0..size).map(piece).collect::<Vec<_>>())
+                                    .and_then(|_| collection.push_and_write(&dir.join("run.pvd"), t, &file)),
+                                _ => Ok(()),
+                            })
+                        }
+                        _ => write_csv_frame(&dir.join(format!("frame_{frame:05}_{rank}.csv")), t, p, owned),
+                    }
+                    .map_err(io(dir));
+                }
                 match format {
                     OutputFormat::Vtk => {
                         let file = format!("frame_{frame:05}.vtp");
@@ -263,22 +340,32 @@ impl SceneVisitor for Runner<'_> {
             }
             Ok(())
         };
-        let checkpoint = |sim: &sph_physics::Simulation<V, K>,
+        let checkpoint = |sim: &mut sph_physics::Simulation<V, K>,
                           frame: usize,
                           next_frame: f64,
                           collection: &Collection|
          -> Result<(), SceneError> {
             if let Some(dir) = &self.opts.out_dir {
+                // a distributed run's checkpoint is the whole state, gathered on rank 0: it
+                // restarts on any number of ranks, or in one process
+                let whole = gathered(sim);
+                if size > 1 && whole.is_none() {
+                    return Ok(());
+                }
+                let (p, excluded) = match &whole {
+                    Some((p, excluded)) => (p, excluded.as_slice()),
+                    None => (sim.particles(), sim.excluded()),
+                };
                 let runner = RunnerState {
                     frame,
                     next_frame_bits: next_frame.to_bits(),
                     collection: collection.entries().iter().map(|(t, f)| (t.to_bits(), f.clone())).collect(),
-                    excluded: sim.excluded().to_vec(),
+                    excluded: excluded.to_vec(),
                 };
                 let clock = (sim.time(), sim.steps(), sim.dt());
-                save(&dir.join("checkpoint.bin"), &scene_ron, sim.particles(), clock, runner)?;
-                if !sim.excluded().is_empty() {
-                    write_excluded(&dir.join("excluded.csv"), sim.excluded()).map_err(io(dir))?;
+                save(&dir.join("checkpoint.bin"), &scene_ron, p, clock, runner)?;
+                if !excluded.is_empty() {
+                    write_excluded(&dir.join("excluded.csv"), excluded).map_err(io(dir))?;
                 }
             }
             Ok(())
@@ -295,14 +382,15 @@ impl SceneVisitor for Runner<'_> {
         if resume_time.is_none() {
             probes.sample(&sim);
         }
-        let p = sim.particles();
-        res.gauges.push(gauges(sim.time(), p));
+        res.gauges.push(gauges(&mut sim));
         // phases of this run's steps only (not the set-up evaluation, not a resumed run's past)
         let phases_before = phase_seconds(&sim);
         let rebuilds_before = sim.phase_times().neighbor_rebuilds;
         let start = Instant::now();
         let mut last_checkpoint = start;
-        let mut progress = Progress::new(&self.opts.progress, sim.time(), end, n);
+        let quiet = ProgressMode::Off;
+        let mode = if rank == 0 { &self.opts.progress } else { &quiet };
+        let mut progress = Progress::new(mode, sim.time(), end, n);
         let mut reported = sim.excluded().len();
         // a failed step: the failed state to a last frame, the last good one to the checkpoint
         let fail = |sim: &mut sph_physics::Simulation<V, K>,
@@ -311,6 +399,19 @@ impl SceneVisitor for Runner<'_> {
                     next_frame: f64,
                     collection: &mut Collection|
          -> SceneError {
+            if size > 1 {
+                // another rank may be mid-step: no collective output now
+                let (frame, checkpoint) = (
+                    "no frame (a distributed run writes none on failure)".into(),
+                    match &self.opts.out_dir {
+                        Some(dir) => {
+                            format!("the last periodic checkpoint, if any ({})", dir.join("checkpoint.bin").display())
+                        }
+                        None => "no checkpoint (no output)".into(),
+                    },
+                );
+                return SceneError::Failed { path: self.path.into(), source: Box::new(source), frame, checkpoint };
+            }
             let failed = write(sim, frame, collection).map(|_| match frames {
                 Some(dir) => dir
                     .join(match format {
@@ -357,21 +458,29 @@ impl SceneVisitor for Runner<'_> {
             if let Some(ts) = next_sample
                 && sim.time() >= ts - 1e-12 * ts.abs().max(1.0)
             {
-                res.samples.push((sim.time(), state_of(sim.particles())));
+                let state = match gathered(&mut sim) {
+                    Some((p, _)) => state_of(&p),
+                    None => state_of(sim.particles()),
+                };
+                res.samples.push((sim.time(), state));
             }
             probes.sample_if_due(&sim);
-            let p = sim.particles();
-            res.gauges.push(gauges(sim.time(), p));
+            res.gauges.push(gauges(&mut sim));
             progress.update(sim.time(), sim.steps(), sim.dt(), sim.steps() - res.steps_before, start);
             let by_steps = self.opts.checkpoint_every.is_some_and(|every| every > 0 && sim.steps() % every == 0);
             let by_time = self.opts.checkpoint_every_s.is_some_and(|s| last_checkpoint.elapsed().as_secs_f64() >= s);
             if by_steps || by_time {
                 probes.flush()?;
-                checkpoint(&sim, frame, next_frame, &collection)?;
+                checkpoint(&mut sim, frame, next_frame, &collection)?;
                 last_checkpoint = Instant::now();
             }
             let step_limit = self.opts.max_steps.is_some_and(|k| sim.steps() - res.steps_before >= k);
-            if step_limit || self.opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
+            let mut stop = self.opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed));
+            if let Some(h) = sim.halo_mut() {
+                // Ctrl-C reaches each rank at its own moment: stop together
+                stop = h.max(f64::from(u8::from(stop))) > 0.0;
+            }
+            if step_limit || stop {
                 res.stopped = sim.time() < end - 1e-12;
                 break;
             }
@@ -382,21 +491,28 @@ impl SceneVisitor for Runner<'_> {
         res.probes =
             self.scene.probes.iter().filter_map(|p| Some((p.name().to_string(), probes.csv(p.name())?))).collect();
         // the final frame keeps its number: a resumed run goes on with the next one
-        checkpoint(&sim, frame + 1, next_frame, &collection)?;
+        checkpoint(&mut sim, frame + 1, next_frame, &collection)?;
         res.wall_s = start.elapsed().as_secs_f64();
         res.steps = sim.steps();
         res.sim_time = sim.time();
-        let p = sim.particles();
+        let whole = gathered(&mut sim);
+        if let Some(h) = sim.halo() {
+            res.ranks = Some((h.size(), h.stats()));
+        }
+        let (p, excluded) = match &whole {
+            Some((p, excluded)) => (p, excluded.clone()),
+            None => (sim.particles(), sim.excluded().to_vec()),
+        };
         res.mass = (mass0, p.m()[p.fluid()].iter().map(|m| m.as_f64()).sum());
         res.final_state = state_of(p);
+        res.excluded = excluded;
         res.phases = phase_seconds(&sim).into_iter().zip(phases_before).map(|((n, s), (_, s0))| (n, s - s0)).collect();
         let search = sim.search();
         res.neighbor_strategy = search.name().to_string();
         res.neighbor_bytes = search.memory_bytes();
         res.neighbor_rebuilds = sim.phase_times().neighbor_rebuilds - rebuilds_before;
-        res.mean_neighbors = sph_neighbors::neighbor_stats(search, p.x()).mean;
-        res.particle_bytes = p.memory_bytes();
-        res.excluded = sim.excluded().to_vec();
+        res.mean_neighbors = sph_neighbors::neighbor_stats(search, sim.particles().x()).mean;
+        res.particle_bytes = sim.particles().memory_bytes();
         if let Some(name) = sim.pressure_solver() {
             let t = *sim.solver_totals();
             tracing::info!(

@@ -338,6 +338,22 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             return Err(SimError::Halo { step: self.step, time: self.time, source });
         }
         self.halo = Some(halo);
+        // decompose now, so that output and probes before the first step see this rank's part
+        self.prepare_halo()?;
+        self.update_search()
+    }
+
+    /// The halo's [`Halo::prepare`] for the next step.
+    fn prepare_halo(&mut self) -> Result<(), SimError> {
+        if let Some(halo) = self.halo.as_mut() {
+            let reach = self.pipeline.max_sweeps() as f64 * self.search.radius().as_f64();
+            let (step, time) = (self.step, self.time);
+            halo.prepare(&mut self.particles, step, reach, self.motion).map_err(|source| SimError::Halo {
+                step,
+                time,
+                source,
+            })?;
+        }
         Ok(())
     }
     /// The domain decomposition, in a distributed run.
@@ -743,6 +759,10 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
                 m: p.m()[i].as_f64(),
             })
             .collect();
+        if let Some(h) = self.halo.as_ref() {
+            // a halo copy is excluded with its original: the owner records it
+            records.retain(|r| !h.is_halo(r.id));
+        }
         records.sort_by_key(|r| r.id);
         let old_ids = p.ids().to_vec();
         let indices: Vec<usize> = out.iter().map(|&(i, _)| i).collect();
@@ -833,15 +853,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         if self.reorder_every.is_some_and(|k| self.step % k == 0) {
             self.reorder();
         }
-        if let Some(halo) = self.halo.as_mut() {
-            let reach = self.pipeline.max_sweeps() as f64 * self.search.radius().as_f64();
-            let (step, time) = (self.step, self.time);
-            halo.prepare(&mut self.particles, step, reach, self.motion).map_err(|source| SimError::Halo {
-                step,
-                time,
-                source,
-            })?;
-        }
+        self.prepare_halo()?;
         if self.solver_stale {
             // the projection reads the neighbours, the solver's factors and its pair cache
             // before any evaluation: bring them to the store as it is now

@@ -124,6 +124,11 @@ pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u6
         "mean_density_error": r.pressure_solver.as_ref().map(|(_, t)| t.mean_density_error()),
         "max_density_error": r.pressure_solver.as_ref().map(|(_, t)| t.max_density_error),
         "front_vs_martin_moyce": front_error(scene, r).map(|(e, d)| serde_json::json!({"max_deviation": e, "points": d})),
+        "ranks": r.ranks.as_ref().map_or(1, |(n, _)| *n),
+        "halo_refresh_s": r.ranks.as_ref().map(|(_, h)| h.refresh_s),
+        "halo_refreshes": r.ranks.as_ref().map(|(_, h)| h.refreshes),
+        "halo_prepare_s": r.ranks.as_ref().map(|(_, h)| h.prepare_s),
+        "halo_copies": r.ranks.as_ref().map(|(_, h)| h.copies),
     })
 }
 
@@ -198,6 +203,15 @@ pub fn to_table(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u
         for d in details {
             t += &format!("                  {d}\n");
         }
+    }
+    if let Some((n, h)) = &r.ranks {
+        t += &format!(
+            "ranks             {n} (MPI); rank 0: {} halo copies, halo refresh {:.3} s ({:.0} µs each), step preparation {:.3} s\n",
+            h.copies,
+            h.refresh_s,
+            1e6 * h.refresh_s / h.refreshes.max(1) as f64,
+            h.prepare_s
+        );
     }
     let total: f64 = r.phases.iter().map(|(_, s)| s).sum::<f64>().max(1e-12);
     t += "phase                                      s   share   µs/step\n";
@@ -274,9 +288,13 @@ pub fn run(args: &BenchArgs) -> u8 {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: {e}");
+            crate::distributed::abort_world(1);
             return 1;
         }
     };
+    if crate::distributed::mpi_rank_and_size().0 > 0 {
+        return 0; // rank 0 reports
+    }
     let threads = rayon::current_num_threads();
     let rss = peak_rss_bytes();
     match args.format {

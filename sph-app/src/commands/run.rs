@@ -68,6 +68,17 @@ fn non_empty(dir: &Path) -> bool {
 /// Runs the scene; returns the exit code (0 success, 1 failed run, 2 bad scene or usage).
 pub fn run(args: &RunArgs) -> u8 {
     init_logging(args.verbose);
+    // under mpirun, rank 0 checks the folder and reports; every rank runs its slab
+    let (rank, size) = crate::distributed::mpi_rank_and_size();
+    let code = run_rank(args, rank);
+    if code != 0 && size > 1 {
+        // the other ranks may wait on this one: stop them all
+        crate::distributed::abort_world(i32::from(code));
+    }
+    code
+}
+
+fn run_rank(args: &RunArgs, rank: usize) -> u8 {
     // the scene: from its file, or as run, from the checkpoint
     let (scene, path, resume, out) = match &args.resume {
         Some(ck_path) => {
@@ -99,7 +110,7 @@ pub fn run(args: &RunArgs) -> u8 {
                 }
             };
             let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&scene.name));
-            if non_empty(&out) && !args.force {
+            if rank == 0 && non_empty(&out) && !args.force {
                 eprintln!(
                     "error: the output folder {} exists and is not empty; pass --force to write into it, \
                      --out DIR for another, or --resume {}/checkpoint.bin to continue it",
@@ -120,7 +131,10 @@ pub fn run(args: &RunArgs) -> u8 {
         return 1;
     }
     let scene_text = ron::ser::to_string_pretty(&scene, Default::default()).unwrap_or_default();
-    if let Err(e) = write_atomic(&out.join("scene.ron"), scene_text.as_bytes()) {
+    // every rank would write the same file: rank 0 does
+    if rank == 0
+        && let Err(e) = write_atomic(&out.join("scene.ron"), scene_text.as_bytes())
+    {
         eprintln!("error: cannot write {}: {e}", out.join("scene.ron").display());
         return 1;
     }
@@ -149,6 +163,7 @@ pub fn run(args: &RunArgs) -> u8 {
     };
     let started = std::time::SystemTime::now();
     match run_scene(&scene, &path, &opts) {
+        Ok(_) if rank > 0 => 0,
         Ok(r) => {
             println!(
                 "{}: {} fluid + {} wall particles, steps {}–{} to t = {:.4} s in {:.2} s: {:.3e} fluid particle-steps/s; mass change {:.1e}{}; frames in {}",
@@ -175,6 +190,17 @@ pub fn run(args: &RunArgs) -> u8 {
                     out.join("excluded.csv").display()
                 );
             }
+            if let Some((ranks, h)) = &r.ranks {
+                println!(
+                    "ranks: {ranks}; on rank 0: halo refreshes {:.3} s ({} of them, {:.1} µs each), step preparations (migration, halo) {:.3} s, {} migrated, {} halo copies at the end",
+                    h.refresh_s,
+                    h.refreshes,
+                    1e6 * h.refresh_s / (h.refreshes.max(1) as f64),
+                    h.prepare_s,
+                    h.migrated,
+                    h.copies
+                );
+            }
             println!("state hash: {:016x}", r.final_state.hash());
             if let Err(e) = write_run_json(&out, &r, started) {
                 eprintln!("error: cannot write {}: {e}", out.join("run.json").display());
@@ -198,6 +224,15 @@ fn write_run_json(out: &Path, r: &RunResult, started: std::time::SystemTime) -> 
         "command_line": std::env::args().collect::<Vec<_>>(),
         "started_unix_s": since_epoch(started),
         "threads": rayon::current_num_threads(),
+        "ranks": r.ranks.as_ref().map_or(1, |(n, _)| *n),
+        "halo": r.ranks.as_ref().map(|(_, h)| serde_json::json!({
+            "refresh_s": h.refresh_s,
+            "refreshes": h.refreshes,
+            "prepare_s": h.prepare_s,
+            "migrated": h.migrated,
+            "rebalances": h.rebalances,
+            "copies": h.copies,
+        })),
         "fluid_particles": r.fluid,
         "wall_particles": r.boundary,
         "steps_before": r.steps_before,

@@ -5,14 +5,14 @@ use sph_core::Particles;
 use sph_kernels::prelude::*;
 use std::path::Path;
 
-/// Writes the particles `range` of `p` to `path` (atomically): a `# t = …` line, then
+/// Writes the particles `range` of `p` (a range or a list of indices) to `path` (atomically): a `# t = …` line, then
 /// `id,kind,x,y[,z],vx,vy[,vz],rho,p[,T]` per particle (kind 0 = fluid, 1 = wall; `T` only
 /// when the scene has a temperature field).
 pub fn write_csv_frame<V: SphVector>(
     path: &Path,
     time: f64,
     p: &Particles<V>,
-    range: std::ops::Range<usize>,
+    range: impl IntoIterator<Item = usize>,
 ) -> std::io::Result<()> {
     let axes = ["x", "y", "z"];
     let mut s = String::with_capacity(64 * p.len() + 128);

@@ -5,7 +5,7 @@ pub mod csv;
 pub mod vtk;
 
 pub use csv::write_csv_frame;
-pub use vtk::{Collection, write_vtp};
+pub use vtk::{Collection, write_pvtu, write_vtp, write_vtu};
 
 use std::io::Write;
 use std::path::Path;

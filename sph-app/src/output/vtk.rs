@@ -30,19 +30,21 @@ fn real_bytes<R: Real>(values: impl Iterator<Item = R>, out: &mut Vec<u8>) {
     }
 }
 
-/// A vector field padded to 3 components (VTK's vectors are 3D; 2D runs get z = 0).
-fn vector_array<V: SphVector>(name: &str, values: &[V]) -> Array {
-    let mut bytes = Vec::with_capacity(values.len() * 3 * std::mem::size_of::<V::Real>());
+/// A vector field padded to 3 components (VTK's vectors are 3D; 2D runs get z = 0), at `idx`.
+fn vector_array<V: SphVector>(name: &str, values: &[V], idx: &[usize]) -> Array {
+    let mut bytes = Vec::with_capacity(idx.len() * 3 * std::mem::size_of::<V::Real>());
     real_bytes(
-        values.iter().flat_map(|v| (0..3).map(move |k| if k < V::DIM { v.component(k) } else { V::Real::zero() })),
+        idx.iter()
+            .map(|&i| values[i])
+            .flat_map(|v| (0..3).map(move |k| if k < V::DIM { v.component(k) } else { V::Real::zero() })),
         &mut bytes,
     );
     Array { name: name.into(), vtk_type: vtk_real::<V::Real>(), components: 3, bytes }
 }
 
-fn scalar_array<R: Real>(name: &str, values: &[R]) -> Array {
-    let mut bytes = Vec::with_capacity(std::mem::size_of_val(values));
-    real_bytes(values.iter().copied(), &mut bytes);
+fn scalar_array<R: Real>(name: &str, values: &[R], idx: &[usize]) -> Array {
+    let mut bytes = Vec::with_capacity(idx.len() * std::mem::size_of::<R>());
+    real_bytes(idx.iter().map(|&i| values[i]), &mut bytes);
     Array { name: name.into(), vtk_type: vtk_real::<R>(), components: 1, bytes }
 }
 
@@ -50,43 +52,79 @@ fn vtk_real<R: Real>() -> &'static str {
     if R::NAME == "f32" { "Float32" } else { "Float64" }
 }
 
-/// Writes the particles `range` of `p` as a VTK XML PolyData file at `path`, atomically: one
-/// vertex per particle; point data `id` (the stable global id), `velocity`, `acceleration`,
-/// `rho`, `p`, `mass` and every optional field in the store (vectors padded to 3
-/// components), in the store's precision; the simulated time as the field `TimeValue`.
-pub fn write_vtp<V: SphVector>(path: &Path, time: f64, p: &Particles<V>, range: Range<usize>) -> std::io::Result<()> {
-    let n = range.len();
+/// The point data of the particles `idx` of `p`: `id` (the stable global id), `velocity`,
+/// `acceleration`, `rho`, `p`, `mass` and every optional field in the store (vectors padded
+/// to 3 components), in the store's precision.
+fn point_data<V: SphVector>(p: &Particles<V>, idx: &[usize]) -> Vec<Array> {
     let mut point_data = vec![
         Array {
             name: "id".into(),
             vtk_type: "UInt64",
             components: 1,
-            bytes: p.ids()[range.clone()].iter().flat_map(|i| i.to_le_bytes()).collect(),
+            bytes: idx.iter().flat_map(|&i| p.ids()[i].to_le_bytes()).collect(),
         },
-        vector_array("velocity", &p.v()[range.clone()]),
-        vector_array("acceleration", &p.a()[range.clone()]),
-        scalar_array("rho", &p.rho()[range.clone()]),
-        scalar_array("p", &p.p()[range.clone()]),
-        scalar_array("mass", &p.m()[range.clone()]),
+        vector_array("velocity", p.v(), idx),
+        vector_array("acceleration", p.a(), idx),
+        scalar_array("rho", p.rho(), idx),
+        scalar_array("p", p.p(), idx),
+        scalar_array("mass", p.m(), idx),
     ];
     let extra = p.extra();
     for name in extra.scalar_names() {
         let h = extra.scalar_handle(name).expect("a listed field exists");
-        point_data.push(scalar_array(name, &extra.scalar(h)[range.clone()]));
+        point_data.push(scalar_array(name, extra.scalar(h), idx));
     }
     for name in extra.vector_names() {
         let h = extra.vector_handle(name).expect("a listed field exists");
-        point_data.push(vector_array(name, &extra.vector(h)[range.clone()]));
+        point_data.push(vector_array(name, extra.vector(h), idx));
     }
-    let points = vector_array("Points", &p.x()[range.clone()]);
+    point_data
+}
+
+/// The VTK XML data set a frame is written as: PolyData (`.vtp`, one vertex per particle)
+/// for a run in one process, UnstructuredGrid (`.vtu`, one `VTK_VERTEX` cell per particle)
+/// for a rank's piece of a distributed run, which the `.pvtu` beside it assembles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Grid {
+    Poly,
+    Unstructured,
+}
+
+/// Writes the particles `range` of `p` as a VTK XML PolyData file at `path`, atomically: one
+/// vertex per particle; point data `id` (the stable global id), `velocity`, `acceleration`,
+/// `rho`, `p`, `mass` and every optional field in the store (vectors padded to 3
+/// components), in the store's precision; the simulated time as the field `TimeValue`.
+pub fn write_vtp<V: SphVector>(path: &Path, time: f64, p: &Particles<V>, range: Range<usize>) -> std::io::Result<()> {
+    write_points(path, time, p, &range.collect::<Vec<_>>(), Grid::Poly)
+}
+
+/// Writes the particles `idx` of `p` as a VTK XML UnstructuredGrid file (`.vtu`) at `path`,
+/// atomically, with the point data of [`write_vtp`] and one `VTK_VERTEX` cell per particle:
+/// one rank's piece of a distributed run's frame ([`write_pvtu`]).
+pub fn write_vtu<V: SphVector>(path: &Path, time: f64, p: &Particles<V>, idx: &[usize]) -> std::io::Result<()> {
+    write_points(path, time, p, idx, Grid::Unstructured)
+}
+
+fn write_points<V: SphVector>(
+    path: &Path,
+    time: f64,
+    p: &Particles<V>,
+    idx: &[usize],
+    grid: Grid,
+) -> std::io::Result<()> {
+    let n = idx.len();
+    let point_data = point_data(p, idx);
+    let points = vector_array("Points", p.x(), idx);
     let ints = |f: &dyn Fn(usize) -> i64| (0..n).flat_map(|i| f(i).to_le_bytes()).collect::<Vec<u8>>();
     let connectivity =
         Array { name: "connectivity".into(), vtk_type: "Int64", components: 1, bytes: ints(&|i| i as i64) };
     let offsets = Array { name: "offsets".into(), vtk_type: "Int64", components: 1, bytes: ints(&|i| i as i64 + 1) };
+    // VTK_VERTEX = 1
+    let types = Array { name: "types".into(), vtk_type: "UInt8", components: 1, bytes: vec![1u8; n] };
 
     let mut xml = String::with_capacity(4096);
     let mut blob: Vec<u8> = Vec::with_capacity(
-        point_data.iter().map(|a| a.bytes.len() + 8).sum::<usize>() + points.bytes.len() + 16 * n + 32,
+        point_data.iter().map(|a| a.bytes.len() + 8).sum::<usize>() + points.bytes.len() + 17 * n + 40,
     );
     let mut element = |xml: &mut String, a: &Array, indent: &str| {
         let _ = writeln!(
@@ -100,31 +138,80 @@ pub fn write_vtp<V: SphVector>(path: &Path, time: f64, p: &Particles<V>, range: 
         blob.extend_from_slice(&(a.bytes.len() as u64).to_le_bytes());
         blob.extend_from_slice(&a.bytes);
     };
+    let kind = match grid {
+        Grid::Poly => "PolyData",
+        Grid::Unstructured => "UnstructuredGrid",
+    };
     xml.push_str("<?xml version=\"1.0\"?>\n");
-    xml.push_str(r#"<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#);
-    xml.push_str("\n  <PolyData>\n");
+    let _ = write!(xml, r#"<VTKFile type="{kind}" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#);
+    let _ = writeln!(xml, "\n  <{kind}>");
     let _ = writeln!(
         xml,
         r#"    <FieldData><DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{time:e}</DataArray></FieldData>"#
     );
-    let _ = writeln!(
-        xml,
-        r#"    <Piece NumberOfPoints="{n}" NumberOfVerts="{n}" NumberOfLines="0" NumberOfStrips="0" NumberOfPolys="0">"#
-    );
+    match grid {
+        Grid::Poly => {
+            let _ = writeln!(
+                xml,
+                r#"    <Piece NumberOfPoints="{n}" NumberOfVerts="{n}" NumberOfLines="0" NumberOfStrips="0" NumberOfPolys="0">"#
+            );
+        }
+        Grid::Unstructured => {
+            let _ = writeln!(xml, r#"    <Piece NumberOfPoints="{n}" NumberOfCells="{n}">"#);
+        }
+    }
     xml.push_str("      <PointData Scalars=\"rho\" Vectors=\"velocity\">\n");
     for a in &point_data {
         element(&mut xml, a, "        ");
     }
     xml.push_str("      </PointData>\n      <Points>\n");
     element(&mut xml, &points, "        ");
-    xml.push_str("      </Points>\n      <Verts>\n");
-    element(&mut xml, &connectivity, "        ");
-    element(&mut xml, &offsets, "        ");
-    xml.push_str("      </Verts>\n    </Piece>\n  </PolyData>\n  <AppendedData encoding=\"raw\">\n   _");
+    match grid {
+        Grid::Poly => {
+            xml.push_str("      </Points>\n      <Verts>\n");
+            element(&mut xml, &connectivity, "        ");
+            element(&mut xml, &offsets, "        ");
+            xml.push_str("      </Verts>\n");
+        }
+        Grid::Unstructured => {
+            xml.push_str("      </Points>\n      <Cells>\n");
+            element(&mut xml, &connectivity, "        ");
+            element(&mut xml, &offsets, "        ");
+            element(&mut xml, &types, "        ");
+            xml.push_str("      </Cells>\n");
+        }
+    }
+    let _ = write!(xml, "    </Piece>\n  </{kind}>\n  <AppendedData encoding=\"raw\">\n   _");
     let mut bytes = xml.into_bytes();
     bytes.extend_from_slice(&blob);
     bytes.extend_from_slice(b"\n  </AppendedData>\n</VTKFile>\n");
     write_atomic(path, &bytes)
+}
+
+/// Writes the parallel UnstructuredGrid file (`.pvtu`) at `path`, atomically, that assembles
+/// the pieces `pieces` (file names relative to it, one per rank, written by [`write_vtu`]
+/// from stores with `p`'s field layout) into one data set, as ParaView and VTK's
+/// `vtkXMLPUnstructuredGridReader` read it (VTK's "XML File Formats", §"Parallel XML file
+/// formats").
+pub fn write_pvtu<V: SphVector>(path: &Path, p: &Particles<V>, pieces: &[String]) -> std::io::Result<()> {
+    let mut xml = String::from("<?xml version=\"1.0\"?>\n");
+    xml.push_str(r#"<VTKFile type="PUnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#);
+    xml.push_str("\n  <PUnstructuredGrid GhostLevel=\"0\">\n    <PPointData Scalars=\"rho\" Vectors=\"velocity\">\n");
+    for a in point_data(p, &[]) {
+        let _ = writeln!(
+            xml,
+            r#"      <PDataArray type="{}" Name="{}" NumberOfComponents="{}"/>"#,
+            a.vtk_type, a.name, a.components
+        );
+    }
+    xml.push_str("    </PPointData>\n    <PPoints>\n");
+    let _ = writeln!(xml, r#"      <PDataArray type="{}" NumberOfComponents="3"/>"#, vtk_real::<V::Real>());
+    xml.push_str("    </PPoints>\n");
+    for f in pieces {
+        let _ = writeln!(xml, r#"    <Piece Source="{f}"/>"#);
+    }
+    xml.push_str("  </PUnstructuredGrid>\n</VTKFile>\n");
+    write_atomic(path, xml.as_bytes())
 }
 
 /// A ParaView data collection (`.pvd`): the frames written so far with their simulated times.

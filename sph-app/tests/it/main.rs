@@ -5,10 +5,13 @@
 mod bench;
 mod check;
 mod determinism;
+mod distributed;
 mod droplet_metric;
 mod fuzz_scene;
 mod guards;
 mod moving_wall;
+#[cfg(feature = "mpi")]
+mod mpi;
 mod pareto;
 mod plot;
 mod points_csv;

@@ -71,3 +71,30 @@ impl Communicator for SingleRank {
         recv[0].clone_from(&send[0]);
     }
 }
+
+impl<C: Communicator + ?Sized> Communicator for Box<C> {
+    fn rank(&self) -> usize {
+        (**self).rank()
+    }
+    fn size(&self) -> usize {
+        (**self).size()
+    }
+    fn exchange(&mut self, send: &[Vec<u64>], recv: &mut [Vec<u64>]) {
+        (**self).exchange(send, recv);
+    }
+    fn exchange_sized(&mut self, send: &[Vec<u64>], recv: &mut [Vec<u64>]) {
+        (**self).exchange_sized(send, recv);
+    }
+    fn max(&mut self, x: f64) -> f64 {
+        (**self).max(x)
+    }
+    fn sum(&mut self, x: u64) -> u64 {
+        (**self).sum(x)
+    }
+    fn all_gather(&mut self, words: &[u64]) -> Vec<Vec<u64>> {
+        (**self).all_gather(words)
+    }
+    fn gather(&mut self, words: &[u64]) -> Option<Vec<Vec<u64>>> {
+        (**self).gather(words)
+    }
+}

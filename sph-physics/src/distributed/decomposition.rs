@@ -40,6 +40,7 @@ pub struct SlabDecomposition<C: Communicator> {
     comm: C,
     slabs: Slabs,
     rebalance_every: u64,
+    wall_weight: f64,
     /// The axis' extent for the balance (the domain's, or the initial particles').
     extent: (f64, f64),
     started: bool,
@@ -75,6 +76,7 @@ impl<C: Communicator> SlabDecomposition<C> {
             comm,
             slabs: Slabs::balanced(axis, lo[axis], hi[axis], period, size, &mut []),
             rebalance_every: rebalance_every.max(1),
+            wall_weight: Self::WALL_WEIGHT,
             extent: (lo[axis], hi[axis]),
             started: false,
             halo_ids: Vec::new(),
@@ -105,20 +107,32 @@ impl<C: Communicator> SlabDecomposition<C> {
         x.component(self.slabs.axis).as_f64()
     }
 
-    /// Re-cuts the slabs at equal shares of the fluid (every rank's owned fluid coordinates,
-    /// gathered; at the start each rank holds them all).
+    /// Weighs a wall particle at `w` fluid particles in the balance (default
+    /// [`SlabDecomposition::WALL_WEIGHT`]): a wall costs the neighbour search and the wall
+    /// condition's sweep where fluid is near, less than a fluid particle's sweeps.
+    pub fn with_wall_weight(mut self, w: f64) -> Self {
+        self.wall_weight = w.max(0.0);
+        self
+    }
+
+    /// The default weight of a wall particle in the balance, in fluid particles.
+    pub const WALL_WEIGHT: f64 = 0.0;
+
+    /// Re-cuts the slabs at equal shares of the weight (fluid 1, walls
+    /// [`SlabDecomposition::with_wall_weight`]) of every rank's owned particles, gathered (at
+    /// the start each rank holds them all).
     fn rebalance<V: SphVector>(&mut self, particles: &Particles<V>) {
-        let own: Vec<u64> = particles.x()[..particles.n_fluid()]
-            .iter()
-            .enumerate()
-            .filter(|&(i, _)| !self.is_copy(particles.ids()[i]))
-            .map(|(_, &x)| self.coordinate(x).to_bits())
-            .collect();
-        let mut s: Vec<f64> = if self.started {
-            self.comm.all_gather(&own).into_iter().flatten().map(f64::from_bits).collect()
-        } else {
-            own.into_iter().map(f64::from_bits).collect()
-        };
+        let n = particles.n_fluid();
+        let mut own: Vec<u64> = Vec::new();
+        for (i, &x) in particles.x().iter().enumerate() {
+            let w = if i < n { 1.0 } else { self.wall_weight };
+            if w > 0.0 && !self.is_copy(particles.ids()[i]) {
+                own.extend([self.coordinate(x).to_bits(), w.to_bits()]);
+            }
+        }
+        let words: Vec<u64> = if self.started { self.comm.all_gather(&own).concat() } else { own };
+        let mut s: Vec<(f64, f64)> =
+            words.chunks_exact(2).map(|w| (f64::from_bits(w[0]), f64::from_bits(w[1]))).collect();
         let (lo, hi) = self.extent;
         self.slabs = Slabs::balanced(self.slabs.axis, lo, hi, self.slabs.period, self.comm.size(), &mut s);
         self.stats.rebalances += 1;

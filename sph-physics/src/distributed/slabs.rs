@@ -15,32 +15,37 @@ pub struct Slabs {
 }
 
 impl Slabs {
-    /// Slabs along `axis` over `[lo, hi]` holding equal shares of the coordinates `s`
-    /// (sorted here): cut `k` lies midway between the coordinates of ranks `k − 1` and `k`
-    /// in sorted order, so each slab holds `⌊k n/size⌋ … ⌊(k+1) n/size⌋`. Without
-    /// coordinates the slabs are of equal width.
+    /// Slabs along `axis` over `[lo, hi]` holding equal shares of the weighted coordinates
+    /// `s` (coordinate, weight ≥ 0; sorted here): cut `k` lies midway between the last
+    /// coordinate whose running weight stays below `k W/size` (`W` the total) and the next,
+    /// so each slab holds a `1/size` share of the weight, to within one particle's. Without
+    /// weight the slabs are of equal width.
     ///
     /// ```
     /// use sph_physics::distributed::Slabs;
-    /// let mut s = vec![0.9, 0.1, 0.2, 0.3];
+    /// let mut s = vec![(0.9, 1.0), (0.1, 1.0), (0.2, 1.0), (0.3, 1.0)];
     /// let slabs = Slabs::balanced(0, 0.0, 1.0, None, 2, &mut s);
     /// assert_eq!(slabs.cuts, vec![0.0, 0.25, 1.0]);
     /// assert_eq!((slabs.owner(0.2), slabs.owner(0.3), slabs.owner(7.0)), (0, 1, 1));
     /// ```
-    pub fn balanced(axis: usize, lo: f64, hi: f64, period: Option<f64>, size: usize, s: &mut [f64]) -> Slabs {
-        s.sort_unstable_by(f64::total_cmp);
-        let n = s.len();
-        let cuts = (0..=size)
-            .map(|k| match k {
-                0 => lo,
-                k if k == size => hi,
-                k if n == 0 => lo + (hi - lo) * k as f64 / size as f64,
-                k => {
-                    let q = (k * n / size).clamp(1, n - 1);
-                    0.5 * (s[q - 1] + s[q])
-                }
-            })
-            .collect();
+    pub fn balanced(axis: usize, lo: f64, hi: f64, period: Option<f64>, size: usize, s: &mut [(f64, f64)]) -> Slabs {
+        s.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let total: f64 = s.iter().map(|x| x.1).sum();
+        let mut cuts = vec![lo];
+        let (mut below, mut q) = (0.0, 0);
+        for k in 1..size {
+            if total <= 0.0 || s.len() < 2 {
+                cuts.push(lo + (hi - lo) * k as f64 / size as f64);
+                continue;
+            }
+            let target = total * k as f64 / size as f64;
+            while q < s.len() - 1 && (below + s[q].1 <= target || q == 0) {
+                below += s[q].1;
+                q += 1;
+            }
+            cuts.push(0.5 * (s[q - 1].0 + s[q].0));
+        }
+        cuts.push(hi);
         Slabs { axis, cuts, period }
     }
 
@@ -83,10 +88,10 @@ mod tests {
 
     #[test]
     fn shares_are_equal_and_every_coordinate_has_one_owner() {
-        let mut s: Vec<f64> = (0..1000).map(|i| ((i * 7919) % 1000) as f64 * 1e-3).collect();
+        let mut s: Vec<(f64, f64)> = (0..1000).map(|i| (((i * 7919) % 1000) as f64 * 1e-3, 1.0)).collect();
         let slabs = Slabs::balanced(1, 0.0, 1.0, None, 3, &mut s);
         let mut count = [0; 3];
-        for &x in &s {
+        for &(x, _) in &s {
             let r = slabs.owner(x);
             count[r] += 1;
             assert_eq!(slabs.distance(x, r), 0.0);
@@ -95,8 +100,20 @@ mod tests {
     }
 
     #[test]
+    fn weights_move_the_cuts() {
+        // ten heavy particles on the left, ten light ones on the right: the cut goes where
+        // half the weight lies, not half the count
+        let mut s: Vec<(f64, f64)> =
+            (0..20).map(|i| (i as f64 * 0.05 + 0.025, if i < 10 { 1.0 } else { 0.25 })).collect();
+        let slabs = Slabs::balanced(0, 0.0, 1.0, None, 2, &mut s);
+        // weight 12.5 in all: the first 6 heavy particles hold 6 ≤ 6.25, the 7th passes it;
+        // the cut lies between the 6th (0.275) and the 7th (0.325)
+        assert!((slabs.cuts[1] - 0.3).abs() < 1e-12, "{:?}", slabs.cuts);
+    }
+
+    #[test]
     fn a_periodic_axis_measures_across_the_faces() {
-        let mut s = vec![0.1, 0.4, 0.6, 0.9];
+        let mut s = vec![(0.1, 1.0), (0.4, 1.0), (0.6, 1.0), (0.9, 1.0)];
         let slabs = Slabs::balanced(0, 0.0, 1.0, Some(1.0), 2, &mut s);
         assert_eq!(slabs.cuts, vec![0.0, 0.5, 1.0]);
         assert!((slabs.distance(0.95, 0) - 0.05).abs() < 1e-12);

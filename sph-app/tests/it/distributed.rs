@@ -1,0 +1,198 @@
+//! `sph run` across ranks, with the ranks as threads ([`sph_app::distributed::with_comm`]
+//! over [`ThreadComm`]: the decomposition, the messages and the output of an `mpirun` run,
+//! without MPI; `.ci/run` runs the same scene under `mpirun -np 2` and `-np 3`, see
+//! `tests/mpi.sh`):
+//! - the state hash of a heated 2D tank (continuity, Adami walls, heat conduction) on 2 and 3
+//!   ranks equals the single-process run's;
+//! - each frame is one `.vtu` piece per rank and a `.pvtu` that VTK's parallel reader opens
+//!   as one data set holding every fluid particle once, with the run's final positions,
+//!   densities and temperatures bit for bit; `run.pvd` lists the `.pvtu` files;
+//! - a checkpoint written by 2 ranks resumes on 3 ranks, and in one process, to the same
+//!   final state as the run done in one go.
+
+use sph_app::build::parse_scene;
+use sph_app::checkpoint;
+use sph_app::distributed::with_comm;
+use sph_app::runner::{RunOptions, RunResult, run_scene};
+use sph_physics::distributed::ThreadComm;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const SCENE: &str = r#"Scene(
+    name: "ranks",
+    dimension: 2,
+    precision: F64,
+    spacing: 0.02,
+    kernel: WendlandC2,
+    h_over_dx: 1.5,
+    material: (rho0: 1000.0, c0: Some(15.0)),
+    fluid: [Block(lo: [0.0, 0.0], hi: [0.3, 0.3], temperature: Some(350.0))],
+    walls: [Tank(lo: [0.0, 0.0], hi: [0.9, 0.4], layers: 3, temperature: Some(300.0))],
+    physics: [
+        Continuity(diffusion: MolteniColagrossi(delta: 0.1)),
+        EquationOfState,
+        AdamiWall,
+        PressureForce,
+        ArtificialViscosity(alpha: 0.05),
+        BodyForce,
+        HeatConduction,
+    ],
+    integrator: PredictorCorrector,
+    end_time: 0.1,
+    output: (interval: 0.025, format: Vtk),
+)"#;
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sph-ranks-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn opts(out: Option<&Path>, end_time: Option<f64>, resume: Option<&Path>) -> RunOptions {
+    RunOptions {
+        out_dir: out.map(Path::to_path_buf),
+        end_time,
+        resume: resume.map(|p| (p.to_path_buf(), checkpoint::load(p).unwrap_or_else(|e| panic!("{e}")))),
+        ..Default::default()
+    }
+}
+
+/// The scene on `ranks` thread ranks; rank 0's result.
+fn on_ranks(ranks: usize, make: impl Fn() -> RunOptions + Sync) -> RunResult {
+    let scene = parse_scene(SCENE, "ranks.ron").unwrap_or_else(|e| panic!("{e}"));
+    let results: Vec<RunResult> = std::thread::scope(|s| {
+        let handles: Vec<_> = ThreadComm::world(ranks)
+            .into_iter()
+            .map(|comm| {
+                let (scene, make) = (&scene, &make);
+                s.spawn(move || {
+                    with_comm(Box::new(comm), || run_scene(scene, "ranks.ron", &make()))
+                        .unwrap_or_else(|e| panic!("{e}"))
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    results.into_iter().next().unwrap()
+}
+
+fn alone(o: RunOptions) -> RunResult {
+    let scene = parse_scene(SCENE, "ranks.ron").unwrap_or_else(|e| panic!("{e}"));
+    run_scene(&scene, "ranks.ron", &o).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn two_and_three_ranks_give_the_state_hash_of_one_process() {
+    let reference = alone(opts(None, None, None));
+    for ranks in [2, 3] {
+        let r = on_ranks(ranks, || opts(None, None, None));
+        assert_eq!(r.steps, reference.steps, "{ranks} ranks: steps");
+        assert_eq!(r.final_state.ids.len(), reference.final_state.ids.len(), "{ranks} ranks: fluid particles");
+        assert_eq!(r.final_state.hash(), reference.final_state.hash(), "{ranks} ranks: state hash");
+        let (n, h) = r.ranks.expect("a distributed run reports its ranks");
+        assert_eq!(n, ranks);
+        assert!(h.refreshes > 0 && h.copies > 0, "{h:?}");
+        // the gauges are global: the same front as one process
+        let front = |r: &RunResult| r.gauges.iter().map(|g| g.front_x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(front(&r), front(&reference), "{ranks} ranks: front gauge");
+    }
+}
+
+const READER: &str = r#"
+import json, sys, os
+import xml.etree.ElementTree as ET
+import vtk
+from vtk.util.numpy_support import vtk_to_numpy
+out = sys.argv[1]
+sets = ET.parse(os.path.join(out, "run.pvd")).getroot().find("Collection").findall("DataSet")
+files = [d.get("file") for d in sets]
+r = vtk.vtkXMLPUnstructuredGridReader()
+r.SetFileName(os.path.join(out, files[-1]))
+r.Update()
+g = r.GetOutput()
+pd = g.GetPointData()
+arr = lambda n: vtk_to_numpy(pd.GetArray(n)).tolist()
+print(json.dumps({
+    "files": files,
+    "points": g.GetNumberOfPoints(),
+    "cells": g.GetNumberOfCells(),
+    "id": arr("id"),
+    "x": vtk_to_numpy(g.GetPoints().GetData()).tolist(),
+    "rho": arr("rho"),
+    "T": arr("temperature"),
+}))
+"#;
+
+#[test]
+fn vtk_reads_a_two_rank_frame_back_as_one_data_set() {
+    let out = dir("pvtu");
+    let r = on_ranks(2, || opts(Some(&out), None, None));
+    for f in ["frame_00004.pvtu", "frame_00004_0.vtu", "frame_00004_1.vtu", "run.pvd", "walls.vtp"] {
+        assert!(out.join(f).exists(), "{f} is missing");
+    }
+    let script = out.join("read.py");
+    std::fs::write(&script, READER).unwrap();
+    let py = Command::new("python3").arg(&script).arg(&out).output().expect("python3 runs");
+    assert!(py.status.success(), "VTK could not read the .pvtu: {}", String::from_utf8_lossy(&py.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&py.stdout).unwrap();
+    let files: Vec<String> = serde_json::from_value(v["files"].clone()).unwrap();
+    assert_eq!(files.len(), 5, "frames at t = 0, 0.025, …, 0.1");
+    assert!(files.iter().all(|f| f.ends_with(".pvtu")), "{files:?}");
+    let s = &r.final_state;
+    assert_eq!(v["points"].as_u64().unwrap() as usize, s.ids.len(), "every fluid particle, once");
+    assert_eq!(v["cells"].as_u64().unwrap() as usize, s.ids.len());
+    let ids: Vec<u64> = serde_json::from_value(v["id"].clone()).unwrap();
+    let x: Vec<[f64; 3]> = serde_json::from_value(v["x"].clone()).unwrap();
+    let rho: Vec<f64> = serde_json::from_value(v["rho"].clone()).unwrap();
+    let t: Vec<f64> = serde_json::from_value(v["T"].clone()).unwrap();
+    for (k, id) in ids.iter().enumerate() {
+        let i = s.ids.binary_search(id).unwrap_or_else(|_| panic!("id {id} is not a fluid particle"));
+        assert_eq!(x[k], s.x[i], "particle {id}: position");
+        assert_eq!(rho[k].to_bits(), s.rho[i].to_bits(), "particle {id}: density");
+        assert_eq!(t[k].to_bits(), s.temperature[i].to_bits(), "particle {id}: temperature");
+    }
+}
+
+#[test]
+fn a_checkpoint_of_two_ranks_resumes_on_three_and_in_one_process() {
+    let reference = alone(opts(None, None, None));
+    let out = dir("resume");
+    let half = on_ranks(2, || opts(Some(&out), Some(0.05), None));
+    assert!(half.sim_time < reference.sim_time);
+    let ck = out.join("checkpoint.bin");
+    let on_three = on_ranks(3, || opts(None, None, Some(&ck)));
+    assert_eq!(on_three.final_state.hash(), reference.final_state.hash(), "resumed on 3 ranks");
+    assert_eq!(on_three.steps, reference.steps);
+    let in_one = alone(opts(None, None, Some(&ck)));
+    assert_eq!(in_one.final_state.hash(), reference.final_state.hash(), "resumed in one process");
+}
+
+/// Probes are not reduced across ranks yet: a distributed run with probes says so instead
+/// of writing a rank's partial samples.
+#[test]
+fn a_distributed_run_refuses_probes() {
+    let text = SCENE.replace(
+        "    output: (interval: 0.025, format: Vtk),",
+        "    output: (interval: 0.025, format: Vtk),\n    probes: [Point(name: \"p\", at: [0.1, 0.1], fields: [\"p\"])],",
+    );
+    let scene = parse_scene(&text, "probes.ron").unwrap_or_else(|e| panic!("{e}"));
+    let errors: Vec<String> = std::thread::scope(|s| {
+        let handles: Vec<_> = ThreadComm::world(2)
+            .into_iter()
+            .map(|comm| {
+                let scene = &scene;
+                s.spawn(move || {
+                    with_comm(Box::new(comm), || run_scene(scene, "probes.ron", &RunOptions::default()))
+                        .err()
+                        .map(|e| e.to_string())
+                        .unwrap_or_default()
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for e in errors {
+        assert!(e.contains("probes.ron: field `probes`: probes do not run across ranks yet"), "{e}");
+    }
+}
