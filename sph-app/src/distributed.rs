@@ -72,7 +72,7 @@ pub fn mpi_rank_and_size() -> (usize, usize) {
 /// `all` (each rank's own, gathered), fluid first, each kind in id order.
 pub(crate) fn assemble<V: SphVector>(template: &Particles<V>, all: &[Vec<u64>]) -> Particles<V> {
     let mut store = template.clone();
-    store.remove(&(0..store.len()).collect::<Vec<_>>()).expect("indices of the store");
+    store.remove_in_order(&(0..store.len()).collect::<Vec<_>>()).expect("indices of the store");
     for w in all {
         store.append_records(w);
     }

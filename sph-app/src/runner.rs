@@ -111,6 +111,21 @@ pub struct RunResult {
     /// In a distributed run: the number of ranks and what the domain decomposition did and
     /// cost on this rank.
     pub ranks: Option<(usize, sph_physics::distributed::HaloStats)>,
+    /// In a distributed run, on rank 0: each rank's particles and time, in rank order.
+    pub rank_loads: Vec<RankLoad>,
+}
+
+/// One rank's share of a distributed run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RankLoad {
+    /// Particles it owned at the end (fluid and walls).
+    pub owned: usize,
+    /// Halo copies it held at the end.
+    pub copies: usize,
+    /// Seconds in the phases (neighbours, plugins, integration; the halo is in none).
+    pub busy_s: f64,
+    /// Seconds in the halo refreshes (the exchange and the wait for the slowest rank).
+    pub refresh_s: f64,
 }
 
 impl RunResult {
@@ -497,7 +512,21 @@ impl SceneVisitor for Runner<'_> {
         res.sim_time = sim.time();
         let whole = gathered(&mut sim);
         if let Some(h) = sim.halo() {
-            res.ranks = Some((h.size(), h.stats()));
+            let stats = h.stats();
+            res.ranks = Some((h.size(), stats));
+            let p = sim.particles();
+            let owned = (0..p.len()).filter(|&i| sim.is_owned(i)).count();
+            let busy: f64 = phase_seconds(&sim).iter().zip(&phases_before).map(|((_, s), (_, s0))| s - s0).sum();
+            let words = [owned as f64, stats.copies as f64, busy, stats.refresh_s].map(f64::to_bits);
+            let all = sim.halo_mut().expect("a distributed run").gather(&words);
+            res.rank_loads = all
+                .unwrap_or_default()
+                .iter()
+                .map(|w| {
+                    let f = |k: usize| f64::from_bits(w[k]);
+                    RankLoad { owned: f(0) as usize, copies: f(1) as usize, busy_s: f(2), refresh_s: f(3) }
+                })
+                .collect();
         }
         let (p, excluded) = match &whole {
             Some((p, excluded)) => (p, excluded.clone()),

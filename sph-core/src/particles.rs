@@ -48,6 +48,7 @@ pub enum StoreError {
 pub(crate) trait ColumnOps {
     fn swap(&mut self, i: usize, j: usize);
     fn truncate(&mut self, len: usize);
+    /// `new[k] = old[perm[k]]` (also for a `perm` that selects a subset).
     fn permute(&mut self, perm: &[usize]);
 }
 
@@ -288,6 +289,40 @@ impl<V: SphVector> Particles<V> {
             drop(cols);
             self.n_fluid = n_fluid;
         }
+        Ok(removed)
+    }
+
+    /// Removes the particles at `indices` (any order, duplicates ignored) and keeps the others
+    /// in their order (fluid first): one pass over every field, where [`Particles::remove`]
+    /// moves particles into the holes. For removing many particles from a store in a
+    /// cache-friendly order (a sub-domain's halo), keeping that order. Returns the removed
+    /// ids, in store order.
+    ///
+    /// ```
+    /// use sph_core::{Particles, ParticleInit};
+    /// use glam::DVec2;
+    /// let mut p = Particles::<DVec2>::new();
+    /// for i in 0..5 {
+    ///     p.add_fluid(ParticleInit { x: DVec2::splat(i as f64), v: DVec2::ZERO, m: 1.0, rho: 1.0 });
+    /// }
+    /// assert_eq!(p.remove_in_order(&[3, 0]).unwrap(), vec![0, 3]);
+    /// assert_eq!(p.ids(), &[1, 2, 4]);
+    /// ```
+    pub fn remove_in_order(&mut self, indices: &[usize]) -> Result<Vec<u64>, StoreError> {
+        let mut gone = vec![false; self.len()];
+        for &i in indices {
+            *gone.get_mut(i).ok_or(StoreError::IndexOutOfRange { index: i, len: self.len() })? = true;
+        }
+        let removed: Vec<u64> = (0..self.len()).filter(|&i| gone[i]).map(|i| self.id[i]).collect();
+        if removed.is_empty() {
+            return Ok(removed);
+        }
+        let kept: Vec<usize> = (0..self.len()).filter(|&i| !gone[i]).collect();
+        let n_fluid = kept.partition_point(|&i| i < self.n_fluid);
+        for c in self.columns() {
+            c.permute(&kept);
+        }
+        self.n_fluid = n_fluid;
         Ok(removed)
     }
 

@@ -116,6 +116,55 @@ impl<V: SphVector> Particles<V> {
             self.write_record(i, r);
         }
     }
+
+    /// Words per rates record: `1 + DIM + 2 + n_scalars + DIM n_vectors` (see
+    /// [`Particles::pack_rates`]).
+    pub fn rates_words(&self) -> usize {
+        1 + V::DIM + 2 + self.extra.scalars.len() + V::DIM * self.extra.vectors.len()
+    }
+
+    /// Appends the rates records of the particles at `indices` to `out`: the id, then what a
+    /// rates evaluation may write — `a`, `rho`, `p` and every optional field — and not the
+    /// state only integrators change (`x`, `v`, `m`; the contract of `sph_physics::Plugin`).
+    /// A halo copy is brought up to its original after each stage of an evaluation with it
+    /// ([`Particles::overwrite_rates`]), at 40–60% of a full record's words.
+    pub fn pack_rates(&self, indices: &[usize], out: &mut Vec<u64>) {
+        out.reserve(indices.len() * self.rates_words());
+        for &i in indices {
+            out.push(self.id[i]);
+            out.extend((0..V::DIM).map(|k| word(self.a[i].component(k))));
+            out.extend([word(self.rho[i]), word(self.p[i])]);
+            out.extend(self.extra.scalars.iter().map(|c| word(c.data[i])));
+            for c in &self.extra.vectors {
+                out.extend((0..V::DIM).map(|k| word(c.data[i].component(k))));
+            }
+        }
+    }
+
+    /// Writes the rates records of `words` ([`Particles::pack_rates`]) over the particles at
+    /// `indices`.
+    ///
+    /// # Panics
+    /// If the counts differ or a record's id is not that of the particle it is written over.
+    pub fn overwrite_rates(&mut self, indices: &[usize], words: &[u64]) {
+        let n = self.rates_words();
+        let d = V::DIM;
+        assert_eq!(words.len(), indices.len() * n, "one {n}-word rates record per index");
+        for (&i, r) in indices.iter().zip(words.chunks_exact(n)) {
+            assert_eq!(self.id[i], r[0], "record of particle {} written over particle {}", r[0], self.id[i]);
+            self.a[i] = V::from_fn(|k| real(r[1 + k]));
+            (self.rho[i], self.p[i]) = (real(r[1 + d]), real(r[2 + d]));
+            let mut o = 3 + d;
+            for c in &mut self.extra.scalars {
+                c.data[i] = real(r[o]);
+                o += 1;
+            }
+            for c in &mut self.extra.vectors {
+                c.data[i] = V::from_fn(|k| real(r[o + k]));
+                o += d;
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -180,5 +229,27 @@ mod tests {
         assert_eq!(a.v()[0], Vec3::splat(0.7));
         let wrong = std::panic::catch_unwind(move || a.overwrite_records(&[4, 2], &words));
         assert!(wrong.is_err());
+    }
+
+    /// A rates record carries `a`, `rho`, `p` and the optional fields, and leaves `x`, `v`
+    /// and `m` alone.
+    #[test]
+    fn a_rates_record_leaves_the_state_alone() {
+        let mut a = store();
+        let mut b = store();
+        {
+            let f = b.fields_mut();
+            (f.a[2], f.rho[2], f.p[2], f.x[2], f.v[2], f.m[2]) = (Vec3::X, 1.0, 2.0, Vec3::Y, Vec3::Z, 3.0);
+        }
+        let t = b.scalar_handle("temperature").unwrap();
+        b.scalar_mut(t)[2] = 400.0;
+        let mut words = Vec::new();
+        b.pack_rates(&[2], &mut words);
+        assert_eq!(words.len(), a.rates_words());
+        a.overwrite_rates(&[2], &words);
+        assert_eq!((a.a()[2], a.rho()[2], a.p()[2], a.scalar(t)[2]), (Vec3::X, 1.0, 2.0, 400.0));
+        assert_ne!(a.x()[2], Vec3::Y);
+        assert_ne!(a.v()[2], Vec3::Z);
+        assert_ne!(a.m()[2], 3.0);
     }
 }

@@ -111,6 +111,7 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Sweep<
         let s = SweepFields::new(ctx, f.m, f.rho, f.p, f.v, wall_v, n);
         let nh = ctx.neighborhood(f.x, n);
         let term = &self.term;
-        nh.accumulate_pairs(0..n, Sources::All, &mut f.a[..n], |acc, pair| *acc += term.term(&s, pair));
+        let t = ctx.fluid_targets(n);
+        nh.accumulate_pairs(t.clone(), Sources::All, &mut f.a[t], |acc, pair| *acc += term.term(&s, pair));
     }
 }

@@ -52,7 +52,9 @@ pub struct FieldUse {
 /// A plugin owns parameters, never per-particle state: everything per particle lives in the
 /// store, declared through [`Plugin::fields`] and registered by the pipeline before the first
 /// step (a scene that names no plugin using a field never allocates it). Forces write rates
-/// (`a`, `drho_dt`, …); integrators alone update the state. A plugin reads neighbours through
+/// (`a`, `drho_dt`, …); integrators alone update the state (`x`, `v`; `m` is
+/// constant). A distributed run relies on it: after each stage it brings the halo copies up
+/// to their originals' `a`, `rho`, `p` and optional fields, not their `x`, `v`, `m`. A plugin reads neighbours through
 /// `ctx.neighborhood(x, n_fluid)` and the pairwise loops of `sph-core`.
 ///
 /// A downstream crate implements this trait with the public API alone and registers its

@@ -209,6 +209,7 @@ macro_rules! step_context {
             time: $sim.time,
             dt: $dt,
             step: $sim.step,
+            owned: $sim.halo.as_ref().and_then(|h| h.owned_counts()),
         }
     };
 }

@@ -129,6 +129,9 @@ pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u6
         "halo_refreshes": r.ranks.as_ref().map(|(_, h)| h.refreshes),
         "halo_prepare_s": r.ranks.as_ref().map(|(_, h)| h.prepare_s),
         "halo_copies": r.ranks.as_ref().map(|(_, h)| h.copies),
+        "rank_loads": r.rank_loads.iter().map(|l| serde_json::json!({
+            "owned": l.owned, "copies": l.copies, "busy_s": l.busy_s, "refresh_s": l.refresh_s,
+        })).collect::<Vec<_>>(),
     })
 }
 
@@ -212,6 +215,12 @@ pub fn to_table(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u
             1e6 * h.refresh_s / h.refreshes.max(1) as f64,
             h.prepare_s
         );
+        for (k, l) in r.rank_loads.iter().enumerate() {
+            t += &format!(
+                "  rank {k}          {} owned + {} copies, busy {:.3} s, halo refresh {:.3} s\n",
+                l.owned, l.copies, l.busy_s, l.refresh_s
+            );
+        }
     }
     let total: f64 = r.phases.iter().map(|(_, s)| s).sum::<f64>().max(1e-12);
     t += "phase                                      s   share   µs/step\n";

@@ -47,12 +47,21 @@ pub struct SlabDecomposition<C: Communicator> {
     /// Ids of the halo copies held now, sorted.
     halo_ids: Vec<u64>,
     plans: Vec<Plan>,
-    /// Ids and positions of the owned particles at the start of the step, and the motion
-    /// (m) the halo allowed them.
-    start: (Vec<u64>, Vec<[f64; 3]>, f64),
+    /// Ids and axis coordinates of the particles held when the halo was selected, and the
+    /// margin (m) its width left beyond the reach: the halo stands while every particle moved
+    /// less than half of it.
+    selected: (Vec<u64>, Vec<f64>, f64),
+    /// The reach the halo was selected for.
+    reach: f64,
+    /// The step of the last re-balancing.
+    balanced_at: Option<u64>,
+    /// The halo's margin beyond the reach, in units of the reach.
+    skin: f64,
     send: Vec<Vec<u64>>,
     recv: Vec<Vec<u64>>,
     stats: HaloStats,
+    /// Owned fluid and walls at the front of their ranges, while the store is so arranged.
+    arranged: Option<(usize, usize)>,
 }
 
 impl<C: Communicator> SlabDecomposition<C> {
@@ -81,10 +90,14 @@ impl<C: Communicator> SlabDecomposition<C> {
             started: false,
             halo_ids: Vec::new(),
             plans: vec![Plan::default(); n],
-            start: (Vec::new(), Vec::new(), 0.0),
+            selected: (Vec::new(), Vec::new(), 0.0),
+            reach: 0.0,
+            balanced_at: None,
+            skin: Self::SKIN,
             send: vec![Vec::new(); n],
             recv: vec![Vec::new(); n],
             stats: HaloStats::default(),
+            arranged: None,
         }
     }
 
@@ -115,6 +128,17 @@ impl<C: Communicator> SlabDecomposition<C> {
         self
     }
 
+    /// Sets the halo's margin beyond the reach, as a fraction of the reach (default
+    /// [`SlabDecomposition::SKIN`]): a wider halo holds more copies to refresh, and is
+    /// selected anew (with migration and a rebuild of the neighbour search) less often.
+    pub fn with_skin(mut self, skin: f64) -> Self {
+        self.skin = skin.max(0.0);
+        self
+    }
+
+    /// The default margin of the halo beyond the reach, as a fraction of the reach.
+    pub const SKIN: f64 = 0.5;
+
     /// The default weight of a wall particle in the balance, in fluid particles.
     pub const WALL_WEIGHT: f64 = 0.0;
 
@@ -138,25 +162,23 @@ impl<C: Communicator> SlabDecomposition<C> {
         self.stats.rebalances += 1;
     }
 
-    /// Fails if an owned particle moved farther in the step than its halo allowed for.
-    fn check_motion<V: SphVector>(&self, particles: &Particles<V>) -> Result<(), HaloError> {
-        let (ids, x0, allowed) = &self.start;
-        if ids.is_empty() {
-            return Ok(());
+    /// The largest displacement along the axis of any particle here since the halo was
+    /// selected (0 before the first selection).
+    fn displacement<V: SphVector>(&self, particles: &Particles<V>) -> f64 {
+        let (ids, x0) = (&self.selected.0, &self.selected.1);
+        let axis = self.slabs.axis;
+        let along = |x: V, x0: f64| {
+            let d = (x.component(axis).as_f64() - x0).abs();
+            self.slabs.period.map_or(d, |l| d.min((d - l).abs()))
+        };
+        if particles.ids() == ids.as_slice() {
+            particles.x().iter().zip(x0).map(|(&x, &x0)| along(x, x0)).fold(0.0, f64::max)
+        } else {
+            // reordered (Morton) or particles excluded since: by id
+            let at: HashMap<u64, f64> = ids.iter().copied().zip(x0.iter().copied()).collect();
+            let p = particles;
+            (0..p.len()).filter_map(|i| at.get(&p.ids()[i]).map(|&x0| along(p.x()[i], x0))).fold(0.0, f64::max)
         }
-        let at: HashMap<u64, usize> = particles.ids().iter().enumerate().map(|(i, &id)| (id, i)).collect();
-        for (id, x0) in ids.iter().zip(x0) {
-            let Some(&i) = at.get(id) else { continue }; // excluded in the step
-            let x = particles.x()[i].to_f64x3();
-            let mut d = (x[self.slabs.axis] - x0[self.slabs.axis]).abs();
-            if let Some(l) = self.slabs.period {
-                d = d.min((d - l).abs());
-            }
-            if d > *allowed {
-                return Err(HaloError::TooFast { id: *id, moved: d, allowed: *allowed });
-            }
-        }
-        Ok(())
     }
 
     /// Removes the particles at `indices` after packing them into `self.send[to(i)]`.
@@ -173,7 +195,23 @@ impl<C: Communicator> SlabDecomposition<C> {
             }
         }
         self.stats.migrated += leaving.len() as u64;
-        particles.remove(&leaving).expect("indices of the store");
+        particles.remove_in_order(&leaving).expect("indices of the store");
+    }
+
+    /// Orders the store as `[own fluid | fluid copies | own walls | wall copies]`, each part
+    /// in its current order, so that one-sweep plugins can skip the copies
+    /// ([`crate::StepContext::owned`]).
+    fn arrange<V: SphVector>(&mut self, particles: &mut Particles<V>) {
+        let (ids, n) = (particles.ids(), particles.n_fluid());
+        let own = |i: &usize| !self.is_copy(ids[*i]);
+        let (f_own, f_copy): (Vec<usize>, Vec<usize>) = (0..n).partition(own);
+        let (w_own, w_copy): (Vec<usize>, Vec<usize>) = (n..particles.len()).partition(own);
+        let counts = (f_own.len(), w_own.len());
+        let perm: Vec<usize> = [f_own, f_copy, w_own, w_copy].concat();
+        if perm.iter().enumerate().any(|(k, &i)| k != i) {
+            particles.permute(&perm).expect("a permutation within each kind");
+        }
+        self.arranged = Some(counts);
     }
 
     /// Index lists of every plan for the store as it is now (after the step's halo was
@@ -211,16 +249,49 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
         self.comm.size()
     }
 
+    /// Keeps the halo while it is deep enough: every particle moved less than half the
+    /// margin since the selection, also after the coming step (`motion`), and the reach did
+    /// not grow. Otherwise (and at the start) drops the halo, re-balances the slabs when
+    /// `rebalance_every` steps have passed, migrates and selects a new halo of width
+    /// `reach + margin`, `margin = skin reach + 2 motion`. A pair of particles within the
+    /// reach of each other now was within `reach + 2 d` at the selection, `d` the largest
+    /// displacement since: so `d ≤ margin/2` keeps every neighbour of an owned particle here.
     fn prepare(&mut self, particles: &mut Particles<V>, step: u64, reach: f64, motion: f64) -> Result<(), HaloError> {
         let t0 = std::time::Instant::now();
-        self.check_motion(particles)?;
+        if self.started {
+            let mut moved = self.displacement(particles);
+            if self.comm.size() > 1 {
+                moved = self.comm.max(moved);
+            }
+            let allowed = 0.5 * self.selected.2;
+            if moved > allowed {
+                return Err(HaloError::TooFast { moved, allowed });
+            }
+            if moved + motion <= allowed && reach <= self.reach {
+                if particles.ids() != self.selected.0.as_slice() {
+                    // reordered (Morton) or particles excluded since the selection: own
+                    // particles to the front again, and the plans and the selection's
+                    // record follow the store
+                    self.arrange(particles);
+                    self.index_plans(particles);
+                    let at: HashMap<u64, f64> =
+                        self.selected.0.iter().copied().zip(self.selected.1.iter().copied()).collect();
+                    self.selected.0 = particles.ids().to_vec();
+                    self.selected.1 = self.selected.0.iter().map(|id| at[id]).collect();
+                }
+                self.stats.prepare_s += t0.elapsed().as_secs_f64();
+                return Ok(());
+            }
+        }
+        self.stats.selections += 1;
         let me = self.comm.rank();
         // drop the halo
         let halo: Vec<usize> = (0..particles.len()).filter(|&i| self.is_copy(particles.ids()[i])).collect();
-        particles.remove(&halo).expect("indices of the store");
+        particles.remove_in_order(&halo).expect("indices of the store");
         self.halo_ids.clear();
-        if !self.started || step % self.rebalance_every == 0 {
+        if self.balanced_at.is_none_or(|b| step >= b + self.rebalance_every) {
             self.rebalance(particles);
+            self.balanced_at = Some(step);
         }
         // migration: every particle to the owner of its slab (at the start each rank holds
         // the whole store and keeps its own slab)
@@ -234,11 +305,12 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
             }
         } else {
             let foreign: Vec<usize> = (0..particles.len()).filter(|&i| owners[i] != me).collect();
-            particles.remove(&foreign).expect("indices of the store");
+            particles.remove_in_order(&foreign).expect("indices of the store");
             self.started = true;
         }
         // the halo: copies of the particles within `width` of another rank's slab
-        let width = reach + 2.0 * motion;
+        let margin = self.skin * reach + 2.0 * motion;
+        let width = reach + margin;
         for b in &mut self.send {
             b.clear();
         }
@@ -255,7 +327,6 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
                 }
             }
         }
-        self.start = (particles.ids().to_vec(), particles.x().iter().map(|x| x.to_f64x3()).collect(), motion);
         self.comm.exchange(&self.send, &mut self.recv);
         let words = particles.record_words();
         for r in (0..self.comm.size()).filter(|&r| r != me) {
@@ -265,7 +336,12 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
             self.halo_ids.extend(ids);
         }
         self.halo_ids.sort_unstable();
+        self.arrange(particles);
         self.index_plans(particles);
+        let axis = self.slabs.axis;
+        self.selected =
+            (particles.ids().to_vec(), particles.x().iter().map(|x| x.component(axis).as_f64()).collect(), margin);
+        self.reach = reach;
         self.stats.copies = self.halo_ids.len();
         self.stats.prepare_s += t0.elapsed().as_secs_f64();
         Ok(())
@@ -276,15 +352,17 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
             return;
         }
         let t0 = std::time::Instant::now();
-        let words = particles.record_words();
+        // what a stage may write (`x`, `v`, `m` change in the integrator alone, which updates
+        // a copy as its original)
+        let words = particles.rates_words();
         for (r, p) in self.plans.iter().enumerate() {
             self.send[r].clear();
-            particles.pack(&p.send_at, &mut self.send[r]);
+            particles.pack_rates(&p.send_at, &mut self.send[r]);
             self.recv[r].resize(p.recv_at.len() * words, 0);
         }
         self.comm.exchange_sized(&self.send, &mut self.recv);
         for (r, p) in self.plans.iter().enumerate().filter(|&(r, _)| r != self.comm.rank()) {
-            particles.overwrite_records(&p.recv_at, &self.recv[r]);
+            particles.overwrite_rates(&p.recv_at, &self.recv[r]);
         }
         self.stats.refresh_s += t0.elapsed().as_secs_f64();
         self.stats.refreshes += 1;
@@ -292,6 +370,13 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
 
     fn reindex(&mut self, particles: &Particles<V>) {
         self.index_plans(particles);
+        // removals moved particles across the parts: every particle is a target until the
+        // next step arranges the store again
+        self.arranged = None;
+    }
+
+    fn owned_counts(&self) -> Option<(usize, usize)> {
+        self.arranged
     }
 
     fn is_halo(&self, id: u64) -> bool {

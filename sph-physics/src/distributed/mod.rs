@@ -36,14 +36,12 @@ use thiserror::Error;
 /// Why a decomposition cannot go on.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum HaloError {
-    /// An owned particle moved farther in one step than the halo width allowed for: its
+    /// A particle moved farther since the halo was selected than the halo allowed for: its
     /// neighbours may have been missing.
     #[error(
-        "particle {id} moved {moved:.3e} m along the decomposition axis in one step, more than the {allowed:.3e} m the halo allows for; shorten the time step (max_dt)"
+        "a particle moved {moved:.3e} m along the decomposition axis since the halo was selected, more than the {allowed:.3e} m the halo allows for; shorten the time step (max_dt)"
     )]
     TooFast {
-        /// The particle's id.
-        id: u64,
         /// How far it moved (m).
         moved: f64,
         /// How far the halo allowed (m).
@@ -67,17 +65,22 @@ pub trait Halo<V: SphVector>: Send {
     fn rank(&self) -> usize;
     /// The number of ranks.
     fn size(&self) -> usize;
-    /// At the start of a step: drops the halo copies, moves particles that left this rank's
-    /// part to their owners, and fetches copies of every particle within `reach + 2 motion`
-    /// of it, where `reach` is how far one evaluation's sums look (the longest chain of
-    /// sweeps times the support radius) and `motion` bounds how far a particle moves in the
-    /// step. Fails if a particle moved farther in the last step than its `motion` allowed.
+    /// At the start of a step: makes sure this rank holds, besides its own particles, copies
+    /// of every particle its own ones can reach in the coming step — `reach` is how far one
+    /// evaluation's sums look (the longest chain of sweeps times the support radius) and
+    /// `motion` bounds how far a particle moves in the step — by keeping the halo it has or
+    /// selecting a new one (moving particles that left this rank's part to their owners).
+    /// Fails if a particle moved farther than the halo allowed for.
     fn prepare(&mut self, particles: &mut Particles<V>, step: u64, reach: f64, motion: f64) -> Result<(), HaloError>;
     /// After a stage of an evaluation: writes each copy over with its original's fields.
     fn refresh(&mut self, particles: &mut Particles<V>);
     /// After particles were removed within a step (exclusion): maps the halo to the store
     /// as it is now. The same particles are removed on their owners and their copies.
     fn reindex(&mut self, particles: &Particles<V>);
+    /// `(fluid, walls)` when the store holds this rank's own particles at the front of each
+    /// kind's range, as [`crate::StepContext::owned`] reports them to the plugins; `None`
+    /// when it does not (particles were excluded within the step).
+    fn owned_counts(&self) -> Option<(usize, usize)>;
     /// Whether the particle with `id` is a halo copy here (not owned).
     fn is_halo(&self, id: u64) -> bool;
     /// The largest `x` over all ranks.
@@ -98,6 +101,9 @@ pub struct HaloStats {
     pub prepare_s: f64,
     /// Refreshes done.
     pub refreshes: u64,
+    /// Halo selections (with migration and re-balancing when due); the steps between keep
+    /// the halo and the store as they are.
+    pub selections: u64,
     /// Particles that this rank sent to another owner (migration).
     pub migrated: u64,
     /// Re-balancings of the slabs.

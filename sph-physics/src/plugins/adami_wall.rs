@@ -58,15 +58,16 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for AdamiWall<V> {
     }
     fn run(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) {
         let f = particles.fields_mut();
-        let (n, len) = (f.n_fluid, f.x.len());
+        let n = f.n_fluid;
+        let walls = ctx.wall_targets(n, f.x.len());
         let (rho, p, v) = (&*f.rho, &*f.p, &*f.v);
         let g = ctx.gravity;
         // (Σ W, Σ p W, Σ ρ r_wf W, Σ v W) over fluid neighbours
         let zero = (V::Real::zero(), V::Real::zero(), V::ZERO, V::ZERO);
-        self.sums.resize(len - n, zero);
+        self.sums.resize(walls.len(), zero);
         let nh = ctx.neighborhood(f.x, n);
         nh.for_each_pair(
-            n..len,
+            walls,
             Sources::Fluid,
             &mut self.sums,
             |_| zero,

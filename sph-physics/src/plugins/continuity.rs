@@ -122,7 +122,7 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity<V> {
             ) where
                 P: Fn(V::Real, &Pair<'_, V, K>, V, V::Real) -> V::Real + Sync,
             {
-                nh.accumulate_pairs(0..c.n, Sources::All, drho, |acc, p| c.add::<K, DIFFUSE, P>(acc, p, &psi));
+                nh.accumulate_pairs(0..c.targets, Sources::All, drho, |acc, p| c.add::<K, DIFFUSE, P>(acc, p, &psi));
             }
         }
         let f = particles.fields_mut();
@@ -131,6 +131,16 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity<V> {
 }
 
 impl<V: SphVector> ContinuityDensity<V> {
+    /// The fluid targets' count: the owned fluid of a distributed run, unless Antuono's
+    /// diffusion chains its gradient sweep into the continuity sweep (then every fluid
+    /// particle, copies included, needs its gradient).
+    fn targets<K: Kernel>(&self, ctx: &StepContext<'_, V, K>, n: usize) -> usize {
+        match self.diffusion {
+            DensityDiffusion::Antuono { .. } => n,
+            _ => ctx.fluid_targets(n).end,
+        }
+    }
+
     /// One evaluation of the continuity equation for the fluid targets `0..n`: prepares what
     /// the diffusion variant needs (⟨∇ρ⟩^L for Antuono, the volumes `V_b`), then hands
     /// `driver` the neighbourhood, the pair body of the variant, `drho_dt` of the fluid (to
@@ -153,7 +163,8 @@ impl<V: SphVector> ContinuityDensity<V> {
             operators::gradient_renormalised(&nh, &fluid, m, rho, rho, &mut extra.vector_mut(g)[..n]);
         }
         let (drho, [grad_rho, with]) = extra.scalar_mut_and_vectors(handle, [self.grad_rho, with]);
-        let drho = &mut drho[..n];
+        let targets = self.targets(ctx, n);
+        let drho = &mut drho[..targets];
         let mat = ctx.material;
         let h = ctx.h();
         let coef = V::Real::of(self.diffusion.delta() * mat.c0) * h;
@@ -168,7 +179,7 @@ impl<V: SphVector> ContinuityDensity<V> {
             });
         }
         let volume = &self.volume;
-        let c = ContinuitySweep { n, m, v, rho, volume, coef, eta2 };
+        let c = ContinuitySweep { n, targets, m, v, rho, volume, coef, eta2 };
         match self.diffusion {
             DensityDiffusion::None => driver.drive::<false, _>(&nh, &c, drho, with, |_, _, _, _| V::Real::zero()),
             DensityDiffusion::MolteniColagrossi { .. } => {
@@ -213,6 +224,8 @@ trait ContinuityDriver<V: SphVector, K: Kernel> {
 /// What the continuity sweep reads.
 struct ContinuitySweep<'a, V: SphVector> {
     n: usize,
+    /// The fluid targets are `0..targets` (the owned ones of a distributed run).
+    targets: usize,
     m: &'a [V::Real],
     v: &'a [V],
     rho: &'a [V::Real],
@@ -232,7 +245,7 @@ impl<V: SphVector> ContinuitySweep<'_, V> {
     where
         P: Fn(V::Real, &Pair<'_, V, K>, V, V::Real) -> V::Real,
     {
-        let Self { n, m, v, rho, volume, coef, eta2 } = *self;
+        let Self { n, m, v, rho, volume, coef, eta2, .. } = *self;
         let grad_w = p.grad_w();
         *acc += m[p.b] * (v[p.a] - v[p.b]).dot(grad_w);
         if !DIFFUSE || p.b >= n || p.b == p.a {
@@ -308,7 +321,7 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Contin
             {
                 let s = SweepFields { wall_v: if with.is_empty() { self.s.v } else { with }, ..self.s };
                 let term = self.term;
-                nh.accumulate_pairs2(0..c.n, Sources::All, self.a, drho, |acc_a, acc_rho, pair| {
+                nh.accumulate_pairs2(0..c.targets, Sources::All, self.a, drho, |acc_a, acc_rho, pair| {
                     *acc_a += term.term(&s, pair);
                     c.add::<K, DIFFUSE, P>(acc_rho, pair, &psi);
                 });
@@ -319,7 +332,8 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Contin
         let sph_core::FieldsMut { x, v, a, m, rho, p, extra, .. } = f;
         let (x, v, m, rho, p) = (&*x, &*v, &*m, &*rho, &*p);
         let s = SweepFields::new(ctx, m, rho, p, v, v, n);
-        let driver = WithForces { term: &self.term, a: &mut a[..n], s };
+        let targets = self.continuity.targets(ctx, n);
+        let driver = WithForces { term: &self.term, a: &mut a[..targets], s };
         self.continuity.sweep(ctx, n, Inputs { x, v, m, rho }, extra, self.wall_v, driver);
     }
 }

@@ -44,6 +44,7 @@ fn diffusion(p: &mut Particles<DVec2>, diffusion: DensityDiffusion) -> Vec<f64> 
         time: 0.0,
         dt: 0.0,
         step: 0,
+        owned: None,
     };
     pipe.run_stage(Stage::Density, &ctx, p);
     let h = p.scalar_handle(DRHO_DT).unwrap();
