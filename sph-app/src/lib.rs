@@ -81,6 +81,23 @@ where
         Command::Run(_) | Command::Bench(_) => distributed::launched_by_mpi().then(distributed::init_mpi).flatten(),
         _ => None,
     };
+    #[cfg(feature = "mpi")]
+    if _universe.is_some() {
+        // a panicking rank stops the others, which would wait for it forever
+        let report = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            report(info);
+            distributed::abort_world(101);
+        }));
+    }
+    #[cfg(not(feature = "mpi"))]
+    if matches!(&cli.command, Command::Run(_) | Command::Bench(_)) && distributed::launched_by_mpi() {
+        eprintln!(
+            "error: started by an MPI launcher, but this sph was built without MPI: every rank would run the whole \
+             scene on its own; build it with `cargo build --release -p sph-app --features mpi`"
+        );
+        return ExitCode::from(2);
+    }
     let result = match cli.command {
         Command::Kernels(args) => commands::kernels::run(&args, &mut std::io::stdout().lock()),
         Command::Run(args) => return ExitCode::from(commands::run::run(&args)),

@@ -216,7 +216,8 @@ fn gathered<V: SphVector, K: Kernel>(
     let store = crate::distributed::assemble(sim.particles(), &all);
     let mut excluded: Vec<sph_physics::Excluded> =
         all_excluded.iter().filter_map(|w| crate::distributed::from_words::<Vec<_>>(w)).flatten().collect();
-    excluded.sort_by(|a, b| a.step.cmp(&b.step).then(a.id.cmp(&b.id)));
+    // one process records them by evaluation (time), each evaluation's in id order
+    excluded.sort_by(|a, b| a.step.cmp(&b.step).then(a.time.total_cmp(&b.time)).then(a.id.cmp(&b.id)));
     Some((store, excluded))
 }
 
@@ -483,7 +484,12 @@ impl SceneVisitor for Runner<'_> {
             res.gauges.push(gauges(&mut sim));
             progress.update(sim.time(), sim.steps(), sim.dt(), sim.steps() - res.steps_before, start);
             let by_steps = self.opts.checkpoint_every.is_some_and(|every| every > 0 && sim.steps() % every == 0);
-            let by_time = self.opts.checkpoint_every_s.is_some_and(|s| last_checkpoint.elapsed().as_secs_f64() >= s);
+            let mut by_time =
+                self.opts.checkpoint_every_s.is_some_and(|s| last_checkpoint.elapsed().as_secs_f64() >= s);
+            if let Some(h) = sim.halo_mut().filter(|_| self.opts.checkpoint_every_s.is_some()) {
+                // each rank's clock says its own: checkpoint (a collective) together
+                by_time = h.max(f64::from(u8::from(by_time))) > 0.0;
+            }
             if by_steps || by_time {
                 probes.flush()?;
                 checkpoint(&mut sim, frame, next_frame, &collection)?;

@@ -339,6 +339,12 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             return Err(SimError::Halo { step: self.step, time: self.time, source });
         }
         self.halo = Some(halo);
+        // the motion bound of the next step for the state as it is now (a resumed state's
+        // too); every rank holds the whole store here, so the local maxima are global
+        let scan = self.scan();
+        let a_max = if self.solver.is_some() { 0.0 } else { scan.a_max2.sqrt() };
+        let h = self.kernel.h().as_f64();
+        self.motion = Self::motion_bound(scan.v_max2.sqrt().max(self.drift_speed()), a_max, self.dt, h);
         // decompose now, so that output and probes before the first step see this rank's part
         self.prepare_halo()?;
         self.update_search()
@@ -522,6 +528,10 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     /// (its factors and pair cache, which the next projection reads before any evaluation),
     /// are rebuilt at the start of the next step.
     pub fn rewind(&mut self) -> bool {
+        if self.halo.is_some() {
+            // the halo's bookkeeping follows the store forward only
+            return false;
+        }
         let Some(last) = self.last_good.as_mut() else { return false };
         std::mem::swap(&mut self.particles, &mut last.particles);
         (self.time, self.step, self.dt) = last.clock;
@@ -668,15 +678,24 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     /// [`Simulation::check_state`].
     fn next_dt(&mut self, taken: Option<f64>) -> Result<f64, SimError> {
         let mut scan = self.scan();
+        let mut drift = 0.0;
+        let local_drift = if self.halo.is_some() { self.drift_speed() } else { 0.0 };
         if let Some(h) = self.halo.as_mut() {
-            // every rank stops when one finds a bad particle; the maxima are global
-            let bad = h.max(if scan.bad.is_some() { 1.0 } else { 0.0 }) > 0.0;
-            if bad && scan.bad.is_none() {
+            // how far the step just taken moved the particles (an error if farther than the
+            // halo allowed: then some sum missed a neighbour)
+            let checked = if taken.is_some() { h.check(&self.particles) } else { Ok(()) };
+            // the same collectives on every rank, whatever each found: every rank stops when
+            // one finds a bad particle or a halo too thin; the maxima are global
+            let flag = |bad: bool| if bad { 1.0 } else { 0.0 };
+            let stop = h.max(flag(scan.bad.is_some() || checked.is_err())) > 0.0;
+            scan.v_max2 = h.max(scan.v_max2);
+            scan.a_max2 = h.max(scan.a_max2);
+            drift = h.max(local_drift);
+            checked.map_err(|source| SimError::Halo { step: self.step, time: self.time, source })?;
+            if stop && scan.bad.is_none() {
                 let source = HaloError::OtherRank { step: self.step };
                 return Err(SimError::Halo { step: self.step, time: self.time, source });
             }
-            scan.v_max2 = h.max(scan.v_max2);
-            scan.a_max2 = h.max(scan.a_max2);
         }
         let guard = |violation| SimError::Guard { step: self.step, time: self.time, violation };
         if let Some((_, violation)) = scan.bad.filter(|_| taken.is_some()) {
@@ -707,10 +726,37 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         if dt < self.guards.min_dt {
             return Err(guard(GuardViolation::TimeStep { dt, min_dt: self.guards.min_dt }));
         }
-        // twice the PC/KDK displacement bound |v| Δt + |a| Δt², and a floor for a flow at rest
-        let a_max = scan.a_max2.sqrt();
-        self.motion = 2.0 * (v_max * dt + a_max * dt * dt) + 1e-3 * h;
+        self.motion = Self::motion_bound(v_max.max(drift), scan.a_max2.sqrt(), dt, h);
         Ok(dt)
+    }
+
+    /// Twice the PC/KDK displacement bound `|v| Δt + |a| Δt²` of a step `dt` (`v` the largest
+    /// drift speed, with the shifting or transport velocity, walls included; `a` the largest
+    /// acceleration), and a floor of `1e-3 h` for a flow at rest: the halo's allowance for
+    /// one step's motion.
+    fn motion_bound(v: f64, a: f64, dt: f64, h: f64) -> f64 {
+        2.0 * (v * dt + a * dt * dt) + 1e-3 * h
+    }
+
+    /// The largest speed at which `drift` moves a particle here: `|v + δv|` for the fluid
+    /// (`δv` the shifting or transport velocity, where a plugin provides one), `|v|` for the
+    /// walls.
+    fn drift_speed(&self) -> f64 {
+        let p = &self.particles;
+        let n = p.n_fluid();
+        let dv = self.shift.map(|h| p.vector(h));
+        (0..p.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| {
+                let v = match dv {
+                    Some(dv) if i < n => p.v()[i] + dv[i],
+                    _ => p.v()[i],
+                };
+                v.length_squared().as_f64()
+            })
+            .reduce(|| 0.0, f64::max)
+            .sqrt()
     }
 
     /// Removes the fluid particles that left the domain across a non-periodic face or move

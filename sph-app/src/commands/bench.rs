@@ -129,6 +129,7 @@ pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u6
         "halo_refreshes": r.ranks.as_ref().map(|(_, h)| h.refreshes),
         "halo_prepare_s": r.ranks.as_ref().map(|(_, h)| h.prepare_s),
         "halo_copies": r.ranks.as_ref().map(|(_, h)| h.copies),
+        "halo_selections": r.ranks.as_ref().map(|(_, h)| h.selections),
         "rank_loads": r.rank_loads.iter().map(|l| serde_json::json!({
             "owned": l.owned, "copies": l.copies, "busy_s": l.busy_s, "refresh_s": l.refresh_s,
         })).collect::<Vec<_>>(),
@@ -209,8 +210,9 @@ pub fn to_table(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u
     }
     if let Some((n, h)) = &r.ranks {
         t += &format!(
-            "ranks             {n} (MPI); rank 0: {} halo copies, halo refresh {:.3} s ({:.0} µs each), step preparation {:.3} s\n",
+            "ranks             {n} (MPI); rank 0: {} halo copies, {} halo selections, halo refresh {:.3} s ({:.0} µs each), step preparation {:.3} s\n",
             h.copies,
+            h.selections,
             h.refresh_s,
             1e6 * h.refresh_s / h.refreshes.max(1) as f64,
             h.prepare_s

@@ -1,7 +1,7 @@
 //! `sph run` across ranks, with the ranks as threads ([`sph_app::distributed::with_comm`]
 //! over [`ThreadComm`]: the decomposition, the messages and the output of an `mpirun` run,
-//! without MPI; `.ci/run` runs the same scene under `mpirun -np 2` and `-np 3`, see
-//! `tests/mpi.sh`):
+//! without MPI; `.ci/run` also runs a coarse 3D dam break under `mpirun -np 2` and `-np 3`,
+//! `mpi.rs`):
 //! - the state hash of a heated 2D tank (continuity, Adami walls, heat conduction) on 2 and 3
 //!   ranks equals the single-process run's;
 //! - each frame is one `.vtu` piece per rank and a `.pvtu` that VTK's parallel reader opens
@@ -143,6 +143,9 @@ fn vtk_reads_a_two_rank_frame_back_as_one_data_set() {
     assert_eq!(v["points"].as_u64().unwrap() as usize, s.ids.len(), "every fluid particle, once");
     assert_eq!(v["cells"].as_u64().unwrap() as usize, s.ids.len());
     let ids: Vec<u64> = serde_json::from_value(v["id"].clone()).unwrap();
+    let mut sorted = ids.clone();
+    sorted.sort_unstable();
+    assert_eq!(sorted, s.ids, "the pieces hold every fluid particle exactly once");
     let x: Vec<[f64; 3]> = serde_json::from_value(v["x"].clone()).unwrap();
     let rho: Vec<f64> = serde_json::from_value(v["rho"].clone()).unwrap();
     let t: Vec<f64> = serde_json::from_value(v["T"].clone()).unwrap();

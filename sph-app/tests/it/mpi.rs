@@ -1,5 +1,5 @@
 //! `mpirun -np N sph run` (the `mpi` feature; `.ci/run` installs Open MPI and runs these
-//! with `cargo test -p sph-app --release --features mpi --test it mpi::`): a coarse 3D dam
+//! with `cargo test --workspace --release --features sph-app/mpi --test it mpi::`): a coarse 3D dam
 //! break on 1 process and on 2 and 3 MPI ranks writes the same state hash to `run.json`, and
 //! the 2-rank run's last `.pvtu` frame reads back in VTK as one data set of every fluid
 //! particle.

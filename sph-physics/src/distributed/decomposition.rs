@@ -198,6 +198,22 @@ impl<C: Communicator> SlabDecomposition<C> {
         particles.remove_in_order(&leaving).expect("indices of the store");
     }
 
+    /// After the store was reordered (Morton) or particles were excluded since the
+    /// selection: own particles to the front again, and the plans and the selection's record
+    /// follow the store. False (nothing changed) if the store holds a particle the selection
+    /// did not.
+    fn follow<V: SphVector>(&mut self, particles: &mut Particles<V>) -> bool {
+        let at: HashMap<u64, f64> = self.selected.0.iter().copied().zip(self.selected.1.iter().copied()).collect();
+        if !particles.ids().iter().all(|id| at.contains_key(id)) {
+            return false;
+        }
+        self.arrange(particles);
+        self.index_plans(particles);
+        self.selected.0 = particles.ids().to_vec();
+        self.selected.1 = self.selected.0.iter().map(|id| at[id]).collect();
+        true
+    }
+
     /// Orders the store as `[own fluid | fluid copies | own walls | wall copies]`, each part
     /// in its current order, so that one-sweep plugins can skip the copies
     /// ([`crate::StepContext::owned`]).
@@ -267,20 +283,15 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
             if moved > allowed {
                 return Err(HaloError::TooFast { moved, allowed });
             }
+            // `moved`, `motion` and `reach` are the same on every rank, so is this decision
             if moved + motion <= allowed && reach <= self.reach {
-                if particles.ids() != self.selected.0.as_slice() {
-                    // reordered (Morton) or particles excluded since the selection: own
-                    // particles to the front again, and the plans and the selection's
-                    // record follow the store
-                    self.arrange(particles);
-                    self.index_plans(particles);
-                    let at: HashMap<u64, f64> =
-                        self.selected.0.iter().copied().zip(self.selected.1.iter().copied()).collect();
-                    self.selected.0 = particles.ids().to_vec();
-                    self.selected.1 = self.selected.0.iter().map(|id| at[id]).collect();
+                // a store holding a particle the selection did not (changed from outside) is
+                // selected anew, on every rank together
+                let kept = particles.ids() == self.selected.0.as_slice() || self.follow(particles);
+                if self.comm.size() == 1 || self.comm.max(if kept { 0.0 } else { 1.0 }) == 0.0 {
+                    self.stats.prepare_s += t0.elapsed().as_secs_f64();
+                    return Ok(());
                 }
-                self.stats.prepare_s += t0.elapsed().as_secs_f64();
-                return Ok(());
             }
         }
         self.stats.selections += 1;
@@ -368,8 +379,17 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
         self.stats.refreshes += 1;
     }
 
+    fn check(&self, particles: &Particles<V>) -> Result<(), HaloError> {
+        let (moved, allowed) = (self.displacement(particles), 0.5 * self.selected.2);
+        if self.started && moved > allowed {
+            return Err(HaloError::TooFast { moved, allowed });
+        }
+        Ok(())
+    }
+
     fn reindex(&mut self, particles: &Particles<V>) {
         self.index_plans(particles);
+        self.stats.copies = self.halo_ids.len();
         // removals moved particles across the parts: every particle is a target until the
         // next step arranges the store again
         self.arranged = None;

@@ -134,8 +134,9 @@ fn alone(make: fn() -> Sim, steps: usize) -> State {
     (by_id(&records(sim.particles(), |_| true), n), clock(&sim))
 }
 
-/// `steps` steps on `ranks` thread ranks, re-balancing every 25; the owned particles of all
-/// ranks gathered, and how many particles rank 0 held as halo copies and owned at the end.
+/// `steps` steps on `ranks` thread ranks, re-balancing every 25 (at a halo selection); the
+/// owned particles of all ranks gathered, and per rank: particles owned and halo copies at the
+/// end, particles migrated, halo selections and re-balancings.
 fn on_ranks(make: fn() -> Sim, steps: usize, ranks: usize) -> (State, Vec<usize>) {
     let results: Vec<Option<(State, Vec<usize>)>> = std::thread::scope(|s| {
         let handles: Vec<_> = ThreadComm::world(ranks)
@@ -150,8 +151,10 @@ fn on_ranks(make: fn() -> Sim, steps: usize, ranks: usize) -> (State, Vec<usize>
                     }
                     let words = records(sim.particles(), |i| sim.is_owned(i));
                     let owned = words.len() / sim.particles().record_words();
-                    let migrated = sim.halo().unwrap().stats().migrated as usize;
-                    let held = [owned, sim.particles().len() - owned, migrated];
+                    let stats = sim.halo().unwrap().stats();
+                    let (migrated, selections, rebalances) =
+                        (stats.migrated as usize, stats.selections as usize, stats.rebalances as usize);
+                    let held = [owned, sim.particles().len() - owned, migrated, selections, rebalances];
                     let c = clock(&sim);
                     let n = sim.particles().record_words();
                     let halo = sim.halo_mut().unwrap();
@@ -169,6 +172,7 @@ fn on_ranks(make: fn() -> Sim, steps: usize, ranks: usize) -> (State, Vec<usize>
 }
 
 fn check(make: fn() -> Sim, steps: usize, what: &str) {
+    const PER_RANK: usize = 5;
     let reference = alone(make, steps);
     for ranks in [1, 2, 3] {
         let (state, counts) = on_ranks(make, steps, ranks);
@@ -177,11 +181,16 @@ fn check(make: fn() -> Sim, steps: usize, what: &str) {
         for (a, b) in state.0.iter().zip(&reference.0) {
             assert_eq!(a, b, "{what}, {ranks} ranks: particle {} differs", b[0]);
         }
-        println!("{what}, {ranks} ranks: owned / halo copies / migrated per rank {counts:?}");
+        println!("{what}, {ranks} ranks: owned / copies / migrated / selections / re-balancings per rank {counts:?}");
         if ranks > 1 {
             // every rank owns a share, holds copies, and particles crossed between slabs
-            assert!(counts.chunks(3).all(|c| c[0] > 0 && c[1] > 0), "{what}: {counts:?}");
-            assert!(counts.chunks(3).map(|c| c[2]).sum::<usize>() > 0, "{what}: nothing migrated");
+            assert!(counts.chunks(PER_RANK).all(|c| c[0] > 0 && c[1] > 0), "{what}: {counts:?}");
+            assert!(counts.chunks(PER_RANK).map(|c| c[2]).sum::<usize>() > 0, "{what}: nothing migrated");
+            // the halo was kept over some steps and selected anew over others, and the slabs
+            // were re-cut after the start
+            let (selections, rebalances) = (counts[3], counts[4]);
+            assert!(1 < selections && selections < steps, "{what}: {selections} halo selections in {steps} steps");
+            assert!(rebalances > 1, "{what}: the slabs were never re-balanced");
         }
     }
 }
