@@ -22,7 +22,12 @@ impl<V: SphVector> Particles<V> {
     /// Words per record in this store's field layout:
     /// `1 + 3 DIM + 3 + n_scalars + DIM n_vectors`.
     pub fn record_words(&self) -> usize {
-        1 + 3 * V::DIM + 3 + self.extra.scalars.len() + V::DIM * self.extra.vectors.len()
+        1 + 3 * V::DIM + 3 + self.extra_words()
+    }
+
+    /// Words of the optional fields in a record: `n_scalars + DIM n_vectors`.
+    fn extra_words(&self) -> usize {
+        self.extra.scalars.len() + V::DIM * self.extra.vectors.len()
     }
 
     /// Appends the records of the particles at `indices`, in that order, to `out`.
@@ -49,10 +54,29 @@ impl<V: SphVector> Particles<V> {
                 out.extend((0..V::DIM).map(|k| word(x.component(k))));
             }
             out.extend([word(self.m[i]), word(self.rho[i]), word(self.p[i])]);
-            out.extend(self.extra.scalars.iter().map(|c| word(c.data[i])));
-            for c in &self.extra.vectors {
-                out.extend((0..V::DIM).map(|k| word(c.data[i].component(k))));
-            }
+            self.pack_extra(i, out);
+        }
+    }
+
+    /// Appends particle `i`'s optional fields, scalars then vectors, in registration order.
+    fn pack_extra(&self, i: usize, out: &mut Vec<u64>) {
+        out.extend(self.extra.scalars.iter().map(|c| word(c.data[i])));
+        for c in &self.extra.vectors {
+            out.extend((0..V::DIM).map(|k| word(c.data[i].component(k))));
+        }
+    }
+
+    /// Writes the optional fields of particle `i` from `r`, the words [`Particles::pack_extra`]
+    /// wrote.
+    fn write_extra(&mut self, i: usize, r: &[u64]) {
+        let (mut o, d) = (0, V::DIM);
+        for c in &mut self.extra.scalars {
+            c.data[i] = real(r[o]);
+            o += 1;
+        }
+        for c in &mut self.extra.vectors {
+            c.data[i] = V::from_fn(|k| real(r[o + k]));
+            o += d;
         }
     }
 
@@ -63,15 +87,7 @@ impl<V: SphVector> Particles<V> {
         (self.x[i], self.v[i], self.a[i]) = (vec_at(1), vec_at(1 + d), vec_at(1 + 2 * d));
         let o = 1 + 3 * d;
         (self.m[i], self.rho[i], self.p[i]) = (real(r[o]), real(r[o + 1]), real(r[o + 2]));
-        let mut o = o + 3;
-        for c in &mut self.extra.scalars {
-            c.data[i] = real(r[o]);
-            o += 1;
-        }
-        for c in &mut self.extra.vectors {
-            c.data[i] = vec_at(o);
-            o += d;
-        }
+        self.write_extra(i, &r[o + 3..]);
     }
 
     /// Appends the particles of `words` (records of a store with this store's field layout),
@@ -120,7 +136,7 @@ impl<V: SphVector> Particles<V> {
     /// Words per rates record: `1 + DIM + 2 + n_scalars + DIM n_vectors` (see
     /// [`Particles::pack_rates`]).
     pub fn rates_words(&self) -> usize {
-        1 + V::DIM + 2 + self.extra.scalars.len() + V::DIM * self.extra.vectors.len()
+        1 + V::DIM + 2 + self.extra_words()
     }
 
     /// Appends the rates records of the particles at `indices` to `out`: the id, then what a
@@ -134,10 +150,7 @@ impl<V: SphVector> Particles<V> {
             out.push(self.id[i]);
             out.extend((0..V::DIM).map(|k| word(self.a[i].component(k))));
             out.extend([word(self.rho[i]), word(self.p[i])]);
-            out.extend(self.extra.scalars.iter().map(|c| word(c.data[i])));
-            for c in &self.extra.vectors {
-                out.extend((0..V::DIM).map(|k| word(c.data[i].component(k))));
-            }
+            self.pack_extra(i, out);
         }
     }
 
@@ -154,15 +167,7 @@ impl<V: SphVector> Particles<V> {
             assert_eq!(self.id[i], r[0], "record of particle {} written over particle {}", r[0], self.id[i]);
             self.a[i] = V::from_fn(|k| real(r[1 + k]));
             (self.rho[i], self.p[i]) = (real(r[1 + d]), real(r[2 + d]));
-            let mut o = 3 + d;
-            for c in &mut self.extra.scalars {
-                c.data[i] = real(r[o]);
-                o += 1;
-            }
-            for c in &mut self.extra.vectors {
-                c.data[i] = V::from_fn(|k| real(r[o + k]));
-                o += d;
-            }
+            self.write_extra(i, &r[3 + d..]);
         }
     }
 }

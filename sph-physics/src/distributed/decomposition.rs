@@ -51,6 +51,8 @@ pub struct SlabDecomposition<C: Communicator> {
     /// margin (m) its width left beyond the reach: the halo stands while every particle moved
     /// less than half of it.
     selected: (Vec<u64>, Vec<f64>, f64),
+    /// The displacement the check after the last step measured, for the next prepare.
+    moved: Option<f64>,
     /// The reach the halo was selected for.
     reach: f64,
     /// The step of the last re-balancing.
@@ -79,11 +81,10 @@ impl<C: Communicator> SlabDecomposition<C> {
         };
         let axis = (0..V::DIM).max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b]))).unwrap_or(0);
         let period = domain.filter(|d| d.is_periodic(axis)).map(|_| hi[axis] - lo[axis]);
-        let size = comm.size();
         let n = comm.size();
         SlabDecomposition {
             comm,
-            slabs: Slabs::balanced(axis, lo[axis], hi[axis], period, size, &mut []),
+            slabs: Slabs::balanced(axis, lo[axis], hi[axis], period, n, &mut []),
             rebalance_every: rebalance_every.max(1),
             wall_weight: Self::WALL_WEIGHT,
             extent: (lo[axis], hi[axis]),
@@ -91,6 +92,7 @@ impl<C: Communicator> SlabDecomposition<C> {
             halo_ids: Vec::new(),
             plans: vec![Plan::default(); n],
             selected: (Vec::new(), Vec::new(), 0.0),
+            moved: None,
             reach: 0.0,
             balanced_at: None,
             skin: Self::SKIN,
@@ -109,11 +111,6 @@ impl<C: Communicator> SlabDecomposition<C> {
     /// Whether the particle with `id` is a halo copy here.
     pub fn is_copy(&self, id: u64) -> bool {
         self.halo_ids.binary_search(&id).is_ok()
-    }
-
-    /// The transport.
-    pub fn comm(&mut self) -> &mut C {
-        &mut self.comm
     }
 
     fn coordinate<V: SphVector>(&self, x: V) -> f64 {
@@ -181,21 +178,21 @@ impl<C: Communicator> SlabDecomposition<C> {
         }
     }
 
-    /// Removes the particles at `indices` after packing them into `self.send[to(i)]`.
-    fn ship<V: SphVector>(&mut self, particles: &mut Particles<V>, to: impl Fn(&Self, usize) -> Option<usize>) {
+    /// Packs into `self.send[r]` the particles at each `to[r]` (`to[rank]` empty), in order.
+    fn pack_for<V: SphVector>(&mut self, particles: &Particles<V>, to: &[Vec<usize>]) {
+        for (buf, at) in self.send.iter_mut().zip(to) {
+            buf.clear();
+            particles.pack(at, buf);
+        }
+    }
+
+    /// For each rank, the indices of the particles with `pick(i, r)`, in store order
+    /// (none for this rank).
+    fn pick<V: SphVector>(&self, particles: &Particles<V>, pick: impl Fn(usize, usize) -> bool) -> Vec<Vec<usize>> {
         let me = self.comm.rank();
-        for b in &mut self.send {
-            b.clear();
-        }
-        let mut leaving = Vec::new();
-        for i in 0..particles.len() {
-            if let Some(r) = to(self, i).filter(|&r| r != me) {
-                particles.pack(&[i], &mut self.send[r]);
-                leaving.push(i);
-            }
-        }
-        self.stats.migrated += leaving.len() as u64;
-        particles.remove_in_order(&leaving).expect("indices of the store");
+        (0..self.comm.size())
+            .map(|r| if r == me { Vec::new() } else { (0..particles.len()).filter(|&i| pick(i, r)).collect() })
+            .collect()
     }
 
     /// After the store was reordered (Morton) or particles were excluded since the
@@ -275,7 +272,8 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
     fn prepare(&mut self, particles: &mut Particles<V>, step: u64, reach: f64, motion: f64) -> Result<(), HaloError> {
         let t0 = std::time::Instant::now();
         if self.started {
-            let mut moved = self.displacement(particles);
+            // the check after the last step measured it (and stopped the run if too far)
+            let mut moved = self.moved.take().unwrap_or_else(|| self.displacement(particles));
             if self.comm.size() > 1 {
                 moved = self.comm.max(moved);
             }
@@ -306,37 +304,30 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
         }
         // migration: every particle to the owner of its slab (at the start each rank holds
         // the whole store and keeps its own slab)
-        let owner = |s: &Self, i: usize| Some(s.slabs.owner(s.coordinate(particles.x()[i])));
-        let owners: Vec<usize> = (0..particles.len()).map(|i| owner(self, i).unwrap_or(me)).collect();
+        let owners: Vec<usize> = particles.x().iter().map(|&x| self.slabs.owner(self.coordinate(x))).collect();
+        let leaving = self.pick(particles, |i, r| owners[i] == r);
+        let gone: Vec<usize> = leaving.concat();
         if self.started {
-            self.ship(particles, |_, i| Some(owners[i]));
+            self.pack_for(particles, &leaving);
+            self.stats.migrated += gone.len() as u64;
+        }
+        particles.remove_in_order(&gone).expect("indices of the store");
+        if self.started {
             self.comm.exchange(&self.send, &mut self.recv);
             for r in (0..self.comm.size()).filter(|&r| r != me) {
                 particles.append_records(&self.recv[r]);
             }
-        } else {
-            let foreign: Vec<usize> = (0..particles.len()).filter(|&i| owners[i] != me).collect();
-            particles.remove_in_order(&foreign).expect("indices of the store");
-            self.started = true;
         }
+        self.started = true;
         // the halo: copies of the particles within `width` of another rank's slab
         let margin = self.skin * reach + 2.0 * motion;
         let width = reach + margin;
-        for b in &mut self.send {
-            b.clear();
-        }
-        for p in &mut self.plans {
-            p.send_ids.clear();
+        let coordinates: Vec<f64> = particles.x().iter().map(|&x| self.coordinate(x)).collect();
+        let copies = self.pick(particles, |i, r| self.slabs.distance(coordinates[i], r) <= width);
+        self.pack_for(particles, &copies);
+        for (p, at) in self.plans.iter_mut().zip(&copies) {
+            p.send_ids = at.iter().map(|&i| particles.ids()[i]).collect();
             p.recv_ids.clear();
-        }
-        for i in 0..particles.len() {
-            let s = self.coordinate(particles.x()[i]);
-            for r in (0..self.comm.size()).filter(|&r| r != me) {
-                if self.slabs.distance(s, r) <= width {
-                    particles.pack(&[i], &mut self.send[r]);
-                    self.plans[r].send_ids.push(particles.ids()[i]);
-                }
-            }
         }
         self.comm.exchange(&self.send, &mut self.recv);
         let words = particles.record_words();
@@ -379,8 +370,10 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
         self.stats.refreshes += 1;
     }
 
-    fn check(&self, particles: &Particles<V>) -> Result<(), HaloError> {
+    fn check(&mut self, particles: &Particles<V>) -> Result<(), HaloError> {
         let (moved, allowed) = (self.displacement(particles), 0.5 * self.selected.2);
+        // the next prepare decides on the same displacement
+        self.moved = Some(moved);
         if self.started && moved > allowed {
             return Err(HaloError::TooFast { moved, allowed });
         }

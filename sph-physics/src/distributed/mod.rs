@@ -74,7 +74,7 @@ pub trait Halo<V: SphVector>: Send {
     fn prepare(&mut self, particles: &mut Particles<V>, step: u64, reach: f64, motion: f64) -> Result<(), HaloError>;
     /// After a step: fails if a particle moved farther since the halo was selected than the
     /// halo allows for (some sum may then have missed a neighbour). Local: the caller reduces.
-    fn check(&self, particles: &Particles<V>) -> Result<(), HaloError>;
+    fn check(&mut self, particles: &Particles<V>) -> Result<(), HaloError>;
     /// After a stage of an evaluation: writes each copy over with its original's fields.
     fn refresh(&mut self, particles: &mut Particles<V>);
     /// After particles were removed within a step (exclusion): maps the halo to the store

@@ -78,20 +78,30 @@ fn dam_break() -> Sim {
 /// A 24 × 12 periodic box, jittered and stirred (up to 1 m/s per component) on a drift of
 /// 3 m/s along x, so that particles cross every cut and the periodic faces.
 fn stirred_box() -> Sim {
+    let mut sim = stirred_box_with(
+        NeighborKind::StoredList { skin: 0.2, rebuild_every: 10 },
+        Box::new(AkinciSurfaceTension::new(0.0728, 0.0)),
+    );
+    sim.set_reorder_every(Some(7));
+    sim
+}
+
+/// The stirred periodic box (summation density, Tait, pressure + artificial viscosity, then
+/// `surface_tension`), over `search`, kick–drift–kick.
+fn stirred_box_with(search: NeighborKind, surface_tension: Box<dyn Plugin<DVec2, WendlandC2>>) -> Sim {
     let mut p = lattice_2d(24, 12, DX, RHO0, 0.1);
     let mut rnd = uniform(7);
     p.fields_mut().v.iter_mut().for_each(|v| *v = DVec2::new(3.0 + rnd(), rnd()));
     let domain = Domain::new(DVec2::ZERO, DVec2::new(24.0, 12.0) * DX, [true, true, false]).unwrap();
     let kernel = SmoothingKernel::new(WendlandC2, 1.5 * DX);
-    let search = NeighborKind::StoredList { skin: 0.2, rebuild_every: 10 };
-    let mut sim = Simulation::new(SimulationSetup {
+    Simulation::new(SimulationSetup {
         particles: p,
         search: search.build::<DVec2>(kernel.support_radius(), Some(domain)).unwrap(),
         pipeline: pipeline(vec![
             Box::new(SummationDensity),
             Box::new(EquationOfState),
             Box::new(Sweep::new((PressureForce, ArtificialViscosity::new(0.1, 0.0)), "pressure+av")),
-            Box::new(AkinciSurfaceTension::new(0.0728, 0.0)),
+            surface_tension,
         ]),
         kernel,
         material: Material { rho0: RHO0, c0: 20.0, gamma: 7.0, background_pressure: 0.0, eos: EosKind::Tait, nu: 0.0 },
@@ -99,9 +109,7 @@ fn stirred_box() -> Sim {
         integrator: IntegratorKind::KickDriftKick,
         time_step: TimeStepControl::Adaptive { cfl: 0.1, force: 0.25, viscous: 0.125 },
     })
-    .unwrap();
-    sim.set_reorder_every(Some(7));
-    sim
+    .unwrap()
 }
 
 /// Every particle's record (every field's bits), in id order, with the clock.
@@ -228,34 +236,7 @@ fn a_halo_too_thin_for_a_plugin_breaks_the_identity() {
         }
     }
     fn thin() -> Sim {
-        let mut p = lattice_2d(24, 12, DX, RHO0, 0.1);
-        let mut rnd = uniform(7);
-        p.fields_mut().v.iter_mut().for_each(|v| *v = DVec2::new(rnd(), rnd()));
-        let domain = Domain::new(DVec2::ZERO, DVec2::new(24.0, 12.0) * DX, [true, true, false]).unwrap();
-        let kernel = SmoothingKernel::new(WendlandC2, 1.5 * DX);
-        Simulation::new(SimulationSetup {
-            particles: p,
-            search: NeighborKind::Grid.build::<DVec2>(kernel.support_radius(), Some(domain)).unwrap(),
-            pipeline: pipeline(vec![
-                Box::new(SummationDensity),
-                Box::new(EquationOfState),
-                Box::new(Sweep::new((PressureForce, ArtificialViscosity::new(0.1, 0.0)), "pressure+av")),
-                Box::new(OneSweep(AkinciSurfaceTension::new(0.0728, 0.0))),
-            ]),
-            kernel,
-            material: Material {
-                rho0: RHO0,
-                c0: 20.0,
-                gamma: 7.0,
-                background_pressure: 0.0,
-                eos: EosKind::Tait,
-                nu: 0.0,
-            },
-            gravity: DVec2::ZERO,
-            integrator: IntegratorKind::KickDriftKick,
-            time_step: TimeStepControl::Adaptive { cfl: 0.1, force: 0.25, viscous: 0.125 },
-        })
-        .unwrap()
+        stirred_box_with(NeighborKind::Grid, Box::new(OneSweep(AkinciSurfaceTension::new(0.0728, 0.0))))
     }
     let reference = alone(thin, 20);
     let (state, _) = on_ranks(thin, 20, 2);
