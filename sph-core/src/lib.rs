@@ -40,6 +40,7 @@
 //! assert!((grad[0] - DVec2::new(3.0, 2.0)).length() < 1e-9); // even at a corner
 //! ```
 
+mod exact_sum;
 pub mod fields;
 pub mod operators;
 mod ordering;
@@ -48,6 +49,7 @@ mod pairs;
 mod particles;
 mod records;
 
+pub use exact_sum::ExactSum;
 pub use fields::{FieldError, FieldSet, ScalarField, VectorField};
 pub use ordering::{morton_code, morton_permutation};
 pub use pair_cache::PairCache;

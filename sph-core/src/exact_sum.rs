@@ -1,0 +1,200 @@
+//! [`ExactSum`]: the exact sum of `f64` values, correctly rounded, whatever the order or the
+//! grouping of the terms — the reduction that keeps a mean the same on any number of threads
+//! or ranks.
+
+/// An accumulator that holds the exact sum of the `f64` values added to it, as a list of
+/// non-overlapping partials in increasing magnitude (Shewchuk, "Adaptive Precision
+/// Floating-Point Arithmetic and Fast Robust Geometric Predicates", Discrete Comput. Geom.
+/// 18, 1997, Theorem 10 — the GROW-EXPANSION step with Knuth's TwoSum), and gives it rounded
+/// to the nearest `f64` ([`ExactSum::value`], with the half-way correction of Python's
+/// `math.fsum`). The rounded value of an exact sum depends on the terms only, so it is the
+/// same bit for bit whatever order they are added in and however they are split between
+/// accumulators that are [`ExactSum::merge`]d — across threads, or across ranks through
+/// [`ExactSum::partials`] and [`ExactSum::from_partials`].
+///
+/// The `fsum` and `xsum` crates sum exactly too, but neither exposes its accumulator's state,
+/// which a sum across ranks has to send.
+///
+/// Non-finite terms are summed apart (an infinity gives itself, `∞ − ∞` and NaN give NaN,
+/// the same in any order); finite terms whose partial sums overflow give a non-finite result.
+///
+/// ```
+/// use sph_core::ExactSum;
+/// let terms = [1e16, 1.0, -1e16, 0.1, 0.2];
+/// let forward = ExactSum::of(terms.iter().copied()).value();
+/// let backward = ExactSum::of(terms.iter().rev().copied()).value();
+/// assert_eq!(forward.to_bits(), backward.to_bits());
+/// assert_eq!(forward, 1.3); // 1 + 0.1 + 0.2 exactly, then rounded (a plain left-to-right sum gives 0.30000000000000004)
+/// // split between two accumulators (two ranks), merged: the same bits
+/// let mut a = ExactSum::of(terms[..2].iter().copied());
+/// a.merge(&ExactSum::from_partials(ExactSum::of(terms[2..].iter().copied()).partials()));
+/// assert_eq!(a.value().to_bits(), forward.to_bits());
+/// ```
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ExactSum {
+    /// Non-overlapping, non-zero partials in increasing magnitude; their exact sum is the
+    /// sum of the finite terms.
+    partials: Vec<f64>,
+    /// The plain sum of the non-finite terms (0 when there were none).
+    special: f64,
+}
+
+impl ExactSum {
+    /// An empty sum (0).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The sum of `terms`.
+    pub fn of(terms: impl IntoIterator<Item = f64>) -> Self {
+        let mut s = Self::new();
+        terms.into_iter().for_each(|x| s.add(x));
+        s
+    }
+
+    /// Adds `x` exactly.
+    #[inline]
+    pub fn add(&mut self, mut x: f64) {
+        if !x.is_finite() {
+            self.special += x;
+            return;
+        }
+        let mut kept = 0;
+        for j in 0..self.partials.len() {
+            let mut y = self.partials[j];
+            if x.abs() < y.abs() {
+                std::mem::swap(&mut x, &mut y);
+            }
+            // TwoSum with |x| ≥ |y|: hi + lo = x + y exactly
+            let hi = x + y;
+            let lo = y - (hi - x);
+            if lo != 0.0 {
+                self.partials[kept] = lo;
+                kept += 1;
+            }
+            x = hi;
+        }
+        self.partials.truncate(kept);
+        if x != 0.0 || self.partials.is_empty() {
+            self.partials.push(x);
+        }
+    }
+
+    /// Adds every term of `other` exactly (the sum of both sets of terms).
+    pub fn merge(&mut self, other: &ExactSum) {
+        other.partials.iter().for_each(|&p| self.add(p));
+        self.special += other.special;
+    }
+
+    /// The state as `f64` values (the partials, then the non-finite terms' sum), for sending
+    /// to another rank: [`ExactSum::from_partials`] restores the same exact sum.
+    pub fn partials(&self) -> Vec<f64> {
+        let mut out = self.partials.clone();
+        if self.special != 0.0 {
+            out.push(self.special);
+        }
+        out
+    }
+
+    /// The sum of `partials` (as [`ExactSum::partials`] wrote them, or any terms).
+    pub fn from_partials(partials: impl IntoIterator<Item = f64>) -> Self {
+        Self::of(partials)
+    }
+
+    /// The exact sum rounded to the nearest `f64` (ties to even), as Python's `math.fsum`
+    /// rounds it.
+    pub fn value(&self) -> f64 {
+        if self.special != 0.0 {
+            return self.special + self.partials.iter().sum::<f64>();
+        }
+        let p = &self.partials;
+        let Some(&top) = p.last() else { return 0.0 };
+        let (mut hi, mut lo) = (top, 0.0);
+        let mut k = p.len() - 1;
+        // from the top down while the partials still fit in hi
+        while k > 0 {
+            let (x, y) = (hi, p[k - 1]);
+            k -= 1;
+            hi = x + y;
+            lo = y - (hi - x);
+            if lo != 0.0 {
+                break;
+            }
+        }
+        // a half-way case decided by the partials below: round away from it
+        if k > 0 && ((lo < 0.0 && p[k - 1] < 0.0) || (lo > 0.0 && p[k - 1] > 0.0)) {
+            let y = 2.0 * lo;
+            let x = hi + y;
+            if y == x - hi {
+                hi = x;
+            }
+        }
+        hi
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The exact sum of terms with exponents far apart, from an integer reference: terms
+    /// that are integers times 2^-40 below 2^50 sum exactly in i128.
+    fn reference(terms: &[i64]) -> f64 {
+        let total: i128 = terms.iter().map(|&t| i128::from(t)).sum();
+        // total · 2^-40, rounded once: i128 → f64 rounds to nearest, the scaling is exact
+        (total as f64) * 2f64.powi(-40)
+    }
+
+    proptest! {
+        /// Against an independent exact reference: integers in units of 2^-40, whose exact
+        /// sum is an i128 rounded once.
+        #[test]
+        fn is_the_correctly_rounded_exact_sum(terms in prop::collection::vec(-(1i64 << 52)..(1i64 << 52), 0..200)) {
+            let got = ExactSum::of(terms.iter().map(|&t| t as f64 * 2f64.powi(-40))).value();
+            prop_assert_eq!(got.to_bits(), reference(&terms).to_bits());
+        }
+
+        /// The same bits in any order and any split into merged accumulators.
+        #[test]
+        fn is_independent_of_order_and_grouping(
+            terms in prop::collection::vec(prop::num::f64::NORMAL | prop::num::f64::SUBNORMAL, 0..100),
+            cut in 0usize..100,
+            seed in 0u64..1000,
+        ) {
+            // keep the partial sums finite
+            let terms: Vec<f64> = terms.iter().map(|t| t * 1e-10).collect();
+            let whole = ExactSum::of(terms.iter().copied()).value();
+            let mut shuffled = terms.clone();
+            // a deterministic shuffle
+            let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+            for i in (1..shuffled.len()).rev() {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                shuffled.swap(i, (s >> 33) as usize % (i + 1));
+            }
+            let cut = cut.min(shuffled.len());
+            let mut a = ExactSum::of(shuffled[..cut].iter().copied());
+            a.merge(&ExactSum::from_partials(ExactSum::of(shuffled[cut..].iter().copied()).partials()));
+            prop_assert_eq!(a.value().to_bits(), whole.to_bits());
+        }
+    }
+
+    #[test]
+    fn rounds_half_way_cases_by_the_terms_below() {
+        // 1e16 + 1 is half-way between two doubles; the 1e-16 below decides it upwards
+        assert_eq!(ExactSum::of([1e-16, 1.0, 1e16]).value(), 1.0000000000000002e16);
+        assert_eq!(ExactSum::of([1e100, 1.0, -1e100]).value(), 1.0);
+        assert_eq!(ExactSum::of((0..10).map(|_| 0.1)).value(), 1.0);
+        assert_eq!(ExactSum::new().value(), 0.0);
+    }
+
+    #[test]
+    fn non_finite_terms_give_the_non_finite_sum() {
+        assert_eq!(ExactSum::of([1.0, f64::INFINITY]).value(), f64::INFINITY);
+        assert!(ExactSum::of([f64::INFINITY, 2.0, f64::NEG_INFINITY]).value().is_nan());
+        assert!(ExactSum::of([f64::NAN, 1.0]).value().is_nan());
+        let mut a = ExactSum::of([f64::INFINITY]);
+        a.merge(&ExactSum::from_partials(ExactSum::of([f64::NEG_INFINITY]).partials()));
+        assert!(a.value().is_nan());
+    }
+}
