@@ -16,6 +16,10 @@ const BLOCK: usize = 512;
 struct CsrBlock {
     offsets: Vec<u32>,
     list: Vec<u32>,
+    /// Per particle, the smallest and largest index in its list (`(u32::MAX, 0)` when
+    /// empty): a query for a subset of indices skips a list that holds none of it (a wall
+    /// far from the fluid asking for its fluid neighbours) without walking it.
+    bounds: Vec<(u32, u32)>,
 }
 
 /// The stored neighbour list ("Neighbors List" of Rocky; the Verlet list of Verlet 1967 with a
@@ -38,8 +42,10 @@ struct CsrBlock {
 /// it was at the build (then no pair can have come from beyond `(1+skin)·r` to within `r`:
 /// each of the two moved at most `skin·r/2`), or when the particle count or order changed.
 /// Queries walk the stored candidates and keep those within `r` at the current positions:
-/// every SPH loop of a step reuses the list instead of searching again. Memory: one `u32`
-/// per stored pair plus the grid.
+/// every SPH loop of a step reuses the list instead of searching again. A query for a subset
+/// of the indices (`neighbors_in`: a wall's fluid neighbours) first compares the subset with
+/// the smallest and largest index of the list, so a wall far from the fluid costs no walk.
+/// Memory: one `u32` per stored pair, two per particle, plus the grid.
 ///
 /// ```
 /// use sph_neighbors::{StoredList, NeighborSearch};
@@ -136,6 +142,8 @@ impl<V: SphVector> StoredList<V> {
         let k = a % BLOCK;
         let list = &block.list[block.offsets[k] as usize..block.offsets[k + 1] as usize];
         match subset {
+            // a list with no index in the subset: nothing to walk
+            Some(s) if block.bounds[k].0 as usize >= s.end || (block.bounds[k].1 as usize) < s.start => {}
             // a subset (a wall asking for its fluid neighbours, say) is tested by index first,
             // so the positions of the others are never loaded
             Some(s) => {
@@ -198,10 +206,12 @@ impl<V: SphVector> StoredList<V> {
                 *listed = every || std::mem::replace(queried.get_mut(), false);
                 block.offsets.clear();
                 block.list.clear();
+                block.bounds.clear();
                 if !*listed {
                     // unused since the last build: give the memory back
                     block.offsets.shrink_to_fit();
                     block.list.shrink_to_fit();
+                    block.bounds.shrink_to_fit();
                     return;
                 }
                 block.offsets.push(0);
@@ -210,6 +220,7 @@ impl<V: SphVector> StoredList<V> {
                     keys.sort_indices(buf);
                     block.list.extend_from_slice(buf);
                     block.offsets.push(block.list.len() as u32);
+                    block.bounds.push(buf.iter().fold((u32::MAX, 0), |(lo, hi), &j| (lo.min(j), hi.max(j))));
                 }
             },
         );
@@ -280,7 +291,11 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
     }
     fn memory_bytes(&self) -> usize {
         self.grid.memory_bytes()
-            + self.blocks.iter().map(|b| (b.offsets.capacity() + b.list.capacity()) * 4).sum::<usize>()
+            + self
+                .blocks
+                .iter()
+                .map(|b| (b.offsets.capacity() + b.list.capacity() + 2 * b.bounds.capacity()) * 4)
+                .sum::<usize>()
             + self.blocks.capacity() * std::mem::size_of::<CsrBlock>()
             + self.listed.capacity()
             + self.queried.capacity()
