@@ -1,7 +1,9 @@
 //! [`StepContext`]: everything a plugin may read during one evaluation of the rates.
 
 use crate::Material;
-use sph_core::Neighborhood;
+use crate::distributed::HaloSync;
+use rayon::prelude::*;
+use sph_core::{ExactSum, Neighborhood};
 use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
 use sph_neighbors::NeighborSearch;
@@ -32,7 +34,14 @@ pub struct StepContext<'a, V: SphVector, K: Kernel> {
     /// ([`StepContext::fluid_targets`], [`StepContext::wall_targets`]): the copies' values are
     /// overwritten with their originals' after the stage.
     pub owned: Option<(usize, usize)>,
+    /// In a distributed run, the collective operations between sweeps (an implicit solver's
+    /// iterations refresh the copies and reduce their error over the ranks); `None` in one
+    /// process.
+    pub halo: Option<&'a dyn HaloSync<V>>,
 }
+
+/// The chunk length of [`StepContext::owned_fluid_mean`]'s parallel sums.
+const CHUNK: usize = 4096;
 
 impl<V: SphVector, K: Kernel> StepContext<'_, V, K> {
     /// The pairwise-loop driver over positions `x` (which must be those the search was
@@ -49,6 +58,55 @@ impl<V: SphVector, K: Kernel> StepContext<'_, V, K> {
     /// a distributed run ([`StepContext::owned`]).
     pub fn wall_targets(&self, n_fluid: usize, len: usize) -> std::ops::Range<usize> {
         n_fluid..self.owned.map_or(len, |(_, walls)| (n_fluid + walls).min(len))
+    }
+    /// The mean of `f(a)` over this rank's own fluid particles — all of `0..n_fluid` in one
+    /// process, those of every rank in a distributed run — summed exactly
+    /// ([`ExactSum`]) so that it is the same bits whatever the thread and rank counts: what a
+    /// convergence test decides on. `ids` are the store's ids; 0 without fluid.
+    pub fn owned_fluid_mean(&self, n_fluid: usize, ids: &[u64], f: impl Fn(usize) -> f64 + Sync) -> f64 {
+        let end = self.fluid_targets(n_fluid).end;
+        // without the store's arrangement (particles excluded within the step), by id
+        let by_id = self.owned.is_none();
+        let own = |a: usize| !by_id || self.halo.is_none_or(|h| !h.is_halo(ids[a]));
+        let (sum, count) = (0..end.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let (mut s, mut k) = (ExactSum::new(), 0u64);
+                for a in (c * CHUNK..((c + 1) * CHUNK).min(end)).filter(|&a| own(a)) {
+                    s.add(f(a));
+                    k += 1;
+                }
+                (s, k)
+            })
+            .reduce(
+                || (ExactSum::new(), 0),
+                |(mut s, k), (t, l)| {
+                    s.merge(&t);
+                    (s, k + l)
+                },
+            );
+        let (sum, count) = match self.halo {
+            Some(h) => h.sum_and_count(&sum, count),
+            None => (sum.value(), count),
+        };
+        if count == 0 { 0.0 } else { sum / count as f64 }
+    }
+    /// Whether `local` holds on any rank (itself in one process).
+    pub fn any(&self, local: bool) -> bool {
+        self.halo.map_or(local, |h| h.any(local))
+    }
+    /// In a distributed run, writes each halo copy's entry of every field in `fields` over
+    /// with its original's ([`HaloSync::refresh_reals`]); nothing in one process.
+    pub fn refresh_reals(&self, fields: &mut [&mut [V::Real]]) {
+        if let Some(h) = self.halo {
+            h.refresh_reals(fields);
+        }
+    }
+    /// As [`StepContext::refresh_reals`], for a vector field.
+    pub fn refresh_vectors(&self, field: &mut [V]) {
+        if let Some(h) = self.halo {
+            h.refresh_vectors(field);
+        }
     }
     /// `h`.
     pub fn h(&self) -> V::Real {

@@ -1,6 +1,6 @@
 //! [`Simulation`]: particles + neighbour search + pipeline + integrator, stepped in time.
 
-use crate::distributed::{Halo, HaloError};
+use crate::distributed::{Halo, HaloError, HaloLink, HaloSync};
 use crate::guards::{Excluded, ExclusionReason, GuardViolation, Guards};
 use crate::{
     Access, IntegratorKind, Material, Pipeline, PressureSolver, SolveReport, SolverTotals, Stage, StepContext,
@@ -153,8 +153,6 @@ pub struct Simulation<V: SphVector, K: Kernel> {
     /// [`Simulation::rewind`], [`Simulation::particles_mut`]); cleared by the rebuild at the
     /// start of the next step or by [`Simulation::refresh`].
     solver_stale: bool,
-    /// Scratch for deterministic means.
-    partial: Vec<f64>,
     /// The domain decomposition of a distributed run ([`Simulation::set_halo`]).
     halo: Option<Box<dyn Halo<V>>>,
     /// A bound on how far a fluid particle moves in the next step (m), from the global
@@ -196,11 +194,12 @@ impl Scan {
     }
 }
 
-/// The [`StepContext`] of simulation `$sim` at its clock, with time step `$dt`. A macro, not
-/// a method, so that it borrows only the fields it reads and leaves `solver` and
-/// `particles` free to be borrowed mutably beside it.
+/// The [`StepContext`] of simulation `$sim` at its clock, with time step `$dt`, the owned
+/// counts `$owned` and the halo link `$link` (a distributed run's). A macro, not a method, so
+/// that it borrows only the fields it reads and leaves `solver`, `particles` and `halo` free
+/// to be borrowed mutably beside it.
 macro_rules! step_context {
-    ($sim:expr, $dt:expr) => {
+    ($sim:expr, $dt:expr, $owned:expr, $link:expr) => {
         StepContext {
             search: $sim.search.as_ref(),
             kernel: $sim.kernel,
@@ -209,7 +208,8 @@ macro_rules! step_context {
             time: $sim.time,
             dt: $dt,
             step: $sim.step,
-            owned: $sim.halo.as_ref().and_then(|h| h.owned_counts()),
+            owned: $owned,
+            halo: $link.as_ref().map(|l| l as &dyn HaloSync<_>),
         }
     };
 }
@@ -297,7 +297,6 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             solver_pending: (None, 0.0),
             max_dt: None,
             solver_stale: false,
-            partial: Vec::new(),
             halo: None,
             motion: 0.0,
         };
@@ -331,13 +330,10 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     /// ([`Simulation::is_owned`]). The owned particles' state is then bit-identical to one
     /// process's, whatever the number of ranks (the `distributed` tests check it).
     ///
-    /// An implicit pressure solver (DFSPH, IISPH) does not run across ranks yet: its
-    /// iterations would need a halo refresh each and a global sum of the density error.
+    /// An implicit pressure solver (DFSPH, IISPH) refreshes the copies between its sweeps
+    /// and reduces its error over the ranks exactly ([`StepContext::halo`]), so its iteration
+    /// counts, too, are those of one process.
     pub fn set_halo(&mut self, halo: Box<dyn Halo<V>>) -> Result<(), SimError> {
-        if let Some(solver) = self.solver.as_ref() {
-            let source = HaloError::Unsupported(solver.name());
-            return Err(SimError::Halo { step: self.step, time: self.time, source });
-        }
         self.halo = Some(halo);
         // the motion bound of the next step for the state as it is now (a resumed state's
         // too); every rank holds the whole store here, so the local maxima are global
@@ -347,19 +343,27 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         self.motion = Self::motion_bound(scan.v_max2.sqrt().max(self.drift_speed()), a_max, self.dt, h);
         // decompose now, so that output and probes before the first step see this rank's part
         self.prepare_halo()?;
-        self.update_search()
+        if self.solver.is_some() { self.refresh() } else { self.update_search() }
     }
 
     /// The halo's [`Halo::prepare`] for the next step.
     fn prepare_halo(&mut self) -> Result<(), SimError> {
         if let Some(halo) = self.halo.as_mut() {
-            let reach = self.pipeline.max_sweeps() as f64 * self.search.radius().as_f64();
+            // an implicit solver's iterations read the velocities of the neighbours' neighbours
+            let sweeps = self.pipeline.max_sweeps().max(if self.solver.is_some() { 2 } else { 0 });
+            let reach = sweeps as f64 * self.search.radius().as_f64();
             let (step, time) = (self.step, self.time);
+            let selections = halo.stats().selections;
             halo.prepare(&mut self.particles, step, reach, self.motion).map_err(|source| SimError::Halo {
                 step,
                 time,
                 source,
             })?;
+            // a new halo changed the store: the solver's per-step state follows it (the same
+            // on every rank: the selection is a collective decision)
+            if halo.stats().selections != selections {
+                self.mark_solver_stale();
+            }
         }
         Ok(())
     }
@@ -420,7 +424,9 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     fn refresh_solver(&mut self) -> Result<(), SimError> {
         self.update_search()?;
         if let Some(solver) = self.solver.as_mut() {
-            let ctx = step_context!(self, 0.0);
+            let owned = self.halo.as_ref().and_then(|h| h.owned_counts());
+            let link = self.halo.as_deref_mut().map(HaloLink::new);
+            let ctx = step_context!(self, 0.0, owned, link);
             let t0 = Instant::now();
             solver.prepare(&ctx, &mut self.particles);
             self.times.pressure_solver += t0.elapsed();
@@ -581,19 +587,23 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         if let Some((_, h)) = self.heat {
             f.extra.scalar_mut(h).par_iter_mut().with_min_len(4096).for_each(|d| *d = V::Real::zero());
         }
-        let ctx = step_context!(self, self.dt);
+        let owned = self.halo.as_ref().and_then(|h| h.owned_counts());
+        let link = self.halo.as_deref_mut().map(HaloLink::new);
+        let ctx = step_context!(self, self.dt, owned, link);
         if let Some(solver) = self.solver.as_mut() {
             let t0 = Instant::now();
             let divergence = solver.prepare(&ctx, &mut self.particles);
             self.times.pressure_solver += t0.elapsed();
             let rho = solver.summation_density(&self.particles);
-            let error = crate::solvers::mean_compression(rho, self.material.rho0, &mut self.partial);
+            let rho0 = self.material.rho0;
+            let error =
+                ctx.owned_fluid_mean(rho.len(), self.particles.ids(), |i| crate::solvers::compression(rho[i], rho0));
             self.solver_pending = (divergence, error);
         }
         for stage in Stage::ALL {
             self.pipeline.run_stage(stage, &ctx, &mut self.particles);
-            if let Some(h) = self.halo.as_mut().filter(|_| self.pipeline.runs(stage)) {
-                h.refresh(&mut self.particles);
+            if let Some(link) = link.as_ref().filter(|_| self.pipeline.runs(stage)) {
+                link.refresh(&mut self.particles);
             }
         }
         Ok(())
@@ -605,7 +615,9 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     fn advance_incompressible(&mut self, dt: f64) -> Result<(), SimError> {
         let t0 = Instant::now();
         self.kick(dt);
-        let ctx = step_context!(self, dt);
+        let owned = self.halo.as_ref().and_then(|h| h.owned_counts());
+        let link = self.halo.as_deref_mut().map(HaloLink::new);
+        let ctx = step_context!(self, dt, owned, link);
         let solver = self.solver.as_mut().expect("an incompressible step has a solver");
         let t1 = Instant::now();
         let report = solver.project(&ctx, &mut self.particles);

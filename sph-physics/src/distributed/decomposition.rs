@@ -136,8 +136,12 @@ impl<C: Communicator> SlabDecomposition<C> {
     /// The default margin of the halo beyond the reach, as a fraction of the reach.
     pub const SKIN: f64 = 0.5;
 
-    /// The default weight of a wall particle in the balance, in fluid particles.
-    pub const WALL_WEIGHT: f64 = 0.0;
+    /// The default weight of a wall particle in the balance, in fluid particles: 0.1,
+    /// measured on the 3D dam break (WCSPH with Adami walls over the stored list, 2 ranks):
+    /// at 1M particles the 2-rank run took 17.9–18.1 s with 0.1 against 19.4 s with 0, where
+    /// the rank holding the empty part of the tank (62% more particles, mostly walls) was
+    /// the slower one (docs/distributed.md).
+    pub const WALL_WEIGHT: f64 = 0.1;
 
     /// Re-cuts the slabs at equal shares of the weight (fluid 1, walls
     /// [`SlabDecomposition::with_wall_weight`]) of every rank's owned particles, gathered (at
@@ -370,6 +374,65 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
         self.stats.refreshes += 1;
     }
 
+    fn refresh_reals(&mut self, fields: &mut [&mut [V::Real]]) {
+        if self.comm.size() == 1 || fields.is_empty() {
+            return;
+        }
+        let t0 = std::time::Instant::now();
+        let k = fields.len();
+        // an index past a fluid-only field is a wall's (its copies are walls too): 0 is sent
+        for (r, p) in self.plans.iter().enumerate() {
+            let buf = &mut self.send[r];
+            buf.clear();
+            for &i in &p.send_at {
+                buf.extend(fields.iter().map(|f| f.get(i).map_or(0, |x| x.as_f64().to_bits())));
+            }
+            self.recv[r].resize(p.recv_at.len() * k, 0);
+        }
+        self.comm.exchange_sized(&self.send, &mut self.recv);
+        for (r, p) in self.plans.iter().enumerate().filter(|&(r, _)| r != self.comm.rank()) {
+            for (&i, words) in p.recv_at.iter().zip(self.recv[r].chunks_exact(k)) {
+                for (f, &w) in fields.iter_mut().zip(words) {
+                    if let Some(x) = f.get_mut(i) {
+                        *x = V::Real::of(f64::from_bits(w));
+                    }
+                }
+            }
+        }
+        self.stats.refresh_s += t0.elapsed().as_secs_f64();
+        self.stats.refreshes += 1;
+    }
+
+    fn refresh_vectors(&mut self, field: &mut [V]) {
+        if self.comm.size() == 1 {
+            return;
+        }
+        let t0 = std::time::Instant::now();
+        let k = V::DIM;
+        for (r, p) in self.plans.iter().enumerate() {
+            let buf = &mut self.send[r];
+            buf.clear();
+            for &i in &p.send_at {
+                buf.extend((0..k).map(|d| field.get(i).map_or(0, |x| x.component(d).as_f64().to_bits())));
+            }
+            self.recv[r].resize(p.recv_at.len() * k, 0);
+        }
+        self.comm.exchange_sized(&self.send, &mut self.recv);
+        for (r, p) in self.plans.iter().enumerate().filter(|&(r, _)| r != self.comm.rank()) {
+            for (&i, words) in p.recv_at.iter().zip(self.recv[r].chunks_exact(k)) {
+                if let Some(x) = field.get_mut(i) {
+                    *x = V::from_fn(|d| V::Real::of(f64::from_bits(words[d])));
+                }
+            }
+        }
+        self.stats.refresh_s += t0.elapsed().as_secs_f64();
+        self.stats.refreshes += 1;
+    }
+
+    fn owns_point(&self, x: V) -> bool {
+        self.slabs.owner(self.coordinate(x)) == self.comm.rank()
+    }
+
     fn check(&mut self, particles: &Particles<V>) -> Result<(), HaloError> {
         let (moved, allowed) = (self.displacement(particles), 0.5 * self.selected.2);
         // the next prepare decides on the same displacement
@@ -402,6 +465,10 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
 
     fn gather(&mut self, words: &[u64]) -> Option<Vec<Vec<u64>>> {
         self.comm.gather(words)
+    }
+
+    fn all_gather(&mut self, words: &[u64]) -> Vec<Vec<u64>> {
+        self.comm.all_gather(words)
     }
 
     fn stats(&self) -> HaloStats {

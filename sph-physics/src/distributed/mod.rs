@@ -22,11 +22,13 @@
 mod comm;
 mod decomposition;
 mod slabs;
+mod sync;
 mod threads;
 
 pub use comm::{Communicator, SingleRank};
 pub use decomposition::SlabDecomposition;
 pub use slabs::Slabs;
+pub use sync::{HaloLink, HaloSync, global_sum};
 pub use threads::ThreadComm;
 
 use sph_core::Particles;
@@ -47,9 +49,6 @@ pub enum HaloError {
         /// How far the halo allowed (m).
         allowed: f64,
     },
-    /// The simulation uses something that does not run across ranks yet.
-    #[error("{0} does not run across ranks yet")]
-    Unsupported(&'static str),
     /// Another rank stopped the run (its error is in its own output).
     #[error("step {step}: another rank stopped the run (see that rank's error)")]
     OtherRank {
@@ -86,10 +85,21 @@ pub trait Halo<V: SphVector>: Send {
     fn owned_counts(&self) -> Option<(usize, usize)>;
     /// Whether the particle with `id` is a halo copy here (not owned).
     fn is_halo(&self, id: u64) -> bool;
+    /// Between the sweeps of an iteration (an implicit solver's): writes each copy's entry of
+    /// every field in `fields` — arrays over the store, or over its fluid `0..n_fluid` — over
+    /// with its original's, in one exchange.
+    fn refresh_reals(&mut self, fields: &mut [&mut [V::Real]]);
+    /// As [`Halo::refresh_reals`], for a vector field (an implicit solver's velocities).
+    fn refresh_vectors(&mut self, field: &mut [V]);
+    /// Whether the point `x` lies in this rank's part of the domain: every particle within
+    /// the reach of it is here, owned or a copy. Exactly one rank owns each point.
+    fn owns_point(&self, x: V) -> bool;
     /// The largest `x` over all ranks.
     fn max(&mut self, x: f64) -> f64;
     /// Every rank's `words` on rank 0, in rank order.
     fn gather(&mut self, words: &[u64]) -> Option<Vec<Vec<u64>>>;
+    /// Every rank's `words` on every rank, in rank order.
+    fn all_gather(&mut self, words: &[u64]) -> Vec<Vec<u64>>;
     /// What the decomposition did and cost on this rank so far.
     fn stats(&self) -> HaloStats;
 }

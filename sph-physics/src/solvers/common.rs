@@ -1,4 +1,4 @@
-//! Pieces shared by the implicit pressure solvers: deterministic means, the summation
+//! Pieces shared by the implicit pressure solvers: the compression, the summation
 //! density (and its `Hybrid` copy), the velocity divergence over the step's pair cache, the
 //! wall extrapolation, the automatic relaxation factor.
 
@@ -8,29 +8,14 @@ use sph_core::{Neighborhood, PairCache};
 use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
 
-/// Fixed chunk length of the deterministic means: partial sums over fixed index ranges,
-/// added in order, so the mean (and every convergence decision taken on it) is the same
-/// whatever the thread count.
+/// The parallel loops' minimum chunk length.
 const CHUNK: usize = 4096;
 
-/// The mean of `f(i)` over `0..n`, in f64, summed in fixed chunks (see [`CHUNK`]);
-/// `partial` is reused scratch. 0 for `n = 0`.
-pub(crate) fn mean_of(n: usize, partial: &mut Vec<f64>, f: impl Fn(usize) -> f64 + Sync) -> f64 {
-    if n == 0 {
-        return 0.0;
-    }
-    let chunks = n.div_ceil(CHUNK);
-    (0..chunks)
-        .into_par_iter()
-        .map(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).map(&f).sum::<f64>())
-        .collect_into_vec(partial);
-    partial.iter().sum::<f64>() / n as f64
-}
-
-/// The mean compression `max(ρ_a/ρ0 − 1, 0)` of the fluid: the measured density error of an
-/// incompressible solver (expansion at a free surface is a kernel deficiency, not an error).
-pub fn mean_compression<R: Real>(rho: &[R], rho0: f64, partial: &mut Vec<f64>) -> f64 {
-    mean_of(rho.len(), partial, |i| (rho[i].as_f64() / rho0 - 1.0).max(0.0))
+/// The compression `max(ρ_a/ρ0 − 1, 0)` of a fluid particle: the measured density error of an
+/// incompressible solver (expansion at a free surface is a kernel deficiency, not an error),
+/// averaged over the fluid by [`crate::StepContext::owned_fluid_mean`].
+pub fn compression<R: Real>(rho: R, rho0: f64) -> f64 {
+    (rho.as_f64() / rho0 - 1.0).max(0.0)
 }
 
 /// The summation density an implicit solver keeps beside the store's `ρ` when it runs with

@@ -1,6 +1,6 @@
 //! Divergence-free SPH (Bender & Koschier 2015, 2017).
 
-use super::common::{HybridDensity, WallExtrapolation, auto_omega, complementarity, mean_of, velocity_divergence};
+use super::common::{HybridDensity, WallExtrapolation, auto_omega, complementarity, velocity_divergence};
 use crate::{Access, DensityEstimate, FieldUse, PressureSolver, SolveReport, SolverTolerances, StepContext};
 use rayon::prelude::*;
 use sph_core::{FieldError, PairCache, Particles, ScalarField, Sources};
@@ -80,7 +80,6 @@ pub struct Dfsph<V: SphVector> {
     prep: Vec<(V::Real, u32, V::Real)>,
     /// The summation density of the last `prepare` (with [`DensityEstimate::Hybrid`]).
     rho_summation: HybridDensity<V::Real>,
-    partial: Vec<f64>,
 }
 
 impl<V: SphVector> Dfsph<V> {
@@ -105,7 +104,6 @@ impl<V: SphVector> Dfsph<V> {
             pairs: PairCache::new(),
             prep: Vec::new(),
             rho_summation: HybridDensity::new(),
-            partial: Vec::new(),
         }
     }
 }
@@ -205,6 +203,9 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
             .with_min_len(4096)
             .for_each(|(((alpha, count), rho), p)| (*alpha, *count, *rho) = *p);
         self.rho_summation.combine(self.density, &mut f.rho[..n]);
+        // across ranks: the copies' densities are their originals' (a copy near the halo's
+        // edge misses neighbours)
+        ctx.refresh_reals(&mut [&mut f.rho[..n]]);
         let len = f.x.len();
         self.walls.update(&nh, &self.pairs, f.id, ctx.gravity);
         if !self.divergence_solve || ctx.dt <= 0.0 {
@@ -223,8 +224,9 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         // κ^v is all zero until the divergence solve first iterates (on the shipped DFSPH
         // scene it never does at the 0.1% default) and again ~150 f32 steps after its last
         // iteration, when the halving reaches zero
-        if kappa_v[..n].par_iter().with_min_len(4096).any(|k| *k != V::Real::zero()) {
+        if ctx.any(kappa_v[..n].par_iter().with_min_len(4096).any(|k| *k != V::Real::zero())) {
             self.walls.extrapolate(kappa_v, V::Real::zero(), None);
+            ctx.refresh_reals(&mut [&mut *kappa_v]);
             apply_kappa(&self.pairs, kappa_v, dt, f.v);
         }
         let min_nb = self.min_neighbors;
@@ -237,7 +239,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
                 if counts[a] < min_nb { V::Real::zero() } else { d }
             });
             let (ks, kv) = (&self.kappa_step, &*kappa_v);
-            error = mean_of(n, &mut self.partial, |a| complementarity(ks[a], kv[a])) * ctx.dt;
+            error = ctx.owned_fluid_mean(n, f.id, |a| complementarity(ks[a], kv[a])) * ctx.dt;
             if error <= eta || iterations >= self.tolerances.max_iterations {
                 break;
             }
@@ -249,9 +251,13 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
                 .with_min_len(4096)
                 .for_each(|((k, a), kv)| *k = project_increment(kv, *k * *a * w_dt));
             self.walls.extrapolate(kappa_v, V::Real::zero(), Some(&mut self.kappa_step));
+            // across ranks: the copies' κ^v and increments are their originals', so that
+            // every particle within the reach of an owned one moves as in one process
+            ctx.refresh_reals(&mut [&mut *kappa_v, &mut self.kappa_step[..]]);
             apply_kappa(&self.pairs, &self.kappa_step, dt, f.v);
             iterations += 1;
         }
+        ctx.refresh_vectors(f.v);
         Some(SolveReport { iterations, error })
     }
 
@@ -275,6 +281,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         kappa[..n].par_iter_mut().with_min_len(4096).for_each(|k| *k *= V::Real::of(0.5));
         WallExtrapolation::clear(kappa, n);
         self.walls.extrapolate(kappa, one, None);
+        ctx.refresh_reals(&mut [&mut *kappa]);
         apply_kappa(&self.pairs, kappa, dt, f.v);
         let mut iterations = 0;
         let mut error;
@@ -284,7 +291,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
                 rho[a] * inv_rho0 + d * dt - V::Real::one()
             });
             let (ks, kt) = (&self.kappa_step, &*kappa);
-            error = mean_of(n, &mut self.partial, |a| complementarity(ks[a], kt[a]));
+            error = ctx.owned_fluid_mean(n, f.id, |a| complementarity(ks[a], kt[a]));
             let done = error <= eta && iterations >= self.tolerances.min_iterations;
             if done || iterations >= self.tolerances.max_iterations {
                 break;
@@ -297,9 +304,13 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
                 .with_min_len(4096)
                 .for_each(|((k, a), kt)| *k = project_increment(kt, *k * *a * w_dt2));
             self.walls.extrapolate(kappa, one, Some(&mut self.kappa_step));
+            ctx.refresh_reals(&mut [&mut *kappa, &mut self.kappa_step[..]]);
             apply_kappa(&self.pairs, &self.kappa_step, dt, f.v);
             iterations += 1;
         }
+        // the copies move as their originals (those far from the owned ones missed some of
+        // their neighbours' pushes)
+        ctx.refresh_vectors(f.v);
         // p = κ ρ²/ρ0 (the walls': κ ρ0)
         f.p[..n].par_iter_mut().zip(&kappa[..n]).zip(&rho[..n]).with_min_len(4096).for_each(|((p, k), r)| {
             *p = *k * *r * *r * inv_rho0;

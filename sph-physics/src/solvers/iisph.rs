@@ -1,6 +1,6 @@
 //! Implicit incompressible SPH (Ihmsen et al. 2014).
 
-use super::common::{HybridDensity, WallExtrapolation, auto_omega, complementarity, mean_of};
+use super::common::{HybridDensity, WallExtrapolation, auto_omega, complementarity};
 use crate::{DensityEstimate, PressureSolver, SolveReport, SolverTolerances, StepContext};
 use rayon::prelude::*;
 use sph_core::{PairCache, Particles, Sources};
@@ -57,7 +57,6 @@ pub struct Iisph<V: SphVector> {
     ap_div: Vec<V::Real>,
     /// The walls' pressure extrapolation from the fluid, updated each step.
     walls: WallExtrapolation<V::Real>,
-    partial: Vec<f64>,
 }
 
 impl<V: SphVector> Iisph<V> {
@@ -76,7 +75,6 @@ impl<V: SphVector> Iisph<V> {
             ap: Vec::new(),
             ap_div: Vec::new(),
             walls: WallExtrapolation::new(),
-            partial: Vec::new(),
         }
     }
 }
@@ -132,6 +130,9 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
             .with_min_len(4096)
             .for_each(|((rho, geometry), p)| (*rho, *geometry) = *p);
         self.rho_summation.combine(self.density, &mut f.rho[..n]);
+        // across ranks: the copies' densities are their originals' (a copy near the halo's
+        // edge misses neighbours)
+        ctx.refresh_reals(&mut [&mut f.rho[..n]]);
         // the walls' weights, their heads in pressure units (ρ0 g·r)
         self.walls.update(&nh, &self.pairs, f.id, ctx.gravity * V::Real::of(ctx.material.rho0));
         None
@@ -147,7 +148,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         let omega = V::Real::of(omega);
         let f = particles.fields_mut();
         let n = f.n_fluid;
-        let (m, rho): (&[V::Real], &[V::Real]) = (f.m, f.rho);
+        let (m, rho, id): (&[V::Real], &[V::Real], &[u64]) = (f.m, f.rho, f.id);
         let v: &[V] = f.v;
         self.source_diag.resize(n, (zero, zero));
         self.q.resize(n, zero);
@@ -179,6 +180,8 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         let mut error;
         loop {
             self.walls.extrapolate(p, V::Real::one(), None);
+            // across ranks: the copies' pressures are their originals'
+            ctx.refresh_reals(&mut [&mut *p]);
             self.q
                 .par_iter_mut()
                 .zip(&p[..n])
@@ -209,7 +212,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
             );
             self.ap_div.par_iter_mut().with_min_len(4096).for_each(|x| *x *= dt2);
             let (sd, apd, pr) = (&self.source_diag, &self.ap_div, &*p);
-            error = mean_of(n, &mut self.partial, |a| complementarity(apd[a] - sd[a].0, pr[a])) / rho0;
+            error = ctx.owned_fluid_mean(n, id, |a| complementarity(apd[a] - sd[a].0, pr[a])) / rho0;
             let done = error <= eta && iterations >= self.tolerances.min_iterations;
             if done || iterations >= self.tolerances.max_iterations {
                 break;
@@ -221,6 +224,8 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         }
         // v = v* + Δt a^p, a^p from the last p
         f.v[..n].par_iter_mut().zip(&self.ap).with_min_len(4096).for_each(|(v, a)| *v += *a * dt);
+        // the copies move as their originals
+        ctx.refresh_vectors(f.v);
         if self.density == DensityEstimate::Hybrid {
             // ρ^{n+1} = ρ* + (Ap) = ρ0 + e, e the residual of the pressure the step moves with
             let (sd, apd) = (&self.source_diag, &self.ap_div);

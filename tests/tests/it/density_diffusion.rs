@@ -45,6 +45,7 @@ fn diffusion(p: &mut Particles<DVec2>, diffusion: DensityDiffusion) -> Vec<f64> 
         dt: 0.0,
         step: 0,
         owned: None,
+        halo: None,
     };
     pipe.run_stage(Stage::Density, &ctx, p);
     let h = p.scalar_handle(DRHO_DT).unwrap();

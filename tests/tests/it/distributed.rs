@@ -10,7 +10,10 @@
 //! - a stirred periodic box (the slabs cut the periodic axis, so the halo wraps across the
 //!   faces) with summation density, Akinci surface tension (a plugin chaining two sweeps,
 //!   [`sph_physics::Plugin::sweeps`]) and kick–drift–kick, over the stored neighbour list with
-//!   Morton reordering every 7 steps.
+//!   Morton reordering every 7 steps;
+//! - the 2D dam break with DFSPH and with IISPH in place of the weakly-compressible
+//!   pressure (their iterations refresh the copies between sweeps and reduce the error over
+//!   the ranks exactly): the iteration counts and the measured errors must agree too.
 //!
 //! No tolerance: the comparison is of bits.
 
@@ -23,8 +26,10 @@ use sph_physics::plugins::{
     AdamiWall, AkinciSurfaceTension, ArtificialViscosity, BodyForce, ContinuityDensity, DensityDiffusion,
     EquationOfState, PressureForce, SummationDensity,
 };
+use sph_physics::solvers::{Dfsph, Iisph};
 use sph_physics::{
-    EosKind, IntegratorKind, Material, Pipeline, Plugin, Simulation, SimulationSetup, Sweep, TimeStepControl,
+    EosKind, IntegratorKind, Material, Pipeline, Plugin, PressureSolver, Simulation, SimulationSetup, SolverTolerances,
+    Sweep, TimeStepControl,
 };
 use sph_tests::{lattice_2d, uniform};
 
@@ -42,8 +47,8 @@ fn pipeline(plugins: Vec<Box<dyn Plugin<DVec2, WendlandC2>>>) -> Pipeline<DVec2,
 }
 
 /// A 0.4 × 0.6 m water column (20 × 30 particles) in the corner of a 1.2 m wide tank with
-/// three layers of wall particles, c0 = 10 √(2 g H).
-fn dam_break() -> Sim {
+/// three layers of wall particles.
+fn dam_break_particles() -> Particles<DVec2> {
     let mut p = lattice_2d(20, 30, DX, RHO0, 0.0);
     let m = RHO0 * DX * DX;
     for j in -3..40 {
@@ -54,10 +59,15 @@ fn dam_break() -> Sim {
             }
         }
     }
+    p
+}
+
+/// The dam break with the WCSPH pipeline of the scenes, c0 = 10 √(2 g H).
+fn dam_break() -> Sim {
     let c0 = 10.0 * (2.0 * 9.81 * 0.6f64).sqrt();
     let kernel = SmoothingKernel::new(WendlandC2, 1.3 * DX);
     Simulation::new(SimulationSetup {
-        particles: p,
+        particles: dam_break_particles(),
         search: NeighborKind::Grid.build::<DVec2>(kernel.support_radius(), None).unwrap(),
         pipeline: pipeline(vec![
             Box::new(ContinuityDensity::new(DensityDiffusion::Fourtakas { delta: 0.1 })),
@@ -73,6 +83,50 @@ fn dam_break() -> Sim {
         time_step: TimeStepControl::default(),
     })
     .unwrap()
+}
+
+/// The dam break with an implicit pressure solver (artificial viscosity and gravity in the
+/// pipeline), semi-implicit Euler, 0.05% density error.
+fn dam_break_with(solver: Box<dyn PressureSolver<DVec2, WendlandC2>>) -> Sim {
+    let kernel = SmoothingKernel::new(WendlandC2, 1.3 * DX);
+    let mut sim = Simulation::with_pressure_solver(
+        SimulationSetup {
+            particles: dam_break_particles(),
+            search: NeighborKind::Grid.build::<DVec2>(kernel.support_radius(), None).unwrap(),
+            pipeline: pipeline(vec![
+                Box::new(Sweep::new(ArtificialViscosity::new(0.02, 0.0), "artificial_viscosity")),
+                Box::new(BodyForce),
+            ]),
+            kernel,
+            material: Material {
+                rho0: RHO0,
+                c0: 20.0,
+                gamma: 7.0,
+                background_pressure: 0.0,
+                eos: EosKind::Tait,
+                nu: 0.0,
+            },
+            gravity: DVec2::new(0.0, -9.81),
+            integrator: IntegratorKind::PredictorCorrector,
+            time_step: TimeStepControl::Adaptive { cfl: 0.4, force: 0.25, viscous: 0.125 },
+        },
+        solver,
+    )
+    .unwrap();
+    sim.set_max_dt(Some(0.004));
+    sim
+}
+
+fn tolerances() -> SolverTolerances {
+    SolverTolerances { max_density_error: 5e-4, max_divergence_error: 1e-3, max_iterations: 100, min_iterations: 2 }
+}
+
+fn dfsph_dam_break() -> Sim {
+    dam_break_with(Box::new(Dfsph::new(tolerances(), 2)))
+}
+
+fn iisph_dam_break() -> Sim {
+    dam_break_with(Box::new(Iisph::new(tolerances())))
 }
 
 /// A 24 × 12 periodic box, jittered and stirred (up to 1 m/s per component) on a drift of
@@ -113,7 +167,7 @@ fn stirred_box_with(search: NeighborKind, surface_tension: Box<dyn Plugin<DVec2,
 }
 
 /// Every particle's record (every field's bits), in id order, with the clock.
-type State = (Vec<Vec<u64>>, (u64, u64, u64));
+type State = (Vec<Vec<u64>>, Vec<u64>);
 
 fn records(p: &Particles<DVec2>, owned: impl Fn(usize) -> bool) -> Vec<u64> {
     let mine: Vec<usize> = (0..p.len()).filter(|&i| owned(i)).collect();
@@ -128,8 +182,15 @@ fn by_id(words: &[u64], n: usize) -> Vec<Vec<u64>> {
     r
 }
 
-fn clock(sim: &Sim) -> (u64, u64, u64) {
-    (sim.steps(), sim.time().to_bits(), sim.dt().to_bits())
+/// Steps, time and next time step; with an implicit solver, its iterations and the bits of
+/// the errors it measured.
+fn clock(sim: &Sim) -> Vec<u64> {
+    let s = sim.solver_totals();
+    let errors = [s.last_density.error, s.sum_density_error, s.max_density_error].map(f64::to_bits);
+    let mut c =
+        vec![sim.steps(), sim.time().to_bits(), sim.dt().to_bits(), s.density_iterations, s.divergence_iterations];
+    c.extend(errors);
+    c
 }
 
 /// `steps` steps in one process, no decomposition.
@@ -182,9 +243,10 @@ fn on_ranks(make: fn() -> Sim, steps: usize, ranks: usize) -> (State, Vec<usize>
 fn check(make: fn() -> Sim, steps: usize, what: &str) {
     const PER_RANK: usize = 5;
     let reference = alone(make, steps);
+    println!("{what}: steps, time, dt, density and divergence iterations, errors {:?}", reference.1);
     for ranks in [1, 2, 3] {
         let (state, counts) = on_ranks(make, steps, ranks);
-        assert_eq!(state.1, reference.1, "{what}, {ranks} ranks: clock (steps, time, dt bits)");
+        assert_eq!(state.1, reference.1, "{what}, {ranks} ranks: clock (steps, time, dt; solver iterations, errors)");
         assert_eq!(state.0.len(), reference.0.len(), "{what}, {ranks} ranks: particle count");
         for (a, b) in state.0.iter().zip(&reference.0) {
             assert_eq!(a, b, "{what}, {ranks} ranks: particle {} differs", b[0]);
@@ -206,6 +268,16 @@ fn check(make: fn() -> Sim, steps: usize, what: &str) {
 #[test]
 fn a_dam_break_on_two_and_three_ranks_is_bit_identical() {
     check(dam_break, 1000, "dam break");
+}
+
+#[test]
+fn a_dam_break_with_dfsph_on_two_and_three_ranks_is_bit_identical() {
+    check(dfsph_dam_break, 250, "DFSPH dam break");
+}
+
+#[test]
+fn a_dam_break_with_iisph_on_two_and_three_ranks_is_bit_identical() {
+    check(iisph_dam_break, 250, "IISPH dam break");
 }
 
 #[test]
