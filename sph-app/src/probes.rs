@@ -21,10 +21,19 @@
 //!
 //! A sample is taken every `output.probe_interval` of simulated time (no step is shortened
 //! for it). Each file is rewritten atomically at every frame and at the end.
+//!
+//! **Across ranks** (`mpirun`), each rank samples what it owns and the samples are reduced
+//! to the values one process writes, bit for bit: a point is interpolated by the rank whose
+//! part of the domain holds it (every neighbour of the point is there, owned or a halo copy,
+//! and the sum runs in id order), the front and the water height's extent are global maxima
+//! and minima, and the sums (`WallForce`, `Totals`) are exact sums ([`ExactSum`]) over the
+//! owned particles — exact in one process too, so that their rounding does not depend on the
+//! particles' order. Rank 0 writes the files.
 
 use crate::build::SceneError;
 use crate::output::write_atomic;
 use serde::{Deserialize, Serialize};
+use sph_core::ExactSum;
 use sph_kernels::prelude::*;
 use sph_neighbors::Neighbor;
 use sph_physics::Simulation;
@@ -223,6 +232,46 @@ fn interpolate<V: SphVector, K: Kernel>(
     if norm > 0.0 { sum.iter().map(|s| s / norm).collect() } else { vec![f64::NAN; cols.len()] }
 }
 
+/// [`interpolate`] at each of `points`, each done by the rank that owns the point (all of
+/// them in one process) and shared with every rank.
+fn interpolate_owned<V: SphVector, K: Kernel>(
+    sim: &mut Simulation<V, K>,
+    points: &[V],
+    cols: &[(String, Source)],
+    buf: &mut Vec<Neighbor<V>>,
+) -> Vec<Vec<f64>> {
+    let own = |x: V| sim.halo().is_none_or(|h| h.owns_point(x));
+    let local: Vec<Option<Vec<f64>>> = points.iter().map(|&x| own(x).then(|| interpolate(sim, x, cols, buf))).collect();
+    let Some(halo) = sim.halo_mut() else { return local.into_iter().flatten().collect() };
+    // per point: whether this rank owns it, then its values
+    let mut words = Vec::with_capacity(points.len() * (1 + cols.len()));
+    for v in &local {
+        words.push(u64::from(v.is_some()));
+        words.extend((0..cols.len()).map(|k| v.as_ref().map_or(0, |v| v[k].to_bits())));
+    }
+    let all = halo.all_gather(&words);
+    (0..points.len())
+        .map(|k| {
+            let at = k * (1 + cols.len());
+            let owner = all.iter().find(|w| w[at] == 1).expect("each point has one owner");
+            owner[at + 1..at + 1 + cols.len()].iter().map(|&b| f64::from_bits(b)).collect()
+        })
+        .collect()
+}
+
+/// The largest `x` over the ranks (`x` itself in one process).
+fn global_max<V: SphVector, K: Kernel>(sim: &mut Simulation<V, K>, x: f64) -> f64 {
+    sim.halo_mut().map_or(x, |h| h.max(x))
+}
+
+/// Each of `sums` over the ranks, rounded once (exact: the same bits on any rank count).
+fn global_sums<V: SphVector, K: Kernel>(sim: &mut Simulation<V, K>, sums: &[ExactSum]) -> Vec<f64> {
+    match sim.halo_mut() {
+        None => sums.iter().map(ExactSum::value).collect(),
+        Some(h) => sums.iter().map(|s| sph_physics::distributed::global_sum(h, s, 0).0).collect(),
+    }
+}
+
 fn vec_of<V: SphVector>(c: &[f64]) -> V {
     V::from_fn(|k| V::Real::of(c.get(k).copied().unwrap_or(0.0)))
 }
@@ -326,8 +375,9 @@ impl Probes {
         Ok(Self { live, dir: dir.map(Path::to_path_buf), interval, next })
     }
 
-    /// Samples every probe if the next sampling time is reached.
-    pub fn sample_if_due<V: SphVector, K: Kernel>(&mut self, sim: &Simulation<V, K>) {
+    /// Samples every probe if the next sampling time is reached (collective across ranks:
+    /// every rank calls it after each step).
+    pub fn sample_if_due<V: SphVector, K: Kernel>(&mut self, sim: &mut Simulation<V, K>) {
         if self.live.is_empty() || sim.time() < self.next - 1e-12 {
             return;
         }
@@ -338,52 +388,63 @@ impl Probes {
         self.sample(sim);
     }
 
-    /// Samples every probe now.
-    pub fn sample<V: SphVector, K: Kernel>(&mut self, sim: &Simulation<V, K>) {
+    /// Samples every probe now (collective across ranks).
+    pub fn sample<V: SphVector, K: Kernel>(&mut self, sim: &mut Simulation<V, K>) {
         use std::fmt::Write as _;
         let t = sim.time();
-        let p = sim.particles();
-        let n = p.n_fluid();
         let mut buf = Vec::new();
         for live in &mut self.live {
             let row = &mut live.rows;
             match &live.spec {
                 ProbeSpec::Point { at, .. } => {
-                    let v = interpolate(sim, vec_of::<V>(at), &live.cols, &mut buf);
-                    let _ = writeln!(row, "{t},{}", join(&v));
+                    let v = interpolate_owned(sim, &[vec_of::<V>(at)], &live.cols, &mut buf);
+                    let _ = writeln!(row, "{t},{}", join(&v[0]));
                 }
                 ProbeSpec::Line { from, to, points, .. } => {
-                    for k in 0..*points {
-                        let s = k as f64 / (*points - 1) as f64;
-                        let c: Vec<f64> = (0..V::DIM).map(|d| from[d] + s * (to[d] - from[d])).collect();
-                        let v = interpolate(sim, vec_of::<V>(&c), &live.cols, &mut buf);
-                        let _ = writeln!(row, "{t},{k},{},{}", join(&c), join(&v));
+                    let at: Vec<Vec<f64>> = (0..*points)
+                        .map(|k| {
+                            let s = k as f64 / (*points - 1) as f64;
+                            (0..V::DIM).map(|d| from[d] + s * (to[d] - from[d])).collect()
+                        })
+                        .collect();
+                    let points: Vec<V> = at.iter().map(|c| vec_of::<V>(c)).collect();
+                    let values = interpolate_owned(sim, &points, &live.cols, &mut buf);
+                    for (k, (c, v)) in at.iter().zip(&values).enumerate() {
+                        let _ = writeln!(row, "{t},{k},{},{}", join(c), join(v));
                     }
                 }
                 ProbeSpec::WaterHeight { at, .. } => {
                     let _ = writeln!(row, "{t},{}", water_height(sim, at, &mut buf));
                 }
                 ProbeSpec::Front { .. } => {
-                    let front = p.x()[..n].iter().map(|x| x.component(0).as_f64()).fold(f64::NEG_INFINITY, f64::max);
+                    let p = sim.particles();
+                    let front = (0..p.n_fluid())
+                        .filter(|&a| sim.is_owned(a))
+                        .map(|a| p.x()[a].component(0).as_f64())
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    let front = global_max(sim, front);
                     let _ = writeln!(row, "{t},{front}");
                 }
                 ProbeSpec::WallForce { .. } => {
                     let _ = writeln!(row, "{t},{}", join(&wall_force(sim, &mut buf)));
                 }
                 ProbeSpec::Totals { .. } => {
-                    let (mut ke, mut mass) = (0.0, 0.0);
-                    let mut mom = vec![0.0; V::DIM];
-                    for a in 0..n {
+                    let p = sim.particles();
+                    // kinetic energy, mass, momentum components
+                    let mut sums = vec![ExactSum::new(); 2 + V::DIM];
+                    for a in (0..p.n_fluid()).filter(|&a| sim.is_owned(a)) {
                         let (m, v) = (p.m()[a].as_f64(), p.v()[a]);
-                        ke += 0.5 * m * v.length_squared().as_f64();
-                        mass += m;
-                        for (d, md) in mom.iter_mut().enumerate() {
-                            *md += m * v.component(d).as_f64();
+                        sums[0].add(0.5 * m * v.length_squared().as_f64());
+                        sums[1].add(m);
+                        for d in 0..V::DIM {
+                            sums[2 + d].add(m * v.component(d).as_f64());
                         }
                     }
-                    let _ = writeln!(row, "{t},{ke},{mass},{}", join(&mom));
+                    let s = global_sums(sim, &sums);
+                    let _ = writeln!(row, "{t},{},{},{}", s[0], s[1], join(&s[2..]));
                 }
                 ProbeSpec::Solver { .. } => {
+                    // the solver's iterations and errors are global already
                     let s = sim.solver_totals();
                     let (d, v) = (s.last_density, s.last_divergence);
                     let (vi, ve) = v.map_or((f64::NAN, f64::NAN), |v| (f64::from(v.iterations), v.error));
@@ -417,47 +478,54 @@ fn join(v: &[f64]) -> String {
 }
 
 /// The highest point above `at` where `Σ_b V_b W ≥ 1/2`, scanned in steps of h/4 from the
-/// lowest to above the highest fluid particle; NaN where the column holds no fluid.
-fn water_height<V: SphVector, K: Kernel>(sim: &Simulation<V, K>, at: &[f64], buf: &mut Vec<Neighbor<V>>) -> f64 {
+/// lowest to above the highest fluid particle; NaN where the column holds no fluid. Across
+/// ranks, each point of the scan is tested by its owner.
+fn water_height<V: SphVector, K: Kernel>(sim: &mut Simulation<V, K>, at: &[f64], buf: &mut Vec<Neighbor<V>>) -> f64 {
     let p = sim.particles();
-    let n = p.n_fluid();
     let up = V::DIM - 1;
-    let (lo, hi) = p.x()[..n]
-        .iter()
-        .map(|x| x.component(up).as_f64())
+    let (lo, hi) = (0..p.n_fluid())
+        .filter(|&a| sim.is_owned(a))
+        .map(|a| p.x()[a].component(up).as_f64())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
-    if n == 0 {
+    let (lo, hi) = (-global_max(sim, -lo), global_max(sim, hi));
+    if lo > hi {
         return f64::NAN;
     }
     let h = sim.kernel().h().as_f64();
     let step = 0.25 * h;
-    let mut best = f64::NAN;
+    let mut best = f64::NEG_INFINITY;
     let mut z = lo - 2.0 * h;
     while z <= hi + 2.0 * h {
         let mut c: Vec<f64> = at.to_vec();
         c.push(z);
-        if kernel_sums(sim, vec_of::<V>(&c), &[], buf).0 >= 0.5 {
+        let x = vec_of::<V>(&c);
+        if sim.halo().is_none_or(|h| h.owns_point(x)) && kernel_sums(sim, x, &[], buf).0 >= 0.5 {
             best = z;
         }
         z += step;
     }
-    best
+    let best = global_max(sim, best);
+    if best == f64::NEG_INFINITY { f64::NAN } else { best }
 }
 
 /// `Σ_w Σ_a m_w m_a (p_a/ρ_a² + p_w/ρ_w²) ∇_a W_aw` over fluid particles `a` and their wall
-/// neighbours `w`: the pressure force of the fluid on the walls.
-fn wall_force<V: SphVector, K: Kernel>(sim: &Simulation<V, K>, buf: &mut Vec<Neighbor<V>>) -> Vec<f64> {
+/// neighbours `w`: the pressure force of the fluid on the walls, summed exactly over the
+/// (owned) fluid.
+fn wall_force<V: SphVector, K: Kernel>(sim: &mut Simulation<V, K>, buf: &mut Vec<Neighbor<V>>) -> Vec<f64> {
     let p = sim.particles();
     let n = p.n_fluid();
-    let mut f = V::ZERO;
-    for a in 0..n {
+    let mut f = vec![ExactSum::new(); V::DIM];
+    for a in (0..n).filter(|&a| sim.is_owned(a)) {
         sim.search().neighbors(a, p.x(), buf);
         for nb in buf.iter().filter(|nb| nb.j as usize >= n) {
             let w = nb.j as usize;
             let pa = p.p()[a] / (p.rho()[a] * p.rho()[a]);
             let pw = p.p()[w] / (p.rho()[w] * p.rho()[w]);
-            f += sim.kernel().grad_w(nb.r_ab, nb.r) * (p.m()[a] * p.m()[w] * (pa + pw));
+            let pair = sim.kernel().grad_w(nb.r_ab, nb.r) * (p.m()[a] * p.m()[w] * (pa + pw));
+            for (d, s) in f.iter_mut().enumerate() {
+                s.add(pair.component(d).as_f64());
+            }
         }
     }
-    (0..V::DIM).map(|k| f.component(k).as_f64()).collect()
+    global_sums(sim, &f)
 }

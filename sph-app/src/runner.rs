@@ -282,15 +282,6 @@ impl SceneVisitor for Runner<'_> {
         }
         let comm = crate::distributed::take_comm();
         let (rank, size) = comm.as_ref().map_or((0, 1), |c| (c.rank(), c.size()));
-        if comm.is_some() && !self.scene.probes.is_empty() {
-            return Err(SceneError::Invalid {
-                path: self.path.into(),
-                field: "probes".into(),
-                message: "probes do not run across ranks yet: run this scene in one process (without mpirun), \
-                          or remove its probes"
-                    .into(),
-            });
-        }
         if comm.is_some() && rank > 0 {
             // rank 0 restored the exclusions: the others would count them again
             sim.restore_excluded(Vec::new());
@@ -390,13 +381,14 @@ impl SceneVisitor for Runner<'_> {
         let mut probes = Probes::new(
             &self.scene.probes,
             &sim,
-            self.opts.out_dir.as_deref(),
+            // every rank samples (the reductions are collective), rank 0 writes
+            self.opts.out_dir.as_deref().filter(|_| rank == 0),
             self.scene.output.probe_interval,
             self.path,
             resume_time,
         )?;
         if resume_time.is_none() {
-            probes.sample(&sim);
+            probes.sample(&mut sim);
         }
         res.gauges.push(gauges(&mut sim));
         // phases of this run's steps only (not the set-up evaluation, not a resumed run's past)
@@ -480,7 +472,7 @@ impl SceneVisitor for Runner<'_> {
                 };
                 res.samples.push((sim.time(), state));
             }
-            probes.sample_if_due(&sim);
+            probes.sample_if_due(&mut sim);
             res.gauges.push(gauges(&mut sim));
             progress.update(sim.time(), sim.steps(), sim.dt(), sim.steps() - res.steps_before, start);
             let by_steps = self.opts.checkpoint_every.is_some_and(|every| every > 0 && sim.steps() % every == 0);

@@ -8,7 +8,8 @@
 //!   as one data set holding every fluid particle once, with the run's final positions,
 //!   densities and temperatures bit for bit; `run.pvd` lists the `.pvtu` files;
 //! - a checkpoint written by 2 ranks resumes on 3 ranks, and in one process, to the same
-//!   final state as the run done in one go.
+//!   final state as the run done in one go;
+//! - every kind of probe writes on 2 and 3 ranks the CSV text of one process.
 
 use sph_app::build::parse_scene;
 use sph_app::checkpoint;
@@ -171,31 +172,59 @@ fn a_checkpoint_of_two_ranks_resumes_on_three_and_in_one_process() {
     assert_eq!(in_one.final_state.hash(), reference.final_state.hash(), "resumed in one process");
 }
 
-/// Probes are not reduced across ranks yet: a distributed run with probes says so instead
-/// of writing a rank's partial samples.
+/// Probes across ranks write what one process writes, bit for bit: points and a line
+/// crossing the cuts interpolated by their owners, water heights on either side, the front,
+/// the wall force and the totals summed exactly over the ranks.
 #[test]
-fn a_distributed_run_refuses_probes() {
+fn probes_across_ranks_write_the_samples_of_one_process() {
+    // the column collapses under gravity (the heated tank alone is at rest)
     let text = SCENE.replace(
+        "    integrator: PredictorCorrector,",
+        "    gravity: [0.0, -9.81],\n    integrator: PredictorCorrector,",
+    );
+    let text = text.replace(
         "    output: (interval: 0.025, format: Vtk),",
-        "    output: (interval: 0.025, format: Vtk),\n    probes: [Point(name: \"p\", at: [0.1, 0.1], fields: [\"p\"])],",
+        r#"    output: (interval: 0.025, format: Vtk, probe_interval: 0.01),
+    probes: [
+        Point(name: "point", at: [0.1, 0.05], fields: ["p", "rho", "v", "temperature"]),
+        Line(name: "line", from: [0.0, 0.02], to: [0.9, 0.02], points: 31, fields: ["p", "v"]),
+        WaterHeight(name: "height_left", at: [0.05]),
+        WaterHeight(name: "height_right", at: [0.5]),
+        Front(name: "front"),
+        WallForce(name: "wall_force"),
+        Totals(name: "totals"),
+    ],"#,
     );
     let scene = parse_scene(&text, "probes.ron").unwrap_or_else(|e| panic!("{e}"));
-    let errors: Vec<String> = std::thread::scope(|s| {
-        let handles: Vec<_> = ThreadComm::world(2)
-            .into_iter()
-            .map(|comm| {
-                let scene = &scene;
-                s.spawn(move || {
-                    with_comm(Box::new(comm), || run_scene(scene, "probes.ron", &RunOptions::default()))
-                        .err()
-                        .map(|e| e.to_string())
-                        .unwrap_or_default()
+    let reference = run_scene(&scene, "probes.ron", &RunOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(reference.probes.len(), 7);
+    // the samples are not trivial: the line finds pressure in the water and none beyond it,
+    // the front moves right
+    let probe = |name: &str| &reference.probes.iter().find(|(n, _)| n == name).unwrap().1;
+    let pressures: Vec<f64> =
+        probe("line").lines().skip(1).map(|l| l.split(',').nth(4).unwrap().parse().unwrap()).collect();
+    assert!(pressures.iter().any(|p| *p > 1000.0) && pressures.iter().any(|p| p.is_nan()), "{}", probe("line"));
+    let front: Vec<f64> =
+        probe("front").lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
+    assert!(front.last().unwrap() > &(front[0] + 0.05), "{}", probe("front"));
+    for ranks in [2, 3] {
+        let results: Vec<_> = std::thread::scope(|s| {
+            let handles: Vec<_> = ThreadComm::world(ranks)
+                .into_iter()
+                .map(|comm| {
+                    let scene = &scene;
+                    s.spawn(move || {
+                        with_comm(Box::new(comm), || run_scene(scene, "probes.ron", &RunOptions::default()))
+                            .unwrap_or_else(|e| panic!("{e}"))
+                    })
                 })
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
-    });
-    for e in errors {
-        assert!(e.contains("probes.ron: field `probes`: probes do not run across ranks yet"), "{e}");
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        let r = &results[0];
+        assert_eq!(r.final_state.hash(), reference.final_state.hash(), "{ranks} ranks: state hash");
+        for ((name, got), (_, want)) in r.probes.iter().zip(&reference.probes) {
+            assert_eq!(got, want, "{ranks} ranks: probe `{name}`");
+        }
     }
 }

@@ -2,7 +2,8 @@
 //! with `cargo test --workspace --release --features sph-app/mpi --test it mpi::`): a coarse 3D dam
 //! break on 1 process and on 2 and 3 MPI ranks writes the same state hash to `run.json`, and
 //! the 2-rank run's last `.pvtu` frame reads back in VTK as one data set of every fluid
-//! particle.
+//! particle; the same dam break with DFSPH and probes of every kind writes the same state
+//! hash and the same probe files on 1, 2 and 3 ranks.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -39,7 +40,8 @@ fn dir(name: &str) -> PathBuf {
 
 /// `sph run SCENE --out OUT` on `ranks` MPI ranks (0: no mpirun); run.json.
 fn run(scene: &Path, ranks: usize) -> (PathBuf, serde_json::Value) {
-    let out = dir(&format!("np{ranks}"));
+    let name = scene.file_stem().unwrap().to_string_lossy();
+    let out = dir(&format!("{name}-np{ranks}"));
     let sph = env!("CARGO_BIN_EXE_sph");
     let mut cmd = if ranks == 0 {
         Command::new(sph)
@@ -94,6 +96,52 @@ print(r.GetOutput().GetNumberOfPoints(), r.GetNumberOfPieces())
             let text = String::from_utf8_lossy(&py.stdout);
             let n: Vec<u64> = text.split_whitespace().map(|w| w.parse().unwrap()).collect();
             assert_eq!(n, vec![fluid, 2], "points and pieces of the last frame");
+        }
+    }
+}
+
+/// The dam break with DFSPH in place of the weakly-compressible pressure, and probes.
+fn dfsph_scene() -> String {
+    let physics = SCENE.find("    physics: [").unwrap();
+    let end = SCENE.find("    integrator: PredictorCorrector,").unwrap();
+    let mut text = SCENE[..physics].to_string();
+    text.push_str(
+        r#"    physics: [ArtificialViscosity(alpha: 0.02), BodyForce],
+    pressure_solver: Dfsph(tolerances: (max_density_error: 5e-4)),
+    time_step: Adaptive(cfl: 0.4, force: 0.25, viscous: 0.125),
+    probes: [
+        Line(name: "line", from: [0.0, 0.1, 0.04], to: [0.96, 0.1, 0.04], points: 25, fields: ["p", "v"]),
+        WaterHeight(name: "height", at: [0.4, 0.1]),
+        Front(name: "front"),
+        WallForce(name: "wall_force"),
+        Totals(name: "totals"),
+        Solver(name: "solver"),
+    ],
+"#,
+    );
+    text.push_str(&SCENE[end..].replace(
+        "output: (interval: 0.05, format: Vtk)",
+        "output: (interval: 0.05, format: Vtk, probe_interval: 0.01)",
+    ));
+    text
+}
+
+#[test]
+fn dfsph_and_probes_on_mpi_ranks_write_what_one_process_writes() {
+    let scene = std::env::temp_dir().join(format!("sph-mpi-dfsph-{}.ron", std::process::id()));
+    std::fs::write(&scene, dfsph_scene()).unwrap();
+    let (out0, alone) = run(&scene, 0);
+    let probes = ["line", "height", "front", "wall_force", "totals", "solver"];
+    let read =
+        |out: &Path, name: &str| std::fs::read_to_string(out.join("probes").join(format!("{name}.csv"))).unwrap();
+    let solver = read(&out0, "solver");
+    assert!(solver.lines().count() > 10, "{solver}");
+    for ranks in [2, 3] {
+        let (out, r) = run(&scene, ranks);
+        assert_eq!(r["state_hash"], alone["state_hash"], "{ranks} ranks: state hash");
+        assert_eq!(r["steps"], alone["steps"], "{ranks} ranks: steps");
+        for name in probes {
+            assert_eq!(read(&out, name), read(&out0, name), "{ranks} ranks: probe `{name}`");
         }
     }
 }
