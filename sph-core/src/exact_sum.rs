@@ -16,7 +16,8 @@
 /// which a sum across ranks has to send.
 ///
 /// Non-finite terms are summed apart (an infinity gives itself, `∞ − ∞` and NaN give NaN,
-/// the same in any order); finite terms whose partial sums overflow give a non-finite result.
+/// the same in any order). Finite terms whose partial sums overflow give a non-finite result
+/// that may depend on the order (Python's `fsum` raises an error there).
 ///
 /// ```
 /// use sph_core::ExactSum;

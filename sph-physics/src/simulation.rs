@@ -338,23 +338,22 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         // the motion bound of the next step for the state as it is now (a resumed state's
         // too); every rank holds the whole store here, so the local maxima are global
         let scan = self.scan();
-        let a_max = if self.solver.is_some() { 0.0 } else { scan.a_max2.sqrt() };
         let h = self.kernel.h().as_f64();
-        self.motion = Self::motion_bound(scan.v_max2.sqrt().max(self.drift_speed()), a_max, self.dt, h);
+        self.motion = self.halo_motion(scan.v_max2.sqrt().max(self.drift_speed()), scan.a_max2.sqrt(), self.dt, h);
         // decompose now, so that output and probes before the first step see this rank's part
-        self.prepare_halo()?;
+        self.prepare_halo(true)?;
         if self.solver.is_some() { self.refresh() } else { self.update_search() }
     }
 
     /// The halo's [`Halo::prepare`] for the next step.
-    fn prepare_halo(&mut self) -> Result<(), SimError> {
+    fn prepare_halo(&mut self, strict: bool) -> Result<(), SimError> {
         if let Some(halo) = self.halo.as_mut() {
-            // an implicit solver's iterations read the velocities of the neighbours' neighbours
-            let sweeps = self.pipeline.max_sweeps().max(if self.solver.is_some() { 2 } else { 0 });
-            let reach = sweeps as f64 * self.search.radius().as_f64();
+            // (an implicit solver refreshes the copies after each of its sweeps: one support
+            // is its reach, which `max_sweeps` always covers)
+            let reach = self.pipeline.max_sweeps() as f64 * self.search.radius().as_f64();
             let (step, time) = (self.step, self.time);
             let selections = halo.stats().selections;
-            halo.prepare(&mut self.particles, step, reach, self.motion).map_err(|source| SimError::Halo {
+            halo.prepare(&mut self.particles, step, reach, self.motion, strict).map_err(|source| SimError::Halo {
                 step,
                 time,
                 source,
@@ -626,7 +625,12 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         self.time += dt;
         self.times.pressure_solver += t2 - t1;
         self.times.integrate += (t1 - t0) + t2.elapsed();
+        // across ranks, the halo for the new positions, which every sweep up to the next
+        // drift uses (the projection moved the particles at a speed no bound knew before);
+        // the evaluation rebuilds the solver's state for a new one
+        self.prepare_halo(false)?;
         self.evaluate()?;
+        self.solver_stale = false;
         let totals = &mut self.solver_totals;
         let (divergence, error) = self.solver_pending;
         totals.steps += 1;
@@ -738,8 +742,15 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         if dt < self.guards.min_dt {
             return Err(guard(GuardViolation::TimeStep { dt, min_dt: self.guards.min_dt }));
         }
-        self.motion = Self::motion_bound(v_max.max(drift), scan.a_max2.sqrt(), dt, h);
+        self.motion = self.halo_motion(v_max.max(drift), scan.a_max2.sqrt(), dt, h);
         Ok(dt)
+    }
+
+    /// The halo's allowance for the motion between its choice and the last sweep that uses
+    /// it: [`Simulation::motion_bound`] for an explicit step; the floor alone with an implicit
+    /// solver, whose halo is chosen after the drift, for the positions its sweeps use.
+    fn halo_motion(&self, v: f64, a: f64, dt: f64, h: f64) -> f64 {
+        if self.solver.is_some() { Self::motion_bound(0.0, 0.0, dt, h) } else { Self::motion_bound(v, a, dt, h) }
     }
 
     /// Twice the PC/KDK displacement bound `|v| Δt + |a| Δt²` of a step `dt` (`v` the largest
@@ -912,8 +923,14 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         if self.reorder_every.is_some_and(|k| self.step % k == 0) {
             self.reorder();
         }
-        self.prepare_halo()?;
-        if self.solver_stale {
+        self.prepare_halo(true)?;
+        // across ranks the solver's rebuild is collective: one rank's reorder or change of
+        // the store makes every rank rebuild
+        let stale = match self.halo.as_mut() {
+            Some(h) if self.solver.is_some() => h.max(f64::from(u8::from(self.solver_stale))) > 0.0,
+            _ => self.solver_stale,
+        };
+        if stale {
             // the projection reads the neighbours, the solver's factors and its pair cache
             // before any evaluation: bring them to the store as it is now
             self.refresh()?;

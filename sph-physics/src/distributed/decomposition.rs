@@ -273,7 +273,14 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
     /// `reach + margin`, `margin = skin reach + 2 motion`. A pair of particles within the
     /// reach of each other now was within `reach + 2 d` at the selection, `d` the largest
     /// displacement since: so `d ≤ margin/2` keeps every neighbour of an owned particle here.
-    fn prepare(&mut self, particles: &mut Particles<V>, step: u64, reach: f64, motion: f64) -> Result<(), HaloError> {
+    fn prepare(
+        &mut self,
+        particles: &mut Particles<V>,
+        step: u64,
+        reach: f64,
+        motion: f64,
+        strict: bool,
+    ) -> Result<(), HaloError> {
         let t0 = std::time::Instant::now();
         if self.started {
             // the check after the last step measured it (and stopped the run if too far)
@@ -282,7 +289,7 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
                 moved = self.comm.max(moved);
             }
             let allowed = 0.5 * self.selected.2;
-            if moved > allowed {
+            if strict && moved > allowed {
                 return Err(HaloError::TooFast { moved, allowed });
             }
             // `moved`, `motion` and `reach` are the same on every rank, so is this decision
@@ -430,7 +437,12 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
     }
 
     fn owns_point(&self, x: V) -> bool {
-        self.slabs.owner(self.coordinate(x)) == self.comm.rank()
+        let mut s = self.coordinate(x);
+        if let Some(l) = self.slabs.period {
+            // a point given outside the periodic extent is the one it wraps to
+            s = self.extent.0 + (s - self.extent.0).rem_euclid(l);
+        }
+        self.slabs.owner(s) == self.comm.rank()
     }
 
     fn check(&mut self, particles: &Particles<V>) -> Result<(), HaloError> {

@@ -15,7 +15,7 @@
 //! let mut p = Particles::<DVec2>::new();
 //! p.add_fluid(ParticleInit { x: DVec2::X, v: DVec2::ZERO, m: 1.0, rho: 1000.0 });
 //! let mut d = SlabDecomposition::new(SingleRank, None, &p, 50);
-//! Halo::<DVec2>::prepare(&mut d, &mut p, 0, 0.1, 0.01).unwrap();
+//! Halo::<DVec2>::prepare(&mut d, &mut p, 0, 0.1, 0.01, true).unwrap();
 //! assert_eq!(p.len(), 1); // one rank owns everything and holds no copies
 //! ```
 
@@ -69,8 +69,18 @@ pub trait Halo<V: SphVector>: Send {
     /// evaluation's sums look (the longest chain of sweeps times the support radius) and
     /// `motion` bounds how far a particle moves in the step — by keeping the halo it has or
     /// selecting a new one (moving particles that left this rank's part to their owners).
-    /// Fails if a particle moved farther than the halo allowed for.
-    fn prepare(&mut self, particles: &mut Particles<V>, step: u64, reach: f64, motion: f64) -> Result<(), HaloError>;
+    /// With `strict` — the particles moved while this halo was in use, as an explicit step
+    /// moves them between its evaluations — it fails if a particle moved farther than the
+    /// halo allowed for; without (an implicit solver chooses the halo after its drift, for
+    /// the positions every sweep uses until the next drift) it selects a new halo then.
+    fn prepare(
+        &mut self,
+        particles: &mut Particles<V>,
+        step: u64,
+        reach: f64,
+        motion: f64,
+        strict: bool,
+    ) -> Result<(), HaloError>;
     /// After a step: fails if a particle moved farther since the halo was selected than the
     /// halo allows for (some sum may then have missed a neighbour). Local: the caller reduces.
     fn check(&mut self, particles: &Particles<V>) -> Result<(), HaloError>;

@@ -4,7 +4,7 @@
 
 use crate::DensityEstimate;
 use rayon::prelude::*;
-use sph_core::{Neighborhood, PairCache};
+use sph_core::{Neighborhood, PairCache, Sources};
 use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
 
@@ -194,6 +194,48 @@ impl<R: Real> WallExtrapolation<R> {
         self.sums.resize(active.len(), R::zero());
     }
 
+    /// As [`WallExtrapolation::update`], from a query of each wall in `walls` for its fluid
+    /// neighbours (in id order, as the transposed table gives them: the same pairs and
+    /// weights bit for bit), for a fluid table that holds a rank's own fluid only, whose
+    /// transpose would miss the fluid copies near the rank's walls. Every wall in `walls` is
+    /// kept (one without fluid neighbours extrapolates to 0, the value
+    /// [`WallExtrapolation::clear`] gives it).
+    pub(crate) fn update_queried<V: SphVector<Real = R>, K: Kernel>(
+        &mut self,
+        nh: &Neighborhood<'_, V, K>,
+        walls: std::ops::Range<usize>,
+        g: V,
+    ) {
+        self.n_fluid = nh.n_fluid();
+        self.active.clear();
+        self.active.extend(walls.map(|w| w as u32));
+        let active = &self.active;
+        self.weights.resize(active.len(), (R::zero(), R::zero()));
+        self.pairs.build(
+            nh,
+            active.len(),
+            |k| active[k] as usize,
+            Sources::Fluid,
+            &mut self.weights,
+            |_| (R::zero(), V::ZERO),
+            |(sw, srw), pair| {
+                let w = pair.w();
+                *sw += w;
+                *srw += pair.r_ab * w;
+                w
+            },
+            |(sw, srw)| {
+                if sw > R::zero() {
+                    let inv = R::one() / sw;
+                    (inv, g.dot(srw) * inv)
+                } else {
+                    (R::zero(), R::zero())
+                }
+            },
+        );
+        self.sums.resize(active.len(), R::zero());
+    }
+
     /// Sets every wall of `kappa` (`w ≥ n`) to 0, once per solve: the walls out of the
     /// fluid's reach keep it, as no fluid particle sees them and
     /// [`WallExtrapolation::extrapolate`] writes only the others.
@@ -245,14 +287,14 @@ pub(crate) fn auto_omega<V: SphVector, K: Kernel>(kernel: &SmoothingKernel<V, K>
 mod tests {
     use super::*;
     use glam::DVec2;
-    use sph_core::Sources;
     use sph_kernels::WendlandC2;
     use sph_neighbors::{CellGrid, NeighborSearch};
 
     /// The walls' pairs taken from the fluid's table transposed are those a query of each
     /// wall's fluid neighbours gives, in the same (id) order: the weights, the heads and an
     /// extrapolation are bit-identical to the sums over the query, with ids in another order
-    /// than the indices (as after a Morton reorder).
+    /// than the indices (as after a Morton reorder); and so is the extrapolation of
+    /// [`WallExtrapolation::update_queried`] (a rank's form), over every wall.
     #[test]
     fn transposed_fluid_table_gives_the_walls_query_bit_identically() {
         let dx = 0.1;
@@ -295,7 +337,17 @@ mod tests {
         assert_eq!(walls.weights, want);
         let mut kappa: Vec<f64> =
             (0..x.len()).map(|i| if i < n { 1.0 + (i as f64 * 0.3).sin() } else { 0.0 }).collect();
+        // the queried form (a rank's walls, every one of them) extrapolates the same bits
+        let mut queried = WallExtrapolation::new();
+        queried.update_queried(&nh, n..x.len(), g);
+        assert_eq!(queried.active.len(), 90);
+        let mut kappa_queried = kappa.clone();
+        queried.extrapolate(&mut kappa_queried, 2.0, None);
         walls.extrapolate(&mut kappa, 2.0, None);
+        assert_eq!(
+            kappa_queried.iter().map(|k| k.to_bits()).collect::<Vec<_>>(),
+            kappa.iter().map(|k| k.to_bits()).collect::<Vec<_>>()
+        );
         let mut sums = vec![0.0; walls.active.len()];
         let fluid_kappa = kappa[..n].to_vec();
         nh.reduce_pairs_at(

@@ -159,16 +159,19 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         let inv_rho0 = V::Real::of(1.0 / rho0);
         let f = particles.fields_mut();
         let n = f.n_fluid;
+        // the targets: the fluid, or a rank's own fluid (the copies take their originals'
+        // values after every sweep)
+        let nt = ctx.fluid_targets(n).end;
         let nh = ctx.neighborhood(f.x, n);
         let m: &[V::Real] = f.m;
         let omega = *self.omega.get_or_insert_with(|| auto_omega(&ctx.kernel, &m[..n], rho0));
         // α_a, the neighbour count and the summation density ρ_a = Σ_b m_b W_ab (Monaghan
         // 1992 eq. 2.7, the walls with their rest mass), one sweep
-        self.prep.resize(n, (V::Real::zero(), 0, V::Real::zero()));
+        self.prep.resize(nt, (V::Real::zero(), 0, V::Real::zero()));
         // V_b ∇W_ab is kept for every later sweep of the step (the positions stay put)
         self.pairs.build(
             &nh,
-            n,
+            nt,
             |a| a,
             Sources::All,
             &mut self.prep,
@@ -192,10 +195,10 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
                 (if d.as_f64() > 1e-30 { V::Real::one() / d } else { V::Real::zero() }, count, rho)
             },
         );
-        self.neighbors.resize(n, 0);
-        let rho_out = self.rho_summation.target(self.density, &mut f.rho[..n]);
+        self.neighbors.resize(nt, 0);
+        let rho_out = &mut self.rho_summation.target(self.density, &mut f.rho[..n])[..nt];
         let alpha = f.extra.scalar_mut(h_alpha);
-        alpha[..n]
+        alpha[..nt]
             .par_iter_mut()
             .zip(&mut self.neighbors)
             .zip(rho_out)
@@ -207,7 +210,12 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         // edge misses neighbours)
         ctx.refresh_reals(&mut [&mut f.rho[..n]]);
         let len = f.x.len();
-        self.walls.update(&nh, &self.pairs, f.id, ctx.gravity);
+        if nt == n {
+            self.walls.update(&nh, &self.pairs, f.id, ctx.gravity);
+        } else {
+            // a rank's own walls: the own fluid's table misses their fluid copies
+            self.walls.update_queried(&nh, ctx.wall_targets(n, len), ctx.gravity);
+        }
         if !self.divergence_solve || ctx.dt <= 0.0 {
             return None;
         }
@@ -228,6 +236,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
             self.walls.extrapolate(kappa_v, V::Real::zero(), None);
             ctx.refresh_reals(&mut [&mut *kappa_v]);
             apply_kappa(&self.pairs, kappa_v, dt, f.v);
+            ctx.refresh_vectors(f.v);
         }
         let min_nb = self.min_neighbors;
         let counts = &self.neighbors;
@@ -235,7 +244,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         let mut error;
         loop {
             // residual: the density rate where the neighbourhood is full
-            velocity_divergence(&self.pairs, f.v, &mut self.kappa_step[..n], |a, d| {
+            velocity_divergence(&self.pairs, f.v, &mut self.kappa_step[..nt], |a, d| {
                 if counts[a] < min_nb { V::Real::zero() } else { d }
             });
             let (ks, kv) = (&self.kappa_step, &*kappa_v);
@@ -244,20 +253,22 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
                 break;
             }
             // κ^v += (Dρ/Dt)/ρ0 · α / Δt, kept ≥ 0
-            self.kappa_step[..n]
+            self.kappa_step[..nt]
                 .par_iter_mut()
-                .zip(&alpha[..n])
-                .zip(&mut kappa_v[..n])
+                .zip(&alpha[..nt])
+                .zip(&mut kappa_v[..nt])
                 .with_min_len(4096)
                 .for_each(|((k, a), kv)| *k = project_increment(kv, *k * *a * w_dt));
+            // across ranks, each sweep reads its neighbours' values, the copies' taken from
+            // their originals: the fluid's κ^v and increments for the walls' extrapolation,
+            // the walls' for the velocity update, the velocities for the next residual
+            ctx.refresh_reals(&mut [&mut *kappa_v, &mut self.kappa_step[..]]);
             self.walls.extrapolate(kappa_v, V::Real::zero(), Some(&mut self.kappa_step));
-            // across ranks: the copies' κ^v and increments are their originals', so that
-            // every particle within the reach of an owned one moves as in one process
             ctx.refresh_reals(&mut [&mut *kappa_v, &mut self.kappa_step[..]]);
             apply_kappa(&self.pairs, &self.kappa_step, dt, f.v);
+            ctx.refresh_vectors(f.v);
             iterations += 1;
         }
-        ctx.refresh_vectors(f.v);
         Some(SolveReport { iterations, error })
     }
 
@@ -272,6 +283,8 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         let eta = self.tolerances.max_density_error;
         let f = particles.fields_mut();
         let (n, len) = (f.n_fluid, f.x.len());
+        // the targets of the pair table (see `prepare`)
+        let nt = self.pairs.targets();
         let rho: &mut [V::Real] = f.rho;
         let (kappa, [alpha]) = f.extra.scalar_mut_and_scalars(h_kappa, [h_alpha]);
         self.kappa_step.resize(len, V::Real::zero());
@@ -283,11 +296,12 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         self.walls.extrapolate(kappa, one, None);
         ctx.refresh_reals(&mut [&mut *kappa]);
         apply_kappa(&self.pairs, kappa, dt, f.v);
+        ctx.refresh_vectors(f.v);
         let mut iterations = 0;
         let mut error;
         loop {
             // residual: the predicted compression ρ*/ρ0 − 1
-            velocity_divergence(&self.pairs, f.v, &mut self.kappa_step[..n], |a, d| {
+            velocity_divergence(&self.pairs, f.v, &mut self.kappa_step[..nt], |a, d| {
                 rho[a] * inv_rho0 + d * dt - V::Real::one()
             });
             let (ks, kt) = (&self.kappa_step, &*kappa);
@@ -297,20 +311,20 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
                 break;
             }
             // κ += (ρ*/ρ0 − 1) α / Δt², kept ≥ 0
-            self.kappa_step[..n]
+            self.kappa_step[..nt]
                 .par_iter_mut()
-                .zip(&alpha[..n])
-                .zip(&mut kappa[..n])
+                .zip(&alpha[..nt])
+                .zip(&mut kappa[..nt])
                 .with_min_len(4096)
                 .for_each(|((k, a), kt)| *k = project_increment(kt, *k * *a * w_dt2));
+            // across ranks: as in the divergence solve
+            ctx.refresh_reals(&mut [&mut *kappa, &mut self.kappa_step[..]]);
             self.walls.extrapolate(kappa, one, Some(&mut self.kappa_step));
             ctx.refresh_reals(&mut [&mut *kappa, &mut self.kappa_step[..]]);
             apply_kappa(&self.pairs, &self.kappa_step, dt, f.v);
+            ctx.refresh_vectors(f.v);
             iterations += 1;
         }
-        // the copies move as their originals (those far from the owned ones missed some of
-        // their neighbours' pushes)
-        ctx.refresh_vectors(f.v);
         // p = κ ρ²/ρ0 (the walls': κ ρ0)
         f.p[..n].par_iter_mut().zip(&kappa[..n]).zip(&rho[..n]).with_min_len(4096).for_each(|((p, k), r)| {
             *p = *k * *r * *r * inv_rho0;
@@ -319,7 +333,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         if self.density == DensityEstimate::Hybrid {
             // ρ^{n+1} = ρ* = ρ0 (1 + r), r the residual of the velocity the step moves with
             let r0 = V::Real::of(rho0);
-            rho[..n].par_iter_mut().zip(&self.kappa_step[..n]).with_min_len(4096).for_each(|(rho, r)| {
+            rho[..nt].par_iter_mut().zip(&self.kappa_step[..nt]).with_min_len(4096).for_each(|(rho, r)| {
                 *rho = r0 * (V::Real::one() + *r);
             });
         }

@@ -94,15 +94,18 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         let f = particles.fields_mut();
         let nh = ctx.neighborhood(f.x, f.n_fluid);
         let n = f.n_fluid;
+        // the targets: the fluid, or a rank's own fluid (the copies take their originals'
+        // values after every sweep)
+        let nt = ctx.fluid_targets(n).end;
         let m: &[V::Real] = f.m;
         let zero = V::Real::zero();
         // ρ_a = Σ_b m_b W_ab (Monaghan 1992 eq. 2.7, the walls with their rest mass) and the
         // diagonal's geometry, one sweep; m_b ∇W_ab is kept for the step (the positions stay
         // put until the projection has moved the particles)
-        self.prep.resize(n, (zero, (V::ZERO, V::ZERO, zero)));
+        self.prep.resize(nt, (zero, (V::ZERO, V::ZERO, zero)));
         self.pairs.build(
             &nh,
-            n,
+            nt,
             |a| a,
             Sources::All,
             &mut self.prep,
@@ -121,8 +124,8 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
             },
             |(rho, gf, gw, s2)| (rho, (gf, gw, s2)),
         );
-        self.geometry.resize(n, (V::ZERO, V::ZERO, zero));
-        let rho_out = self.rho_summation.target(self.density, &mut f.rho[..n]);
+        self.geometry.resize(nt, (V::ZERO, V::ZERO, zero));
+        let rho_out = &mut self.rho_summation.target(self.density, &mut f.rho[..n])[..nt];
         rho_out
             .par_iter_mut()
             .zip(&mut self.geometry)
@@ -134,7 +137,13 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         // edge misses neighbours)
         ctx.refresh_reals(&mut [&mut f.rho[..n]]);
         // the walls' weights, their heads in pressure units (ρ0 g·r)
-        self.walls.update(&nh, &self.pairs, f.id, ctx.gravity * V::Real::of(ctx.material.rho0));
+        let g = ctx.gravity * V::Real::of(ctx.material.rho0);
+        if nt == n {
+            self.walls.update(&nh, &self.pairs, f.id, g);
+        } else {
+            // a rank's own walls: the own fluid's table misses their fluid copies
+            self.walls.update_queried(&nh, ctx.wall_targets(n, f.x.len()), g);
+        }
         None
     }
 
@@ -150,10 +159,13 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         let n = f.n_fluid;
         let (m, rho, id): (&[V::Real], &[V::Real], &[u64]) = (f.m, f.rho, f.id);
         let v: &[V] = f.v;
-        self.source_diag.resize(n, (zero, zero));
+        // the targets of the pair table (see `prepare`); `q` and `a^p` are read for every
+        // fluid neighbour, the copies' taken from their originals
+        let nt = self.pairs.targets();
+        self.source_diag.resize(nt, (zero, zero));
         self.q.resize(n, zero);
         self.ap.resize(n, V::ZERO);
-        self.ap_div.resize(n, zero);
+        self.ap_div.resize(nt, zero);
         let r0 = V::Real::of(rho0);
         // the source ρ0 − ρ*_a, ρ*_a = ρ_a + Δt Σ_b (v*_a − v*_b)·m_b ∇W_ab, and the diagonal
         let geometry = &self.geometry;
@@ -179,8 +191,11 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         let mut iterations = 0;
         let mut error;
         loop {
+            // across ranks, each sweep reads its neighbours' values, the copies' taken from
+            // their originals: the fluid's pressures for the walls' extrapolation, the walls'
+            // (and the fluid's) for a^p, then a^p for (Ap)
+            ctx.refresh_reals(&mut [&mut *p]);
             self.walls.extrapolate(p, V::Real::one(), None);
-            // across ranks: the copies' pressures are their originals'
             ctx.refresh_reals(&mut [&mut *p]);
             self.q
                 .par_iter_mut()
@@ -191,7 +206,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
             let (q, pr) = (&self.q, &*p);
             // a^p_a = −Σ_b m_b (p_a/ρ_a² + p_b/ρ_b²) ∇W_ab, the walls with p_b/ρ_a²
             self.pairs.sweep(
-                &mut self.ap,
+                &mut self.ap[..nt],
                 |a, _| (a, V::ZERO),
                 |(a, acc), b, gm| {
                     let s = if b < n { q[*a] + q[b] } else { q[*a] + pr[b] / (rho[*a] * rho[*a]) };
@@ -199,6 +214,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
                 },
                 |(_, acc)| acc,
             );
+            ctx.refresh_vectors(&mut self.ap);
             let ap = &self.ap;
             // (Ap)_a / Δt² = Σ_b m_b (a^p_a − a^p_b)·∇W_ab, the walls still
             self.pairs.sweep(
@@ -217,19 +233,19 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
             if done || iterations >= self.tolerances.max_iterations {
                 break;
             }
-            p[..n].par_iter_mut().zip(sd).zip(apd).with_min_len(4096).for_each(|((p, (s, d)), ap)| {
+            p[..nt].par_iter_mut().zip(sd).zip(apd).with_min_len(4096).for_each(|((p, (s, d)), ap)| {
                 *p = if *d < zero { (*p + omega * (*s - *ap) / *d).max(zero) } else { zero };
             });
             iterations += 1;
         }
         // v = v* + Δt a^p, a^p from the last p
-        f.v[..n].par_iter_mut().zip(&self.ap).with_min_len(4096).for_each(|(v, a)| *v += *a * dt);
+        f.v[..nt].par_iter_mut().zip(&self.ap).with_min_len(4096).for_each(|(v, a)| *v += *a * dt);
         // the copies move as their originals
         ctx.refresh_vectors(f.v);
         if self.density == DensityEstimate::Hybrid {
             // ρ^{n+1} = ρ* + (Ap) = ρ0 + e, e the residual of the pressure the step moves with
             let (sd, apd) = (&self.source_diag, &self.ap_div);
-            f.rho[..n].par_iter_mut().zip(sd).zip(apd).with_min_len(4096).for_each(|((rho, (s, _)), ap)| {
+            f.rho[..nt].par_iter_mut().zip(sd).zip(apd).with_min_len(4096).for_each(|((rho, (s, _)), ap)| {
                 *rho = r0 + (*ap - *s);
             });
         }

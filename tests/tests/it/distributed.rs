@@ -13,7 +13,8 @@
 //!   Morton reordering every 7 steps;
 //! - the 2D dam break with DFSPH and with IISPH in place of the weakly-compressible
 //!   pressure (their iterations refresh the copies between sweeps and reduce the error over
-//!   the ranks exactly): the iteration counts and the measured errors must agree too.
+//!   the ranks exactly): the iteration counts and the measured errors must agree too, also
+//!   with the thinnest halo the step's motion allows.
 //!
 //! No tolerance: the comparison is of bits.
 
@@ -206,14 +207,15 @@ fn alone(make: fn() -> Sim, steps: usize) -> State {
 /// `steps` steps on `ranks` thread ranks, re-balancing every 25 (at a halo selection); the
 /// owned particles of all ranks gathered, and per rank: particles owned and halo copies at the
 /// end, particles migrated, halo selections and re-balancings.
-fn on_ranks(make: fn() -> Sim, steps: usize, ranks: usize) -> (State, Vec<usize>) {
+fn on_ranks(make: fn() -> Sim, steps: usize, ranks: usize, skin: f64) -> (State, Vec<usize>) {
     let results: Vec<Option<(State, Vec<usize>)>> = std::thread::scope(|s| {
         let handles: Vec<_> = ThreadComm::world(ranks)
             .into_iter()
             .map(|comm| {
                 s.spawn(move || {
                     let mut sim = make();
-                    let halo = SlabDecomposition::new(comm, sim.search().domain().as_ref(), sim.particles(), 25);
+                    let halo = SlabDecomposition::new(comm, sim.search().domain().as_ref(), sim.particles(), 25)
+                        .with_skin(skin);
                     sim.set_halo(Box::new(halo)).unwrap();
                     for _ in 0..steps {
                         sim.step().unwrap();
@@ -241,11 +243,17 @@ fn on_ranks(make: fn() -> Sim, steps: usize, ranks: usize) -> (State, Vec<usize>
 }
 
 fn check(make: fn() -> Sim, steps: usize, what: &str) {
+    check_with_skin(make, steps, what, SlabDecomposition::<ThreadComm>::SKIN);
+}
+
+/// [`check`] with the halo's margin beyond the reach set to `skin` reaches (0: the halo is
+/// as deep as the reach and the step's motion allow, no deeper).
+fn check_with_skin(make: fn() -> Sim, steps: usize, what: &str, skin: f64) {
     const PER_RANK: usize = 5;
     let reference = alone(make, steps);
     println!("{what}: steps, time, dt, density and divergence iterations, errors {:?}", reference.1);
     for ranks in [1, 2, 3] {
-        let (state, counts) = on_ranks(make, steps, ranks);
+        let (state, counts) = on_ranks(make, steps, ranks, skin);
         assert_eq!(state.1, reference.1, "{what}, {ranks} ranks: clock (steps, time, dt; solver iterations, errors)");
         assert_eq!(state.0.len(), reference.0.len(), "{what}, {ranks} ranks: particle count");
         for (a, b) in state.0.iter().zip(&reference.0) {
@@ -256,10 +264,11 @@ fn check(make: fn() -> Sim, steps: usize, what: &str) {
             // every rank owns a share, holds copies, and particles crossed between slabs
             assert!(counts.chunks(PER_RANK).all(|c| c[0] > 0 && c[1] > 0), "{what}: {counts:?}");
             assert!(counts.chunks(PER_RANK).map(|c| c[2]).sum::<usize>() > 0, "{what}: nothing migrated");
-            // the halo was kept over some steps and selected anew over others, and the slabs
-            // were re-cut after the start
+            // the halo was kept over some steps (with a margin) and selected anew over others,
+            // and the slabs were re-cut after the start
             let (selections, rebalances) = (counts[3], counts[4]);
-            assert!(1 < selections && selections < steps, "{what}: {selections} halo selections in {steps} steps");
+            let kept = skin == 0.0 || selections < steps;
+            assert!(1 < selections && kept, "{what}: {selections} halo selections in {steps} steps");
             assert!(rebalances > 1, "{what}: the slabs were never re-balanced");
         }
     }
@@ -270,14 +279,18 @@ fn a_dam_break_on_two_and_three_ranks_is_bit_identical() {
     check(dam_break, 1000, "dam break");
 }
 
+/// The solvers refresh the copies after each sweep, so a halo one support deep serves them:
+/// also with no margin beyond what the step's motion needs.
 #[test]
 fn a_dam_break_with_dfsph_on_two_and_three_ranks_is_bit_identical() {
     check(dfsph_dam_break, 250, "DFSPH dam break");
+    check_with_skin(dfsph_dam_break, 150, "DFSPH dam break, thinnest halo", 0.0);
 }
 
 #[test]
 fn a_dam_break_with_iisph_on_two_and_three_ranks_is_bit_identical() {
     check(iisph_dam_break, 250, "IISPH dam break");
+    check_with_skin(iisph_dam_break, 150, "IISPH dam break, thinnest halo", 0.0);
 }
 
 #[test]
@@ -311,6 +324,6 @@ fn a_halo_too_thin_for_a_plugin_breaks_the_identity() {
         stirred_box_with(NeighborKind::Grid, Box::new(OneSweep(AkinciSurfaceTension::new(0.0728, 0.0))))
     }
     let reference = alone(thin, 20);
-    let (state, _) = on_ranks(thin, 20, 2);
+    let (state, _) = on_ranks(thin, 20, 2, SlabDecomposition::<ThreadComm>::SKIN);
     assert_ne!(state.0, reference.0, "a halo one support too thin went unnoticed");
 }
