@@ -352,15 +352,12 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             // is its reach, which `max_sweeps` always covers)
             let reach = self.pipeline.max_sweeps() as f64 * self.search.radius().as_f64();
             let (step, time) = (self.step, self.time);
-            let selections = halo.stats().selections;
-            halo.prepare(&mut self.particles, step, reach, self.motion, strict).map_err(|source| SimError::Halo {
-                step,
-                time,
-                source,
-            })?;
-            // a new halo changed the store: the solver's per-step state follows it (the same
-            // on every rank: the selection is a collective decision)
-            if halo.stats().selections != selections {
+            let changed = halo
+                .prepare(&mut self.particles, step, reach, self.motion, strict)
+                .map_err(|source| SimError::Halo { step, time, source })?;
+            // a new halo, or the kept one's particles arranged again, changed the store: the
+            // solver's per-step state follows it (agreed across ranks before it is rebuilt)
+            if changed {
                 self.mark_solver_stale();
             }
         }

@@ -20,7 +20,8 @@ struct Plan {
 
 /// A domain decomposition into slabs ([`Slabs`]) along the longest axis, one per rank,
 /// balanced by fluid particle count and re-balanced every `rebalance_every` steps as the flow
-/// moves. At the start of each step ([`Halo::prepare`]) a rank drops its halo, sends the
+/// moves. At the start of each step (and, with an implicit solver, after its drift:
+/// [`Halo::prepare`]) a rank keeps its halo, or drops it, sends the
 /// particles that left its slab to their new owners (migration), and receives from every
 /// other rank copies of the particles within the halo width of its slab; after every stage
 /// of an evaluation ([`Halo::refresh`]) the copies are brought up to their originals.
@@ -280,7 +281,7 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
         reach: f64,
         motion: f64,
         strict: bool,
-    ) -> Result<(), HaloError> {
+    ) -> Result<bool, HaloError> {
         let t0 = std::time::Instant::now();
         if self.started {
             // the check after the last step measured it (and stopped the run if too far)
@@ -296,10 +297,11 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
             if moved + motion <= allowed && reach <= self.reach {
                 // a store holding a particle the selection did not (changed from outside) is
                 // selected anew, on every rank together
-                let kept = particles.ids() == self.selected.0.as_slice() || self.follow(particles);
+                let unchanged = particles.ids() == self.selected.0.as_slice();
+                let kept = unchanged || self.follow(particles);
                 if self.comm.size() == 1 || self.comm.max(if kept { 0.0 } else { 1.0 }) == 0.0 {
                     self.stats.prepare_s += t0.elapsed().as_secs_f64();
-                    return Ok(());
+                    return Ok(!unchanged);
                 }
             }
         }
@@ -357,7 +359,7 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
         self.reach = reach;
         self.stats.copies = self.halo_ids.len();
         self.stats.prepare_s += t0.elapsed().as_secs_f64();
-        Ok(())
+        Ok(true)
     }
 
     fn refresh(&mut self, particles: &mut Particles<V>) {

@@ -15,7 +15,7 @@
 //! let mut p = Particles::<DVec2>::new();
 //! p.add_fluid(ParticleInit { x: DVec2::X, v: DVec2::ZERO, m: 1.0, rho: 1000.0 });
 //! let mut d = SlabDecomposition::new(SingleRank, None, &p, 50);
-//! Halo::<DVec2>::prepare(&mut d, &mut p, 0, 0.1, 0.01, true).unwrap();
+//! assert!(Halo::<DVec2>::prepare(&mut d, &mut p, 0, 0.1, 0.01, true).unwrap()); // the first selection
 //! assert_eq!(p.len(), 1); // one rank owns everything and holds no copies
 //! ```
 
@@ -73,6 +73,8 @@ pub trait Halo<V: SphVector>: Send {
     /// moves them between its evaluations — it fails if a particle moved farther than the
     /// halo allowed for; without (an implicit solver chooses the halo after its drift, for
     /// the positions every sweep uses until the next drift) it selects a new halo then.
+    /// Returns whether the store changed (a new halo, or the kept one's particles arranged
+    /// again after a reorder or an exclusion): state cached by index is then stale.
     fn prepare(
         &mut self,
         particles: &mut Particles<V>,
@@ -80,7 +82,7 @@ pub trait Halo<V: SphVector>: Send {
         reach: f64,
         motion: f64,
         strict: bool,
-    ) -> Result<(), HaloError>;
+    ) -> Result<bool, HaloError>;
     /// After a step: fails if a particle moved farther since the halo was selected than the
     /// halo allows for (some sum may then have missed a neighbour). Local: the caller reduces.
     fn check(&mut self, particles: &Particles<V>) -> Result<(), HaloError>;

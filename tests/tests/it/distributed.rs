@@ -130,6 +130,15 @@ fn iisph_dam_break() -> Sim {
     dam_break_with(Box::new(Iisph::new(tolerances())))
 }
 
+/// The DFSPH dam break with a speed limit that the surge front exceeds: its fastest
+/// particles are excluded within the steps (the store is then rearranged by the halo at the
+/// next step, and the solver rebuilds its state for it).
+fn dfsph_dam_break_excluding() -> Sim {
+    let mut sim = dfsph_dam_break();
+    sim.set_guards(sph_physics::Guards { max_speed: 3.0, ..Default::default() });
+    sim
+}
+
 /// A 24 × 12 periodic box, jittered and stirred (up to 1 m/s per component) on a drift of
 /// 3 m/s along x, so that particles cross every cut and the periodic faces.
 fn stirred_box() -> Sim {
@@ -285,6 +294,16 @@ fn a_dam_break_on_two_and_three_ranks_is_bit_identical() {
 fn a_dam_break_with_dfsph_on_two_and_three_ranks_is_bit_identical() {
     check(dfsph_dam_break, 250, "DFSPH dam break");
     check_with_skin(dfsph_dam_break, 150, "DFSPH dam break, thinnest halo", 0.0);
+}
+
+#[test]
+fn a_dam_break_with_dfsph_and_exclusions_on_two_and_three_ranks_is_bit_identical() {
+    let mut sim = dfsph_dam_break_excluding();
+    for _ in 0..200 {
+        sim.step().unwrap();
+    }
+    assert!(sim.excluded().len() > 10, "{} particles excluded", sim.excluded().len());
+    check(dfsph_dam_break_excluding, 200, "DFSPH dam break with exclusions");
 }
 
 #[test]
