@@ -232,6 +232,34 @@ impl<C: Communicator> SlabDecomposition<C> {
         self.arranged = Some(counts);
     }
 
+    /// One exchange of `k` words per copy: `pack(state, i, buf)` appends particle `i`'s
+    /// words for each peer holding a copy of it, `unpack(state, i, words)` writes them over
+    /// copy `i`.
+    fn refresh_words<S: ?Sized>(
+        &mut self,
+        k: usize,
+        state: &mut S,
+        pack: impl Fn(&S, usize, &mut Vec<u64>),
+        unpack: impl Fn(&mut S, usize, &[u64]),
+    ) {
+        if self.comm.size() == 1 {
+            return;
+        }
+        let t0 = std::time::Instant::now();
+        for (r, p) in self.plans.iter().enumerate() {
+            let buf = &mut self.send[r];
+            buf.clear();
+            p.send_at.iter().for_each(|&i| pack(state, i, buf));
+            self.recv[r].resize(p.recv_at.len() * k, 0);
+        }
+        self.comm.exchange_sized(&self.send, &mut self.recv);
+        for (r, p) in self.plans.iter().enumerate().filter(|&(r, _)| r != self.comm.rank()) {
+            p.recv_at.iter().zip(self.recv[r].chunks_exact(k)).for_each(|(&i, words)| unpack(state, i, words));
+        }
+        self.stats.refresh_s += t0.elapsed().as_secs_f64();
+        self.stats.refreshes += 1;
+    }
+
     /// Index lists of every plan for the store as it is now (after the step's halo was
     /// appended, or after particles were excluded).
     fn index_plans<V: SphVector>(&mut self, particles: &Particles<V>) {
@@ -384,58 +412,35 @@ impl<V: SphVector, C: Communicator> Halo<V> for SlabDecomposition<C> {
     }
 
     fn refresh_reals(&mut self, fields: &mut [&mut [V::Real]]) {
-        if self.comm.size() == 1 || fields.is_empty() {
+        if fields.is_empty() {
             return;
         }
-        let t0 = std::time::Instant::now();
-        let k = fields.len();
         // an index past a fluid-only field is a wall's (its copies are walls too): 0 is sent
-        for (r, p) in self.plans.iter().enumerate() {
-            let buf = &mut self.send[r];
-            buf.clear();
-            for &i in &p.send_at {
-                buf.extend(fields.iter().map(|f| f.get(i).map_or(0, |x| x.as_f64().to_bits())));
-            }
-            self.recv[r].resize(p.recv_at.len() * k, 0);
-        }
-        self.comm.exchange_sized(&self.send, &mut self.recv);
-        for (r, p) in self.plans.iter().enumerate().filter(|&(r, _)| r != self.comm.rank()) {
-            for (&i, words) in p.recv_at.iter().zip(self.recv[r].chunks_exact(k)) {
+        self.refresh_words(
+            fields.len(),
+            fields,
+            |fields, i, buf| buf.extend(fields.iter().map(|f| f.get(i).map_or(0, |x| x.as_f64().to_bits()))),
+            |fields, i, words| {
                 for (f, &w) in fields.iter_mut().zip(words) {
                     if let Some(x) = f.get_mut(i) {
                         *x = V::Real::of(f64::from_bits(w));
                     }
                 }
-            }
-        }
-        self.stats.refresh_s += t0.elapsed().as_secs_f64();
-        self.stats.refreshes += 1;
+            },
+        );
     }
 
     fn refresh_vectors(&mut self, field: &mut [V]) {
-        if self.comm.size() == 1 {
-            return;
-        }
-        let t0 = std::time::Instant::now();
-        let k = V::DIM;
-        for (r, p) in self.plans.iter().enumerate() {
-            let buf = &mut self.send[r];
-            buf.clear();
-            for &i in &p.send_at {
-                buf.extend((0..k).map(|d| field.get(i).map_or(0, |x| x.component(d).as_f64().to_bits())));
-            }
-            self.recv[r].resize(p.recv_at.len() * k, 0);
-        }
-        self.comm.exchange_sized(&self.send, &mut self.recv);
-        for (r, p) in self.plans.iter().enumerate().filter(|&(r, _)| r != self.comm.rank()) {
-            for (&i, words) in p.recv_at.iter().zip(self.recv[r].chunks_exact(k)) {
-                if let Some(x) = field.get_mut(i) {
+        self.refresh_words(
+            V::DIM,
+            field,
+            |f, i, buf| buf.extend((0..V::DIM).map(|d| f.get(i).map_or(0, |x| x.component(d).as_f64().to_bits()))),
+            |f, i, words| {
+                if let Some(x) = f.get_mut(i) {
                     *x = V::from_fn(|d| V::Real::of(f64::from_bits(words[d])));
                 }
-            }
-        }
-        self.stats.refresh_s += t0.elapsed().as_secs_f64();
-        self.stats.refreshes += 1;
+            },
+        );
     }
 
     fn owns_point(&self, x: V) -> bool {

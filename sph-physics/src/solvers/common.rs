@@ -184,12 +184,7 @@ impl<R: Real> WallExtrapolation<R> {
                 sw += *w_wf;
                 srw += d * *w_wf;
             }
-            if sw > R::zero() {
-                let inv = R::one() / sw;
-                (inv, g.dot(srw) * inv)
-            } else {
-                (R::zero(), R::zero())
-            }
+            shepard_weights(sw, srw, g)
         });
         self.sums.resize(active.len(), R::zero());
     }
@@ -224,14 +219,7 @@ impl<R: Real> WallExtrapolation<R> {
                 *srw += pair.r_ab * w;
                 w
             },
-            |(sw, srw)| {
-                if sw > R::zero() {
-                    let inv = R::one() / sw;
-                    (inv, g.dot(srw) * inv)
-                } else {
-                    (R::zero(), R::zero())
-                }
-            },
+            |(sw, srw)| shepard_weights(sw, srw, g),
         );
         self.sums.resize(active.len(), R::zero());
     }
@@ -267,6 +255,19 @@ impl<R: Real> WallExtrapolation<R> {
                 }
             }
         }
+    }
+}
+
+/// A wall's `(1/Σ_f W_wf, h_w)` from `sw = Σ_f W_wf` and `srw = Σ_f (x_w − x_f) W_wf`,
+/// `h_w = g·srw/sw` (zeros without fluid neighbours): the one formula of both forms of
+/// [`WallExtrapolation`]'s update, so that they agree bit for bit.
+#[inline(always)]
+fn shepard_weights<V: SphVector>(sw: V::Real, srw: V, g: V) -> (V::Real, V::Real) {
+    if sw > V::Real::zero() {
+        let inv = V::Real::one() / sw;
+        (inv, g.dot(srw) * inv)
+    } else {
+        (V::Real::zero(), V::Real::zero())
     }
 }
 
