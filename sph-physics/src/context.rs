@@ -66,8 +66,11 @@ impl<V: SphVector, K: Kernel> StepContext<'_, V, K> {
     pub fn owned_fluid_mean(&self, n_fluid: usize, ids: &[u64], f: impl Fn(usize) -> f64 + Sync) -> f64 {
         let end = self.fluid_targets(n_fluid).end;
         // without the store's arrangement (particles excluded within the step), by id
-        let by_id = self.owned.is_none();
-        let own = |a: usize| !by_id || self.halo.is_none_or(|h| !h.is_halo(ids[a]));
+        let copies = match (self.owned, self.halo) {
+            (None, Some(h)) => Some(h.copy_mask(&ids[..end])),
+            _ => None,
+        };
+        let own = |a: usize| copies.as_ref().is_none_or(|c| !c[a]);
         let (sum, count) = (0..end.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {

@@ -29,3 +29,9 @@ pub fn uniform(seed: u64) -> impl FnMut() -> f64 {
         (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     }
 }
+
+/// Water for the tests: rest density `rho0`, speed of sound `c0`, Tait's equation with
+/// γ = 7, no background pressure, no viscosity.
+pub fn tait_water(rho0: f64, c0: f64) -> sph_physics::Material {
+    sph_physics::Material { rho0, c0, gamma: 7.0, background_pressure: 0.0, eos: sph_physics::EosKind::Tait, nu: 0.0 }
+}

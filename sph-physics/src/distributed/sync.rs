@@ -20,8 +20,9 @@ pub trait HaloSync<V: SphVector>: Sync {
     fn sum_and_count(&self, local: &ExactSum, count: u64) -> (f64, u64);
     /// Whether `local` is true on any rank.
     fn any(&self, local: bool) -> bool;
-    /// Whether the particle with `id` is a halo copy here.
-    fn is_halo(&self, id: u64) -> bool;
+    /// For each of `ids`, whether that particle is a halo copy here (one lookup of the
+    /// decomposition for all of them).
+    fn copy_mask(&self, ids: &[u64]) -> Vec<bool>;
 }
 
 /// A [`Halo`] shared by reference for the length of one evaluation ([`HaloSync`]).
@@ -55,8 +56,8 @@ impl<V: SphVector> HaloSync<V> for HaloLink<'_, V> {
     fn any(&self, local: bool) -> bool {
         self.with(|h| h.max(if local { 1.0 } else { 0.0 }) > 0.0)
     }
-    fn is_halo(&self, id: u64) -> bool {
-        self.with(|h| h.is_halo(id))
+    fn copy_mask(&self, ids: &[u64]) -> Vec<bool> {
+        self.with(|h| ids.iter().map(|&id| h.is_halo(id)).collect())
     }
 }
 

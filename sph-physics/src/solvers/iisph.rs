@@ -192,9 +192,12 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         let mut error;
         loop {
             // across ranks, each sweep reads its neighbours' values, the copies' taken from
-            // their originals: the fluid's pressures for the walls' extrapolation, the walls'
-            // (and the fluid's) for a^p, then a^p for (Ap)
-            ctx.refresh_reals(&mut [&mut *p]);
+            // their originals: the fluid's pressures for the walls' extrapolation (after the
+            // warm start, which halves every copy as its original, they are already), the
+            // walls' (and the fluid's) for a^p, then a^p for (Ap)
+            if iterations > 0 {
+                ctx.refresh_reals(&mut [&mut *p]);
+            }
             self.walls.extrapolate(p, V::Real::one(), None);
             ctx.refresh_reals(&mut [&mut *p]);
             self.q

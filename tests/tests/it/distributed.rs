@@ -29,10 +29,10 @@ use sph_physics::plugins::{
 };
 use sph_physics::solvers::{Dfsph, Iisph};
 use sph_physics::{
-    EosKind, IntegratorKind, Material, Pipeline, Plugin, PressureSolver, Simulation, SimulationSetup, SolverTolerances,
-    Sweep, TimeStepControl,
+    IntegratorKind, Pipeline, Plugin, PressureSolver, Simulation, SimulationSetup, SolverTolerances, Sweep,
+    TimeStepControl,
 };
-use sph_tests::{lattice_2d, uniform};
+use sph_tests::{lattice_2d, tait_water, uniform};
 
 const RHO0: f64 = 1000.0;
 const DX: f64 = 0.02;
@@ -78,7 +78,7 @@ fn dam_break() -> Sim {
             Box::new(BodyForce),
         ]),
         kernel,
-        material: Material { rho0: RHO0, c0, gamma: 7.0, background_pressure: 0.0, eos: EosKind::Tait, nu: 0.0 },
+        material: tait_water(RHO0, c0),
         gravity: DVec2::new(0.0, -9.81),
         integrator: IntegratorKind::PredictorCorrector,
         time_step: TimeStepControl::default(),
@@ -99,14 +99,7 @@ fn dam_break_with(solver: Box<dyn PressureSolver<DVec2, WendlandC2>>) -> Sim {
                 Box::new(BodyForce),
             ]),
             kernel,
-            material: Material {
-                rho0: RHO0,
-                c0: 20.0,
-                gamma: 7.0,
-                background_pressure: 0.0,
-                eos: EosKind::Tait,
-                nu: 0.0,
-            },
+            material: tait_water(RHO0, 20.0),
             gravity: DVec2::new(0.0, -9.81),
             integrator: IntegratorKind::PredictorCorrector,
             time_step: TimeStepControl::Adaptive { cfl: 0.4, force: 0.25, viscous: 0.125 },
@@ -168,7 +161,7 @@ fn stirred_box_with(search: NeighborKind, surface_tension: Box<dyn Plugin<DVec2,
             surface_tension,
         ]),
         kernel,
-        material: Material { rho0: RHO0, c0: 20.0, gamma: 7.0, background_pressure: 0.0, eos: EosKind::Tait, nu: 0.0 },
+        material: tait_water(RHO0, 20.0),
         gravity: DVec2::ZERO,
         integrator: IntegratorKind::KickDriftKick,
         time_step: TimeStepControl::Adaptive { cfl: 0.1, force: 0.25, viscous: 0.125 },

@@ -16,10 +16,8 @@ use sph_physics::plugins::{
     AdamiWall, ArtificialViscosity, BodyForce, ContinuityDensity, DensityDiffusion, EquationOfState, PressureForce,
     SummationDensity,
 };
-use sph_physics::{
-    EosKind, IntegratorKind, Material, Pipeline, Plugin, Simulation, SimulationSetup, Sweep, TimeStepControl,
-};
-use sph_tests::{lattice_2d, uniform};
+use sph_physics::{IntegratorKind, Material, Pipeline, Plugin, Simulation, SimulationSetup, Sweep, TimeStepControl};
+use sph_tests::{lattice_2d, tait_water, uniform};
 
 const RHO0: f64 = 1000.0;
 const G: DVec2 = DVec2::new(0.0, -9.81);
@@ -29,7 +27,7 @@ const DX: f64 = 0.02;
 const INTEGRATORS: [IntegratorKind; 2] = [IntegratorKind::KickDriftKick, IntegratorKind::PredictorCorrector];
 
 fn water() -> Material {
-    Material { rho0: RHO0, c0: C0, gamma: 7.0, background_pressure: 0.0, eos: EosKind::Tait, nu: 0.0 }
+    tait_water(RHO0, C0)
 }
 
 /// How the density is obtained.

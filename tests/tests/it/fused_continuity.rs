@@ -11,8 +11,8 @@ use sph_physics::plugins::{
     AdamiWall, ArtificialViscosity, BodyForce, ContinuityDensity, ContinuityWithForces, DensityDiffusion,
     EquationOfState, PressureForce,
 };
-use sph_physics::{EosKind, IntegratorKind, Material, Pipeline, Simulation, SimulationSetup, Sweep, TimeStepControl};
-use sph_tests::lattice_2d;
+use sph_physics::{IntegratorKind, Pipeline, Simulation, SimulationSetup, Sweep, TimeStepControl};
+use sph_tests::{lattice_2d, tait_water};
 
 const DX: f64 = 0.02;
 
@@ -53,14 +53,7 @@ fn simulation(diffusion: DensityDiffusion, fused: bool) -> Simulation<DVec2, Wen
         search: NeighborKind::Grid.build::<DVec2>(2.0 * h, Some(domain)).unwrap(),
         pipeline,
         kernel: SmoothingKernel::new(WendlandC2, h),
-        material: Material {
-            rho0: 1000.0,
-            c0: 20.0,
-            gamma: 7.0,
-            background_pressure: 0.0,
-            eos: EosKind::Tait,
-            nu: 0.0,
-        },
+        material: tait_water(1000.0, 20.0),
         gravity: DVec2::new(0.0, -9.81),
         integrator: IntegratorKind::PredictorCorrector,
         time_step: TimeStepControl::default(),

@@ -9,10 +9,10 @@ use sph_kernels::{SmoothingKernel, WendlandC2};
 use sph_neighbors::{Domain, NeighborKind};
 use sph_physics::plugins::{ArtificialViscosity, ContinuityDensity, DensityDiffusion, EquationOfState, PressureForce};
 use sph_physics::{
-    EosKind, ExclusionReason, GuardViolation, IntegratorKind, Material, Pipeline, Plugin, SimError, Simulation,
-    SimulationSetup, Stage, StepContext, Sweep, TimeStepControl,
+    ExclusionReason, GuardViolation, IntegratorKind, Pipeline, Plugin, SimError, Simulation, SimulationSetup, Stage,
+    StepContext, Sweep, TimeStepControl,
 };
-use sph_tests::lattice_2d;
+use sph_tests::{lattice_2d, tait_water};
 
 const DX: f64 = 0.05;
 
@@ -54,14 +54,7 @@ fn simulation(poison: Option<PoisonAt>, domain: Domain<DVec2>, v0: DVec2) -> Sim
         search: NeighborKind::Grid.build::<DVec2>(2.0 * h, Some(domain)).unwrap(),
         pipeline,
         kernel: SmoothingKernel::new(WendlandC2, h),
-        material: Material {
-            rho0: 1000.0,
-            c0: 20.0,
-            gamma: 7.0,
-            background_pressure: 0.0,
-            eos: EosKind::Tait,
-            nu: 0.0,
-        },
+        material: tait_water(1000.0, 20.0),
         gravity: DVec2::ZERO,
         integrator: IntegratorKind::PredictorCorrector,
         time_step: TimeStepControl::default(),

@@ -9,10 +9,10 @@ use sph_neighbors::{Domain, NeighborKind};
 use sph_physics::plugins::{ArtificialViscosity, BodyForce, VelocityDamping};
 use sph_physics::solvers::{Dfsph, Iisph};
 use sph_physics::{
-    EosKind, IntegratorKind, Material, Pipeline, PressureSolver, Simulation, SimulationSetup, SolverTolerances, Sweep,
+    IntegratorKind, Material, Pipeline, PressureSolver, Simulation, SimulationSetup, SolverTolerances, Sweep,
     TimeStepControl,
 };
-use sph_tests::lattice_2d;
+use sph_tests::{lattice_2d, tait_water};
 
 const DX: f64 = 0.02;
 const RHO0: f64 = 1000.0;
@@ -42,7 +42,7 @@ fn column(nx: usize, ny: usize, tank_nx: i64, jitter: f64) -> Particles<DVec2> {
 
 /// Water without viscosity; c0 and the equation of state are unused by the implicit solvers.
 fn water() -> Material {
-    Material { rho0: RHO0, c0: 20.0, gamma: 7.0, background_pressure: 0.0, eos: EosKind::Tait, nu: 0.0 }
+    tait_water(RHO0, 20.0)
 }
 
 fn simulation(

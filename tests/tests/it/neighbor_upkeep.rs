@@ -6,8 +6,8 @@
 use glam::DVec2;
 use sph_kernels::{SmoothingKernel, WendlandC2};
 use sph_neighbors::NeighborKind;
-use sph_physics::{EosKind, IntegratorKind, Material, Pipeline, Simulation, SimulationSetup, TimeStepControl};
-use sph_tests::lattice_2d;
+use sph_physics::{IntegratorKind, Pipeline, Simulation, SimulationSetup, TimeStepControl};
+use sph_tests::{lattice_2d, tait_water};
 
 const DX: f64 = 0.01;
 const DT: f64 = 1e-3;
@@ -24,14 +24,7 @@ fn count(neighbors: NeighborKind, u: f64) -> (u64, u64) {
         search: neighbors.build::<DVec2>(kernel.support_radius(), None).unwrap(),
         pipeline: Pipeline::new(),
         kernel,
-        material: Material {
-            rho0: 1000.0,
-            c0: 10.0,
-            gamma: 7.0,
-            background_pressure: 0.0,
-            eos: EosKind::Tait,
-            nu: 0.0,
-        },
+        material: tait_water(1000.0, 10.0),
         gravity: DVec2::ZERO,
         integrator: IntegratorKind::KickDriftKick,
         time_step: TimeStepControl::Fixed(DT),
