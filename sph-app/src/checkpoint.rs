@@ -79,6 +79,11 @@ pub struct Header {
     pub step: u64,
     /// The next time step, as `f64::to_bits`.
     pub dt_bits: u64,
+    /// An implicit solver's density feedback (`Simulation::density_feedback`), as
+    /// `DensityFeedback::to_bits` (zeros, its default, in checkpoints written before it
+    /// existed).
+    #[serde(default)]
+    pub density_feedback_bits: [u64; 3],
     /// Particles (fluid + walls).
     pub n: usize,
     /// Fluid particles.
@@ -122,12 +127,14 @@ fn push_scalars<R: Real>(out: &mut Vec<u8>, v: &[R]) {
     }
 }
 
-/// Writes a checkpoint of `p` at the given clock to `path`, atomically.
+/// Writes a checkpoint of `p` at the given clock (time, steps, next step) and density
+/// feedback margin to `path`, atomically.
 pub fn save<V: SphVector>(
     path: &Path,
     scene_ron: &str,
     p: &Particles<V>,
     clock: (f64, u64, f64),
+    density_feedback: sph_physics::solvers::DensityFeedback,
     runner: RunnerState,
 ) -> Result<(), CheckpointError> {
     let extra = p.extra();
@@ -137,6 +144,7 @@ pub fn save<V: SphVector>(
         time_bits: clock.0.to_bits(),
         step: clock.1,
         dt_bits: clock.2.to_bits(),
+        density_feedback_bits: density_feedback.to_bits(),
         n: p.len(),
         n_fluid: p.n_fluid(),
         dim: V::DIM,
@@ -268,5 +276,10 @@ impl Checkpoint {
     /// The clock: (time, steps taken, next dt).
     pub fn clock(&self) -> (f64, u64, f64) {
         (f64::from_bits(self.header.time_bits), self.header.step, f64::from_bits(self.header.dt_bits))
+    }
+
+    /// The density feedback (`Simulation::density_feedback`).
+    pub fn density_feedback(&self) -> sph_physics::solvers::DensityFeedback {
+        sph_physics::solvers::DensityFeedback::from_bits(self.header.density_feedback_bits)
     }
 }

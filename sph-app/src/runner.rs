@@ -270,6 +270,7 @@ impl SceneVisitor for Runner<'_> {
             ck.apply_to(path, sim.particles_mut())?;
             let (t, step, dt) = ck.clock();
             sim.restore_clock(t, step, dt);
+            sim.restore_density_feedback(ck.density_feedback());
             // the next step would rebuild the search and an implicit solver's state itself;
             // the probes and the run's statistics read the search before that
             sim.refresh().map_err(|source| SceneError::Setup { path: path.display().to_string(), source })?;
@@ -370,7 +371,7 @@ impl SceneVisitor for Runner<'_> {
                     excluded: excluded.to_vec(),
                 };
                 let clock = (sim.time(), sim.steps(), sim.dt());
-                save(&dir.join("checkpoint.bin"), &scene_ron, p, clock, runner)?;
+                save(&dir.join("checkpoint.bin"), &scene_ron, p, clock, sim.density_feedback(), runner)?;
                 if !excluded.is_empty() {
                     write_excluded(&dir.join("excluded.csv"), excluded).map_err(io(dir))?;
                 }

@@ -11,6 +11,10 @@ use sph_kernels::prelude::*;
 /// Errors are dimensionless: the density error is the mean over the fluid of the compression
 /// `max(ρ*/ρ0 − 1, 0)` of the predicted density `ρ*`; the divergence error is the mean of
 /// `max(Dρ/Dt, 0) Δt / ρ0`, the compression the velocity field would cause over one step.
+/// With [`SolverTolerances::measured_feedback`] (the default) the simulation tightens the
+/// density solve's stopping error by what the last step's motion added beyond the
+/// prediction, so that the error *measured* at the next step (the summation density) stays
+/// within `max_density_error` too ([`crate::solvers::DensityFeedback`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SolverTolerances {
@@ -26,6 +30,12 @@ pub struct SolverTolerances {
     /// At least this many density iterations per step (2, as in SPlisHSPlasH).
     #[serde(default = "default_min_iterations")]
     pub min_iterations: u32,
+    /// Whether the density solve stops below `max_density_error` by the mismatch measured
+    /// between its prediction and the next step's summation density
+    /// ([`crate::solvers::DensityFeedback`]; true). `false` stops on the prediction alone, as
+    /// the published solvers and SPlisHSPlasH do.
+    #[serde(default = "default_measured_feedback")]
+    pub measured_feedback: bool,
 }
 
 fn default_density_error() -> f64 {
@@ -40,6 +50,9 @@ fn default_max_iterations() -> u32 {
 fn default_min_iterations() -> u32 {
     2
 }
+fn default_measured_feedback() -> bool {
+    true
+}
 
 impl Default for SolverTolerances {
     fn default() -> Self {
@@ -48,6 +61,7 @@ impl Default for SolverTolerances {
             max_divergence_error: default_divergence_error(),
             max_iterations: default_max_iterations(),
             min_iterations: default_min_iterations(),
+            measured_feedback: default_measured_feedback(),
         }
     }
 }
@@ -117,8 +131,15 @@ pub trait PressureSolver<V: SphVector, K: Kernel>: Send + Sync {
     /// taken; none at `ctx.dt = 0`). Returns the divergence solve's report, if it ran one.
     fn prepare(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) -> Option<SolveReport>;
     /// Corrects the predicted velocity `v*` (in `v`) with the pressure acceleration so that
-    /// the density at `x + Δt v*` is the rest density within the tolerance; writes `p`.
-    fn project(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) -> SolveReport;
+    /// the density at `x + Δt v*` is the rest density within `max_density_error` (the mean
+    /// error of [`SolverTolerances`] at which the solve stops: the simulation passes the
+    /// tolerance, tightened by [`crate::solvers::DensityFeedback`]); writes `p`.
+    fn project(
+        &mut self,
+        ctx: &StepContext<'_, V, K>,
+        particles: &mut Particles<V>,
+        max_density_error: f64,
+    ) -> SolveReport;
     /// The tolerances.
     fn tolerances(&self) -> &SolverTolerances;
     /// The fluid's summation density `Σ_b m_b W_ab` at the last [`PressureSolver::prepare`],

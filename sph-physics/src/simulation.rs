@@ -4,7 +4,7 @@ use crate::distributed::{Halo, HaloError, HaloLink, HaloSync};
 use crate::guards::{Excluded, ExclusionReason, GuardViolation, Guards};
 use crate::{
     Access, IntegratorKind, Material, Pipeline, PressureSolver, SolveReport, SolverTotals, Stage, StepContext,
-    TimeStepControl,
+    TimeStepControl, solvers::DensityFeedback,
 };
 use rayon::prelude::*;
 use sph_core::fields::names::{CONDUCTIVITY, DRHO_DT, DTEMPERATURE_DT, HEAT_CAPACITY, SHIFT_VELOCITY, TEMPERATURE};
@@ -145,6 +145,9 @@ pub struct Simulation<V: SphVector, K: Kernel> {
     solver_totals: SolverTotals,
     /// The divergence solve and measured density error of the last evaluation.
     solver_pending: (Option<SolveReport>, f64),
+    /// The density solve's stopping tolerance from the measured error
+    /// ([`SolverTolerances::measured_feedback`]).
+    feedback: DensityFeedback,
     /// An upper bound on the time step (s), if any.
     max_dt: Option<f64>,
     /// Whether an implicit solver's per-step state (the neighbour search, its factors and
@@ -164,6 +167,7 @@ pub struct Simulation<V: SphVector, K: Kernel> {
 struct LastGood<V: SphVector> {
     particles: Particles<V>,
     clock: (f64, u64, f64),
+    feedback: DensityFeedback,
     excluded: usize,
 }
 
@@ -295,6 +299,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             solver,
             solver_totals: SolverTotals::default(),
             solver_pending: (None, 0.0),
+            feedback: DensityFeedback::default(),
             max_dt: None,
             solver_stale: false,
             halo: None,
@@ -430,6 +435,16 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         Ok(())
     }
 
+    /// The state of the density solve's feedback ([`DensityFeedback`]; its default without
+    /// an implicit solver or before the first step), for a checkpoint.
+    pub fn density_feedback(&self) -> DensityFeedback {
+        self.feedback
+    }
+    /// Sets the density solve's feedback, as when restoring a checkpoint that stored
+    /// [`Simulation::density_feedback`].
+    pub fn restore_density_feedback(&mut self, feedback: DensityFeedback) {
+        self.feedback = feedback;
+    }
     /// Sets the clock — time, steps taken, next time step — as when restoring a checkpoint
     /// written after step `step`.
     pub fn restore_clock(&mut self, time: f64, step: u64, dt: f64) {
@@ -521,7 +536,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         } else if self.last_good.is_none() {
             let clock = (self.time, self.step, self.dt);
             let particles = self.particles.clone();
-            self.last_good = Some(Box::new(LastGood { particles, clock, excluded: self.excluded.len() }));
+            let (feedback, excluded) = (self.feedback, self.excluded.len());
+            self.last_good = Some(Box::new(LastGood { particles, clock, feedback, excluded }));
         }
     }
     /// Restores the state at the start of the last step (kept with
@@ -537,6 +553,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let Some(last) = self.last_good.as_mut() else { return false };
         std::mem::swap(&mut self.particles, &mut last.particles);
         (self.time, self.step, self.dt) = last.clock;
+        self.feedback = last.feedback;
         self.excluded.truncate(last.excluded);
         self.mark_solver_stale();
         true
@@ -616,7 +633,10 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let ctx = step_context!(self, dt, owned, link);
         let solver = self.solver.as_mut().expect("an incompressible step has a solver");
         let t1 = Instant::now();
-        let report = solver.project(&ctx, &mut self.particles);
+        let tolerances = *solver.tolerances();
+        let eta = tolerances.max_density_error;
+        let target = if tolerances.measured_feedback { self.feedback.target(eta, dt) } else { eta };
+        let report = solver.project(&ctx, &mut self.particles, target);
         let t2 = Instant::now();
         self.drift(dt);
         self.time += dt;
@@ -637,6 +657,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         totals.last_divergence = divergence;
         totals.sum_density_error += error;
         totals.max_density_error = totals.max_density_error.max(error);
+        self.feedback.update(error, report.error, dt);
         Ok(())
     }
 
@@ -733,6 +754,11 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             scan.a_max2.sqrt(),
         );
         let dt = self.max_dt.map_or(dt, |m| dt.min(m));
+        // the measured density error's bound on an implicit solver's step
+        let dt = match self.solver.as_ref().map(|s| *s.tolerances()) {
+            Some(t) if t.measured_feedback => self.feedback.dt_bound(t.max_density_error).map_or(dt, |b| dt.min(b)),
+            _ => dt,
+        };
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SimError::BadTimeStep { step: self.step, time: self.time, dt });
         }
@@ -935,6 +961,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         if let Some(last) = self.last_good.as_mut() {
             last.particles.clone_from(&self.particles);
             last.clock = (self.time, self.step, self.dt);
+            last.feedback = self.feedback;
             last.excluded = self.excluded.len();
         }
         let dt = self.dt;

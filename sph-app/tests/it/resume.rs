@@ -55,14 +55,21 @@ fn assert_same_state(a: &RunResult, b: &RunResult, what: &str) {
     assert_eq!(a.v, b.v, "{what}: velocities");
     assert_eq!(a.rho, b.rho, "{what}: densities");
     assert_eq!(a.p, b.p, "{what}: pressures");
-    assert!(!a.temperature.is_empty());
+    // the scenes with heat compare temperatures too (the DFSPH scene has none)
+    assert!(!a.temperature.is_empty() || what.starts_with("DFSPH"), "{what}: temperatures");
     assert_eq!(a.temperature, b.temperature, "{what}: temperatures");
 }
 
 /// Runs `scene` without reordering, with a Morton reorder every 7 steps, and with the same
 /// reorder stopped at `half_time` and resumed from its checkpoint, and asserts that all three
-/// end in the same state (`what` names the case). Folders are named after `tag`.
-fn assert_reorder_and_resume_change_nothing(scene: &str, tag: &str, half_time: f64, what: &str) {
+/// end in the same state (`what` names the case). Folders are named after `tag`. Returns
+/// the implicit solver's density feedback as the checkpoint kept it.
+fn assert_reorder_and_resume_change_nothing(
+    scene: &str,
+    tag: &str,
+    half_time: f64,
+    what: &str,
+) -> sph_physics::solvers::DensityFeedback {
     let reordering = scene.replace("integrator:", "reorder_every: Some(7),\n    integrator:");
     let (plain, one, half) =
         (dir(&format!("{tag}-plain")), dir(&format!("{tag}-reorder")), dir(&format!("{tag}-half")));
@@ -84,6 +91,7 @@ fn assert_reorder_and_resume_change_nothing(scene: &str, tag: &str, half_time: f
     let ck = checkpoint::load(&path).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(ck.clock().1, first.steps);
     assert!(ck.ids().windows(2).any(|w| w[0] > w[1]), "{what}: the checkpoint holds the particles out of id order");
+    let feedback = ck.density_feedback();
     let second = run_text(
         &reordering,
         RunOptions { out_dir: Some(half.clone()), resume: Some((path, ck)), ..Default::default() },
@@ -92,6 +100,7 @@ fn assert_reorder_and_resume_change_nothing(scene: &str, tag: &str, half_time: f
     for d in [plain, one, half] {
         let _ = std::fs::remove_dir_all(&d);
     }
+    feedback
 }
 
 /// Sorting the particles into Morton order every 7 steps moves every field together and
@@ -100,6 +109,21 @@ fn assert_reorder_and_resume_change_nothing(scene: &str, tag: &str, half_time: f
 #[test]
 fn reordering_the_particles_changes_no_result_and_resumes() {
     assert_reorder_and_resume_change_nothing(SCENE, "wcsph", 0.035, "weakly compressible");
+}
+
+/// The DFSPH scene at a coarse spacing (dx = 0.05 m) to 0.2 s, at its CFL step, where the
+/// measured feedback tightens the solve and bounds the step: the checkpoint keeps the
+/// feedback's state (a mismatch estimate well above zero at 0.1 s), and the resumed run ends
+/// bit-identical to the one done in one go.
+#[test]
+fn a_dfsph_run_with_its_measured_feedback_resumes_bit_identically() {
+    let scene = include_str!("../../../scenes/dam_break_3d_dfsph.ron")
+        .replace("spacing: 0.02,", "spacing: 0.05,")
+        .replace("end_time: 1.0,", "end_time: 0.2,")
+        .replace("    time_step:", "    integrator: PredictorCorrector,\n    time_step:");
+    assert!(scene.contains("spacing: 0.05,") && scene.contains("end_time: 0.2,"), "the scene changed");
+    let feedback = assert_reorder_and_resume_change_nothing(&scene, "dfsph-feedback", 0.1, "DFSPH, measured feedback");
+    assert!(feedback.margin() > 1e-5 && feedback.dt_ref() > 0.0, "the feedback was at work: {feedback:?}");
 }
 
 /// The same with an implicit pressure solver, whose projection reads the neighbours and its
@@ -116,7 +140,7 @@ fn an_implicit_run_reorders_and_resumes_bit_identically() {
         .replace("temperature: Some(350.0))", "temperature: Some(350.0), hydrostatic: false)")
         .replace(
             "integrator: PredictorCorrector,",
-            "pressure_solver: Dfsph(),\n    time_step: Adaptive(cfl: 0.4, force: 0.02, viscous: 0.125),\n    integrator: PredictorCorrector,",
+            "pressure_solver: Dfsph(),\n    time_step: Adaptive(cfl: 0.4, force: 0.25, viscous: 0.125),\n    integrator: PredictorCorrector,",
         );
     assert!(implicit.contains("Dfsph") && !implicit.contains("PressureForce"), "{implicit}");
     assert_reorder_and_resume_change_nothing(&implicit, "implicit", 0.04, "implicit");

@@ -279,11 +279,11 @@ fn a_scenes_chebyshev_option_accelerates_its_solver() {
 
 /// The DFSPH scene (cubic spline at h/dx = 1, 2 wall layers) collapses the column at a
 /// coarse spacing (dx = 0.05 m, 2 000 fluid particles) to t = 0.2 s, past T = 1.19 where the
-/// front's lead on Martin & Moyce 1952 peaks (19.2% at dx = 0.0317 m, docs/validation.md):
-/// the density measured at each step stays within twice the scene's density tolerance (the
-/// allowance the implicit-solver tests give the solve's first-order prediction), no mass is
-/// lost, and the front stays within 25% of the experiment (the issue puts SPlisHSPlasH
-/// 12–24% ahead on this scene between t = 0.1 and 0.4 s).
+/// front's lead on Martin & Moyce 1952 peaks (19.7% at dx = 0.0317 m, docs/validation.md):
+/// the density measured at each step stays within the scene's density tolerance (the
+/// solver's measured feedback), no mass is lost, and the front stays within 25% of the
+/// experiment (the issue puts SPlisHSPlasH 12–24% ahead on this scene between t = 0.1 and
+/// 0.4 s).
 #[test]
 fn the_dfsph_scene_collapses_within_its_density_tolerance() {
     use sph_app::scene::PressureSolverSpec;
@@ -302,11 +302,43 @@ fn the_dfsph_scene_collapses_within_its_density_tolerance() {
         totals.mean_density_error(),
         totals.max_density_error
     );
-    assert!(totals.max_density_error <= 2.0 * tolerances.max_density_error, "{}", totals.max_density_error);
+    assert!(totals.max_density_error <= tolerances.max_density_error, "{}", totals.max_density_error);
     assert_eq!(r.mass.0, r.mass.1, "no fluid lost");
     assert!(r.excluded.is_empty(), "{:?}", r.excluded);
     let front = sph_app::validate::martin_moyce(&r, 0.5);
     println!("front: {:.1}% {:?}", 100.0 * front.error, front.details);
     assert!(front.details.len() >= 3, "the front was sampled to T = 1.19: {:?}", front.details);
     assert!(front.error < 0.25, "front {:.1}% off: {:?}", 100.0 * front.error, front.details);
+}
+
+/// The measured feedback keeps the density measured at each step within the tolerance where
+/// the solve's own prediction does not: the DFSPH scene at a coarse spacing (dx = 0.05 m)
+/// to 0.3 s, at its CFL step, once with `measured_feedback: false` (the published stopping
+/// rule: the measured maximum passes the tolerance) and once with it (the default: within
+/// the tolerance, with more iterations a step or shorter steps).
+#[test]
+fn the_measured_feedback_keeps_the_measured_density_error_within_the_tolerance() {
+    use sph_app::scene::PressureSolverSpec;
+    let path = "../scenes/dam_break_3d_dfsph.ron";
+    let run = |feedback: bool| {
+        let mut scene = load_scene(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
+        scene.spacing = 0.05;
+        let PressureSolverSpec::Dfsph { tolerances, .. } = &mut scene.pressure_solver else { panic!("DFSPH") };
+        tolerances.measured_feedback = feedback;
+        let eta = tolerances.max_density_error;
+        let opts = sph_app::runner::RunOptions { end_time: Some(0.3), ..Default::default() };
+        let r = sph_app::runner::run_scene(&scene, path, &opts).unwrap_or_else(|e| panic!("{e}"));
+        let (_, totals) = r.pressure_solver.expect("the scene runs DFSPH");
+        println!(
+            "feedback {feedback}: {} steps, {:.2} iterations/step, measured error mean {:.3e} max {:.3e}",
+            r.steps,
+            totals.mean_density_iterations(),
+            totals.mean_density_error(),
+            totals.max_density_error
+        );
+        (totals.max_density_error, eta)
+    };
+    let ((without, eta), (with, _)) = (run(false), run(true));
+    assert!(without > eta, "without the feedback the measured maximum {without:.3e} passes {eta:.0e}");
+    assert!(with <= eta, "with it {with:.3e} stays within {eta:.0e}");
 }

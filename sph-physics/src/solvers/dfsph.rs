@@ -298,7 +298,12 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         Some(SolveReport { iterations, error })
     }
 
-    fn project(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) -> SolveReport {
+    fn project(
+        &mut self,
+        ctx: &StepContext<'_, V, K>,
+        particles: &mut Particles<V>,
+        max_density_error: f64,
+    ) -> SolveReport {
         let [h_alpha, h_kappa, _] = self.handles.expect("init ran");
         let rho0 = ctx.material.rho0;
         let inv_rho0 = V::Real::of(1.0 / rho0);
@@ -306,7 +311,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         let omega =
             *self.omega.get_or_insert_with(|| auto_omega(&ctx.kernel, &particles.m()[..particles.n_fluid()], rho0));
         let w_dt2 = V::Real::of(omega / (ctx.dt * ctx.dt));
-        let eta = self.tolerances.max_density_error;
+        let eta = max_density_error;
         let f = particles.fields_mut();
         let (n, len) = (f.n_fluid, f.x.len());
         // the targets of the pair table (see `prepare`)

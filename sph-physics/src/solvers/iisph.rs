@@ -154,7 +154,12 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         None
     }
 
-    fn project(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) -> SolveReport {
+    fn project(
+        &mut self,
+        ctx: &StepContext<'_, V, K>,
+        particles: &mut Particles<V>,
+        max_density_error: f64,
+    ) -> SolveReport {
         let rho0 = ctx.material.rho0;
         let dt = V::Real::of(ctx.dt);
         let dt2 = dt * dt;
@@ -194,7 +199,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
         let p = &mut f.p[..];
         p[..n].par_iter_mut().with_min_len(4096).for_each(|p| *p = (*p * V::Real::of(0.5)).max(zero));
         WallExtrapolation::clear(p, n);
-        let eta = self.tolerances.max_density_error;
+        let eta = max_density_error;
         let acc = &mut self.acceleration;
         acc.start(nt, self.chebyshev);
         let mut iterations = 0;

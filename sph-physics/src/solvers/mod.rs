@@ -2,8 +2,10 @@
 
 mod common;
 mod dfsph;
+mod feedback;
 mod iisph;
 
 pub use common::{CHEBYSHEV_RHO, compression};
 pub use dfsph::{DFSPH_ALPHA, DFSPH_KAPPA, DFSPH_KAPPA_V, Dfsph};
+pub use feedback::{DensityFeedback, FEEDBACK_DECAY, FEEDBACK_FLOOR, FEEDBACK_SAFETY, FEEDBACK_SLACK};
 pub use iisph::Iisph;

@@ -113,7 +113,7 @@ fn dam_break_with(solver: Box<dyn PressureSolver<DVec2, WendlandC2>>) -> Sim {
 }
 
 fn tolerances() -> SolverTolerances {
-    SolverTolerances { max_density_error: 5e-4, max_divergence_error: 1e-3, max_iterations: 100, min_iterations: 2 }
+    SolverTolerances { max_density_error: 5e-4, ..SolverTolerances::default() }
 }
 
 fn dfsph_dam_break() -> Sim {
