@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# The DFSPH scene beside SPlisHSPlasH, back to back (docs/performance.md, "The DFSPH scene
+# to 1 s with the measured feedback"): for each round, at 7 936 particles and at 31 250, to
+# the same simulated time,
+#   - the shipped scenes/dam_break_3d_dfsph.ron (the measured feedback, the CFL step);
+#   - the scene as it was before the feedback (`force: 0.03`, `measured_feedback: false`, up
+#     to 100 iterations);
+#   - the shipped scene with Chebyshev acceleration (`chebyshev: Some(0.95)`, opt-in);
+#   - SPlisHSPlasH's DFSPH on the same scene (its timed run), and, in the last round, an
+#     untimed run of it that measures its density at each step (bench/splishsplash_density.py).
+# Usage: bench/dfsph.sh [rounds=2] [sim_time=1.0] [peers_dir=../shared/peers]
+# Needs PyPI (the SPlisHSPlasH wheel) on its first run. Prints the lines the table is made of.
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+ROUNDS=${1:-2}
+T=${2:-1.0}
+PEERS=$(cd "${3:-$ROOT/../shared/peers}" && pwd)
+OUT=$(mktemp -d)
+trap 'rm -rf "$OUT"' EXIT
+cd "$ROOT"
+cargo build --release -q -p sph-app
+SCENE=scenes/dam_break_3d_dfsph.ron
+SOLVER='Dfsph(tolerances: (max_density_error: 5e-4, max_iterations: 300))'
+grep -qF "$SOLVER" "$SCENE" && grep -q 'force: 0.25' "$SCENE" \
+  || { echo "the scene's solver or step changed: update this script" >&2; exit 1; }
+BEFORE='Dfsph(tolerances: (max_density_error: 5e-4, measured_feedback: false))'
+ACC='Dfsph(tolerances: (max_density_error: 5e-4, max_iterations: 300), chebyshev: Some(0.95))'
+sed "s/$SOLVER/$BEFORE/; s/force: 0.25/force: 0.03/" "$SCENE" > "$OUT/before_feedback.ron"
+sed "s/$SOLVER/$ACC/" "$SCENE" > "$OUT/chebyshev.ron"
+ours() {
+  for sc in "$SCENE" "$OUT/before_feedback.ron" "$OUT/chebyshev.ron"; do
+    echo "--- sph bench $(basename "$sc") $* (loadavg $(cut -d' ' -f1-3 /proc/loadavg))"
+    ./target/release/sph bench "$sc" --threads 2 --sim-time "$T" "$@" 2>&1 \
+      | grep -E "steps |wall time|iterations|front  |neighbours  |peak RSS|^  [a-z]"
+  done
+}
+VENV=${VENV:-/tmp/peers-venv}
+splish() {
+  echo "--- SPlisHSPlasH DFSPH $* (loadavg $(cut -d' ' -f1-3 /proc/loadavg))"
+  OMP_NUM_THREADS=2 "$PEERS/splishsplash_dambreak.sh" --method DFSPH --stop "$T" "$@" 2>&1 \
+    | grep -E "progress|steps:|Time sum: SimStep|Average number: DFSPH|mean_pressure|Maximum resident"
+}
+splish_density() {
+  echo "--- SPlisHSPlasH DFSPH, its measured density (untimed) $*"
+  LD_PRELOAD=/usr/lib/x86_64-linux-gnu/libGLdispatch.so.0 OMP_NUM_THREADS=2 \
+    "$VENV/bin/python" bench/splishsplash_density.py "$PEERS/splishsplash_run.py" --method DFSPH --stop "$T" "$@" 2>&1 \
+    | grep -E "steps:|measured_density_error"
+}
+for round in $(seq "$ROUNDS"); do
+  echo "=== round $round $(date +%T)"
+  ours --particles 8000
+  splish --radius 0.01585
+  ours
+  splish
+done
+splish_density --radius 0.01585
+splish_density
+echo "=== end $(date +%T) (loadavg $(cut -d' ' -f1-3 /proc/loadavg))"
