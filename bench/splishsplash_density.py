@@ -22,7 +22,10 @@ import pysplishsplash as sph
 
 runner = sys.argv[1]
 sys.argv = [runner] + sys.argv[2:]
-stats = {"steps": 0, "sum": 0.0, "max": 0.0}
+# the whole run, and from t = 0.1 s on (past SPlisHSPlasH's start, when its first steps
+# push the fluid off the boundary's volume map: see docs/performance.md)
+LATE = 0.1
+stats = {"steps": 0, "sum": 0.0, "max": 0.0, "late_steps": 0, "late_sum": 0.0, "late_max": 0.0}
 set_callback = sph.Exec.SimulatorBase.setTimeStepCB
 
 
@@ -36,6 +39,10 @@ def with_density_probe(self, callback):
         stats["steps"] += 1
         stats["sum"] += error
         stats["max"] = max(stats["max"], error)
+        if sph.TimeManager.getCurrent().getTime() >= LATE:
+            stats["late_steps"] += 1
+            stats["late_sum"] += error
+            stats["late_max"] = max(stats["late_max"], error)
         if os.environ.get("PROBE_LOG"):
             print(f"probe: step {stats['steps']} mean compression {error:.3e}", flush=True)
 
@@ -46,5 +53,9 @@ sph.Exec.SimulatorBase.setTimeStepCB = with_density_probe
 try:
     runpy.run_path(runner, run_name="__main__")
 finally:
-    n = max(stats["steps"], 1)
+    n, late = max(stats["steps"], 1), max(stats["late_steps"], 1)
     print(f"measured_density_error: steps {stats['steps']} mean {stats['sum'] / n:.3e} max {stats['max']:.3e}")
+    print(
+        f"measured_density_error from t = {LATE} s: steps {stats['late_steps']} "
+        f"mean {stats['late_sum'] / late:.3e} max {stats['late_max']:.3e}"
+    )

@@ -249,8 +249,8 @@ fn surface_tension_fields_exist_only_with_surface_tension() {
 /// A scene's `chebyshev: Some(ρ)` reaches the solver: the DFSPH scene at a coarse spacing
 /// (dx = 0.05 m) without its force condition, so that the steps are the solver's 5 ms
 /// `max_dt` (40 steps to 0.2 s) and the solves long, takes fewer iterations a step with it
-/// (measured 4.92 against 10.68), and both runs keep the density measured at each step
-/// within twice the tolerance (the allowance of the DFSPH scene's test below).
+/// (measured 5.60 against 13.50), and both runs keep the density measured at each step
+/// within the tolerance (the measured feedback).
 #[test]
 fn a_scenes_chebyshev_option_accelerates_its_solver() {
     use sph_app::scene::PressureSolverSpec;
@@ -270,7 +270,7 @@ fn a_scenes_chebyshev_option_accelerates_its_solver() {
             totals.mean_density_iterations(),
             totals.max_density_error
         );
-        assert!(totals.max_density_error <= 2.0 * 5e-4, "{rho:?}: {:.3e}", totals.max_density_error);
+        assert!(totals.max_density_error <= 5e-4, "{rho:?}: {:.3e}", totals.max_density_error);
         totals.mean_density_iterations()
     };
     let (plain, fast) = (run(None), run(Some(0.95)));

@@ -21,7 +21,7 @@ pub const FEEDBACK_FLOOR: f64 = 0.25;
 /// displacement `Δt |v_ab|` over `h`. At a CFL step that difference is a sizeable part of η:
 /// on the 3D dam break (CFL step alone, η = 5e-4) the measured mean error exceeded the
 /// solve's by up to 1e-4 at 31 250 particles, varying smoothly from step to step, and by up to
-/// 5e-4 at 7 936 (docs/performance.md).
+/// 4.2e-4 at 7 936 (docs/performance.md).
 ///
 /// The controller measures that mismatch for the step `Δt_n` just taken,
 /// `δ_n = e_measured(n+1) − e_solved(n)`, and keeps an estimate that follows a growing
