@@ -6,8 +6,9 @@
 #   - the scene as it was before the feedback (`force: 0.03`, `measured_feedback: false`, up
 #     to 100 iterations);
 #   - the shipped scene with Chebyshev acceleration (`chebyshev: Some(0.95)`, opt-in);
-#   - SPlisHSPlasH's DFSPH on the same scene (its timed run), and, in the last round, an
-#     untimed run of it that measures its density at each step (bench/splishsplash_density.py).
+#   - SPlisHSPlasH's DFSPH on the same scene (its timed run); and, after the rounds, an
+#     untimed run of it at each size that measures its density at each step
+#     (bench/splishsplash_density.py).
 # Usage: bench/dfsph.sh [rounds=2] [sim_time=1.0] [peers_dir=../shared/peers]
 # Needs PyPI (the SPlisHSPlasH wheel) on its first run. Prints the lines the table is made of.
 set -euo pipefail

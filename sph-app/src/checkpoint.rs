@@ -81,7 +81,9 @@ pub struct Header {
     pub dt_bits: u64,
     /// An implicit solver's density feedback (`Simulation::density_feedback`), as
     /// `DensityFeedback::to_bits` (zeros, its default, in checkpoints written before it
-    /// existed).
+    /// existed: such a run resumes with the feedback on, if its scene leaves
+    /// `measured_feedback` at its default, from no estimate, so it does not continue the run
+    /// it was saved from bit for bit).
     #[serde(default)]
     pub density_feedback_bits: [u64; 3],
     /// Particles (fluid + walls).

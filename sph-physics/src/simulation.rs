@@ -541,7 +541,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         }
     }
     /// Restores the state at the start of the last step (kept with
-    /// [`Simulation::set_keep_last_good`]): particles, clock and exclusions. Returns whether
+    /// [`Simulation::set_keep_last_good`]): particles, clock, the density feedback and
+    /// exclusions. Returns whether
     /// there was one to restore. The neighbour search, and an implicit solver's per-step state
     /// (its factors and pair cache, which the next projection reads before any evaluation),
     /// are rebuilt at the start of the next step.

@@ -111,8 +111,8 @@ fn reordering_the_particles_changes_no_result_and_resumes() {
     assert_reorder_and_resume_change_nothing(SCENE, "wcsph", 0.035, "weakly compressible");
 }
 
-/// The DFSPH scene at a coarse spacing (dx = 0.05 m) to 0.2 s, at its CFL step, where the
-/// measured feedback tightens the solve and bounds the step: the checkpoint keeps the
+/// The DFSPH scene at a coarse spacing (dx = 0.05 m) to 0.2 s, at its CFL step (the 5 ms
+/// cap here), where the measured feedback tightens the solve: the checkpoint keeps the
 /// feedback's state (a mismatch estimate well above zero at 0.1 s), and the resumed run ends
 /// bit-identical to the one done in one go.
 #[test]

@@ -25,8 +25,10 @@ pub const FEEDBACK_FLOOR: f64 = 0.25;
 ///
 /// The controller measures that mismatch for the step `Δt_n` just taken,
 /// `δ_n = e_measured(n+1) − e_solved(n)`, and keeps an estimate that follows a growing
-/// mismatch at once (with its trend) and forgets a shrinking one slowly:
-/// `m ← max(δ_n + max(δ_n − δ_{n−1}, 0), FEEDBACK_DECAY · m, 0)`, for `Δt_ref = Δt_n`.
+/// mismatch at once (with its trend) and forgets a shrinking one slowly; with
+/// `s = (Δt_n/Δt_ref)²` carrying the last estimate and mismatch (made for the step
+/// `Δt_ref = Δt_{n−1}`) to the step just taken,
+/// `m ← max(δ_n + max(δ_n − s δ_{n−1}, 0), FEEDBACK_DECAY · s m, 0)`, and then `Δt_ref = Δt_n`.
 /// For a step `Δt` it predicts `m (Δt/Δt_ref)²` (second order in the displacement) and
 ///
 /// - stops the solve at `η_n = max(η − max(FEEDBACK_SAFETY m (Δt/Δt_ref)², FEEDBACK_SLACK η),
@@ -94,7 +96,8 @@ impl DensityFeedback {
         let delta = measured - solved;
         let trend = (delta - last).max(0.0);
         self.margin = (delta + trend).max(FEEDBACK_DECAY * carried).max(0.0);
-        self.last_delta = delta;
+        // a non-finite error (a blown-up step) is kept as none, as a checkpoint would read it
+        self.last_delta = if delta.is_finite() { delta } else { 0.0 };
         self.dt_ref = dt;
     }
 
@@ -125,10 +128,11 @@ impl DensityFeedback {
 mod tests {
     use super::*;
 
-    /// A constant mismatch δ at a constant step is taken in at once, and the solve then
-    /// stops at `η − 1.25 δ`, so the measured error `η − 1.25 δ + δ` stays below η.
+    /// A constant mismatch δ at a constant step is taken in after the first step (which has
+    /// only the slack), and the solve then stops at `η − 1.25 δ`, so the measured error
+    /// `η − 1.25 δ + δ` stays below η.
     #[test]
-    fn a_steady_mismatch_keeps_the_measured_error_below_the_tolerance() {
+    fn after_one_step_a_steady_mismatch_keeps_the_measured_error_below_the_tolerance() {
         let (eta, delta, dt) = (5e-4, 8e-5, 1e-3);
         let mut f = DensityFeedback::default();
         let mut measured_max: f64 = 0.0;
