@@ -634,9 +634,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let ctx = step_context!(self, dt, owned, link);
         let solver = self.solver.as_mut().expect("an incompressible step has a solver");
         let t1 = Instant::now();
-        let tolerances = *solver.tolerances();
-        let eta = tolerances.max_density_error;
-        let target = if tolerances.measured_feedback { self.feedback.target(eta, dt) } else { eta };
+        let eta = solver.tolerances().max_density_error;
+        let target = if solver.tolerances().measured_feedback { self.feedback.target(eta, dt) } else { eta };
         let report = solver.project(&ctx, &mut self.particles, target);
         let t2 = Instant::now();
         self.drift(dt);
@@ -756,10 +755,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         );
         let dt = self.max_dt.map_or(dt, |m| dt.min(m));
         // the measured density error's bound on an implicit solver's step
-        let dt = match self.solver.as_ref().map(|s| *s.tolerances()) {
-            Some(t) if t.measured_feedback => self.feedback.dt_bound(t.max_density_error).map_or(dt, |b| dt.min(b)),
-            _ => dt,
-        };
+        let feedback_eta = self.solver.as_ref().map(|s| s.tolerances()).filter(|t| t.measured_feedback);
+        let dt = feedback_eta.and_then(|t| self.feedback.dt_bound(t.max_density_error)).map_or(dt, |b| dt.min(b));
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SimError::BadTimeStep { step: self.step, time: self.time, dt });
         }

@@ -55,8 +55,6 @@ fn assert_same_state(a: &RunResult, b: &RunResult, what: &str) {
     assert_eq!(a.v, b.v, "{what}: velocities");
     assert_eq!(a.rho, b.rho, "{what}: densities");
     assert_eq!(a.p, b.p, "{what}: pressures");
-    // the scenes with heat compare temperatures too (the DFSPH scene has none)
-    assert!(!a.temperature.is_empty() || what.starts_with("DFSPH"), "{what}: temperatures");
     assert_eq!(a.temperature, b.temperature, "{what}: temperatures");
 }
 
@@ -74,6 +72,9 @@ fn assert_reorder_and_resume_change_nothing(
     let (plain, one, half) =
         (dir(&format!("{tag}-plain")), dir(&format!("{tag}-reorder")), dir(&format!("{tag}-half")));
     let without = run_text(scene, RunOptions { out_dir: Some(plain.clone()), ..Default::default() });
+    // a scene with heat compares temperatures too
+    let heat = scene.contains("HeatConduction");
+    assert_eq!(!without.final_state.temperature.is_empty(), heat, "{what}: temperatures");
     assert!(without.steps > 14, "{what}: at least two reorders: {} steps", without.steps);
     let with = run_text(&reordering, RunOptions { out_dir: Some(one.clone()), ..Default::default() });
     assert!(
@@ -168,6 +169,7 @@ fn a_resumed_run_ends_bit_identical_to_one_done_in_one_go() {
     let second = run(RunOptions { out_dir: Some(half.clone()), resume: Some((path, ck)), ..Default::default() });
     println!("one go: {} steps; resumed: {} + {} steps", whole.steps, first.steps, second.steps - second.steps_before);
     assert_eq!(second.steps_before, first.steps, "the second run started from the checkpoint, not from t = 0");
+    assert!(!whole.final_state.temperature.is_empty(), "the scene has heat");
     assert_same_state(&whole, &second, "resumed vs one go");
     // the resumed run appended to the collection of the first half
     let pvd = std::fs::read_to_string(half.join("run.pvd")).unwrap();

@@ -246,6 +246,24 @@ fn surface_tension_fields_exist_only_with_surface_tension() {
     assert!(e.contains("material.surface_tension"), "{e}");
 }
 
+/// The shipped DFSPH scene at a coarse spacing (dx = 0.05 m, 2 000 fluid particles), changed
+/// by `adjust`, run to `end_time`: the run and its pressure solver's totals.
+fn run_coarse_dfsph_scene(
+    end_time: f64,
+    adjust: impl FnOnce(&mut sph_app::scene::Scene),
+) -> (sph_app::runner::RunResult, sph_physics::SolverTotals) {
+    let path = "../scenes/dam_break_3d_dfsph.ron";
+    let mut scene = load_scene(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
+    scene.spacing = 0.05;
+    adjust(&mut scene);
+    let opts = sph_app::runner::RunOptions { end_time: Some(end_time), ..Default::default() };
+    let r = sph_app::runner::run_scene(&scene, path, &opts).unwrap_or_else(|e| panic!("{e}"));
+    let (name, totals) = r.pressure_solver.as_ref().expect("the scene runs DFSPH");
+    assert_eq!(name, "dfsph");
+    let totals = *totals;
+    (r, totals)
+}
+
 /// A scene's `chebyshev: Some(ρ)` reaches the solver: the DFSPH scene at a coarse spacing
 /// (dx = 0.05 m) without its force condition, so that the steps are the solver's 5 ms
 /// `max_dt` (40 steps to 0.2 s) and the solves long, takes fewer iterations a step with it
@@ -254,16 +272,12 @@ fn surface_tension_fields_exist_only_with_surface_tension() {
 #[test]
 fn a_scenes_chebyshev_option_accelerates_its_solver() {
     use sph_app::scene::PressureSolverSpec;
-    let path = "../scenes/dam_break_3d_dfsph.ron";
     let run = |rho: Option<f64>| {
-        let mut scene = load_scene(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
-        scene.spacing = 0.05;
-        scene.time_step = sph_physics::TimeStepControl::Adaptive { cfl: 0.4, force: 1.0, viscous: 0.125 };
-        let PressureSolverSpec::Dfsph { chebyshev, .. } = &mut scene.pressure_solver else { panic!("DFSPH") };
-        *chebyshev = rho;
-        let opts = sph_app::runner::RunOptions { end_time: Some(0.2), ..Default::default() };
-        let r = sph_app::runner::run_scene(&scene, path, &opts).unwrap_or_else(|e| panic!("{e}"));
-        let (_, totals) = r.pressure_solver.expect("the scene runs DFSPH");
+        let (r, totals) = run_coarse_dfsph_scene(0.2, |scene| {
+            scene.time_step = sph_physics::TimeStepControl::Adaptive { cfl: 0.4, force: 1.0, viscous: 0.125 };
+            let PressureSolverSpec::Dfsph { chebyshev, .. } = &mut scene.pressure_solver else { panic!("DFSPH") };
+            *chebyshev = rho;
+        });
         println!(
             "{rho:?}: {} steps, {:.2} iterations/step, measured error max {:.3e}",
             r.steps,
@@ -287,14 +301,13 @@ fn a_scenes_chebyshev_option_accelerates_its_solver() {
 #[test]
 fn the_dfsph_scene_collapses_within_its_density_tolerance() {
     use sph_app::scene::PressureSolverSpec;
-    let path = "../scenes/dam_break_3d_dfsph.ron";
-    let mut scene = load_scene(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
-    let PressureSolverSpec::Dfsph { tolerances, .. } = scene.pressure_solver else { panic!("the scene runs DFSPH") };
-    scene.spacing = 0.05;
-    let opts = sph_app::runner::RunOptions { end_time: Some(0.2), ..Default::default() };
-    let r = sph_app::runner::run_scene(&scene, path, &opts).unwrap_or_else(|e| panic!("{e}"));
-    let (name, totals) = r.pressure_solver.as_ref().expect("the scene runs DFSPH");
-    assert_eq!(name, "dfsph");
+    let mut eta = 0.0;
+    let (r, totals) = run_coarse_dfsph_scene(0.2, |scene| {
+        let PressureSolverSpec::Dfsph { tolerances, .. } = scene.pressure_solver else {
+            panic!("the scene runs DFSPH")
+        };
+        eta = tolerances.max_density_error;
+    });
     println!(
         "{} steps, {:.2} iterations/step, density error mean {:.3e} max {:.3e}",
         r.steps,
@@ -302,7 +315,7 @@ fn the_dfsph_scene_collapses_within_its_density_tolerance() {
         totals.mean_density_error(),
         totals.max_density_error
     );
-    assert!(totals.max_density_error <= tolerances.max_density_error, "{}", totals.max_density_error);
+    assert!(totals.max_density_error <= eta, "{}", totals.max_density_error);
     assert_eq!(r.mass.0, r.mass.1, "no fluid lost");
     assert!(r.excluded.is_empty(), "{:?}", r.excluded);
     let front = sph_app::validate::martin_moyce(&r, 0.5);
@@ -319,16 +332,13 @@ fn the_dfsph_scene_collapses_within_its_density_tolerance() {
 #[test]
 fn the_measured_feedback_keeps_the_measured_density_error_within_the_tolerance() {
     use sph_app::scene::PressureSolverSpec;
-    let path = "../scenes/dam_break_3d_dfsph.ron";
     let run = |feedback: bool| {
-        let mut scene = load_scene(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
-        scene.spacing = 0.05;
-        let PressureSolverSpec::Dfsph { tolerances, .. } = &mut scene.pressure_solver else { panic!("DFSPH") };
-        tolerances.measured_feedback = feedback;
-        let eta = tolerances.max_density_error;
-        let opts = sph_app::runner::RunOptions { end_time: Some(0.3), ..Default::default() };
-        let r = sph_app::runner::run_scene(&scene, path, &opts).unwrap_or_else(|e| panic!("{e}"));
-        let (_, totals) = r.pressure_solver.expect("the scene runs DFSPH");
+        let mut eta = 0.0;
+        let (r, totals) = run_coarse_dfsph_scene(0.3, |scene| {
+            let PressureSolverSpec::Dfsph { tolerances, .. } = &mut scene.pressure_solver else { panic!("DFSPH") };
+            tolerances.measured_feedback = feedback;
+            eta = tolerances.max_density_error;
+        });
         println!(
             "feedback {feedback}: {} steps, {:.2} iterations/step, measured error mean {:.3e} max {:.3e}",
             r.steps,

@@ -67,9 +67,15 @@ pub struct DensityFeedback {
 }
 
 impl DensityFeedback {
+    /// `(dt/Δt_ref)²`, which carries an estimate made for `Δt_ref` to a step `dt` (0 before
+    /// any estimate).
+    fn carry(&self, dt: f64) -> f64 {
+        if self.dt_ref > 0.0 { (dt / self.dt_ref).powi(2) } else { 0.0 }
+    }
+
     /// The mismatch predicted for a step `dt`: `m (dt/Δt_ref)²`.
     fn predicted(&self, dt: f64) -> f64 {
-        if self.dt_ref > 0.0 { self.margin * (dt / self.dt_ref).powi(2) } else { 0.0 }
+        self.margin * self.carry(dt)
     }
 
     /// The tolerance the density solve of a step `dt` stops at, for the scene's tolerance
@@ -91,11 +97,10 @@ impl DensityFeedback {
     /// step's `dt`.
     pub fn update(&mut self, measured: f64, solved: f64, dt: f64) {
         // the estimate and the last mismatch carried to this step's length
-        let carried = self.predicted(dt);
-        let last = if self.dt_ref > 0.0 { self.last_delta * (dt / self.dt_ref).powi(2) } else { 0.0 };
+        let s = self.carry(dt);
         let delta = measured - solved;
-        let trend = (delta - last).max(0.0);
-        self.margin = (delta + trend).max(FEEDBACK_DECAY * carried).max(0.0);
+        let trend = (delta - s * self.last_delta).max(0.0);
+        self.margin = (delta + trend).max(FEEDBACK_DECAY * self.predicted(dt)).max(0.0);
         // a non-finite error (a blown-up step) is kept as none, as a checkpoint would read it
         self.last_delta = if delta.is_finite() { delta } else { 0.0 };
         self.dt_ref = dt;

@@ -128,15 +128,16 @@ fn iisph_dam_break() -> Sim {
 /// its previous iterates are per particle).
 fn accelerated_dam_break(iisph: bool) -> Sim {
     let rho = Some(sph_physics::solvers::CHEBYSHEV_RHO);
-    if iisph {
+    let solver: Box<dyn PressureSolver<DVec2, WendlandC2>> = if iisph {
         let mut s = Iisph::new(tolerances());
         s.chebyshev = rho;
-        dam_break_with(Box::new(s))
+        Box::new(s)
     } else {
         let mut s = Dfsph::new(tolerances(), 2);
         s.chebyshev = rho;
-        dam_break_with(Box::new(s))
-    }
+        Box::new(s)
+    };
+    dam_break_with(solver)
 }
 
 /// The DFSPH dam break with a speed limit that the surge front exceeds: its fastest
