@@ -2,6 +2,15 @@
 //! grouping of the terms — the reduction that keeps a mean the same on any number of threads
 //! or ranks.
 
+/// The terms per batch of [`ExactSum::add_all`] (a batch's `i128` sum has 8 bits of headroom).
+const BATCH: usize = 256;
+/// The exponent span of a batch's fixed-point window: terms down to `2^−60` of the largest.
+const SPAN: u64 = 60;
+/// The biased exponents of a batch's largest term for which the window is used: its unit
+/// `2^(e_max − 1075 − SPAN)` and its pieces' units up to `2^(e_max − 1075 − SPAN + 104)`
+/// normal powers of two, and the batch's sum far from overflow.
+const FAST_EXPONENTS: (u64, u64) = (SPAN + 53, 1900);
+
 /// An accumulator that holds the exact sum of the `f64` values added to it, as a list of
 /// non-overlapping partials in increasing magnitude (Shewchuk, "Adaptive Precision
 /// Floating-Point Arithmetic and Fast Robust Geometric Predicates", Discrete Comput. Geom.
@@ -46,11 +55,82 @@ impl ExactSum {
         Self::default()
     }
 
-    /// The sum of `terms`.
+    /// The sum of `terms` ([`ExactSum::add_all`]).
     pub fn of(terms: impl IntoIterator<Item = f64>) -> Self {
         let mut s = Self::new();
-        terms.into_iter().for_each(|x| s.add(x));
+        s.add_all(terms);
         s
+    }
+
+    /// Adds every term of `terms` exactly: the same exact sum as [`ExactSum::add`] term by
+    /// term, several times faster for many terms of similar magnitude (a mean over the
+    /// fluid). The terms go in batches of [`BATCH`]; within a batch, every finite term within
+    /// `2^SPAN` of the largest is a 53-bit integer times a power of two at or above
+    /// `2^(e_max − SPAN − 52)`, `e_max` the largest one's exponent, so their sum is an exact
+    /// `i128` (below `2^(53 + SPAN + 8) = 2^121`), which goes in as at most three exact
+    /// 52-bit pieces; the other terms (much smaller ones, non-finite ones, and every term of
+    /// a batch near the ends of the exponent range, where the pieces could leave it) are
+    /// added one by one. The fixed-point accumulation is the "small superaccumulator" idea of
+    /// Neal ("Fast exact summation using small and large superaccumulators", 2015) reduced
+    /// to one `i128` window.
+    pub fn add_all(&mut self, terms: impl IntoIterator<Item = f64>) {
+        let mut terms = terms.into_iter();
+        let mut batch = [0.0f64; BATCH];
+        loop {
+            let mut len = 0;
+            let mut e_max = 0u64;
+            for (slot, x) in batch.iter_mut().zip(terms.by_ref()) {
+                *slot = x;
+                len += 1;
+                e_max = e_max.max((x.to_bits() >> 52) & 0x7ff);
+            }
+            if len == 0 {
+                return;
+            }
+            self.add_batch(&batch[..len], e_max);
+            if len < BATCH {
+                return;
+            }
+        }
+    }
+
+    /// Adds the terms of one batch, `e_max` the largest biased exponent among them (2047
+    /// for a non-finite one), as [`ExactSum::add_all`] describes.
+    fn add_batch(&mut self, batch: &[f64], e_max: u64) {
+        // the window's unit 2^q, q = e_max − 1075 − SPAN, kept a normal power of two and the
+        // batch's sum ≤ 2^8 · 2^(e_max − 1022) finite
+        if !(FAST_EXPONENTS.0..=FAST_EXPONENTS.1).contains(&e_max) {
+            batch.iter().for_each(|&x| self.add(x));
+            return;
+        }
+        let floor = e_max - SPAN;
+        let mut total: i128 = 0;
+        for &x in batch {
+            let bits = x.to_bits();
+            let e = (bits >> 52) & 0x7ff;
+            if e < floor {
+                if x != 0.0 {
+                    self.add(x);
+                }
+                continue;
+            }
+            // x = ±M 2^(e − 1075), M the 53-bit significand (e ≥ floor ≥ 1: normal)
+            let m = ((bits & ((1 << 52) - 1)) | (1 << 52)) as i128;
+            let scaled = m << (e - floor);
+            total += if bits >> 63 == 1 { -scaled } else { scaled };
+        }
+        // total · 2^q, q = floor − 1075, as three exact pieces of 52 bits
+        let negative = total < 0;
+        let mut u = total.unsigned_abs();
+        let mut q = floor as i64 - 1075;
+        while u != 0 {
+            let piece = (u & ((1 << 52) - 1)) as f64 * f64::from_bits(((q + 1023) as u64) << 52);
+            if piece != 0.0 {
+                self.add(if negative { -piece } else { piece });
+            }
+            u >>= 52;
+            q += 52;
+        }
     }
 
     /// Adds `x` exactly.
@@ -178,6 +258,69 @@ mod tests {
             a.merge(&ExactSum::from_partials(ExactSum::of(shuffled[cut..].iter().copied()).partials()));
             prop_assert_eq!(a.value().to_bits(), whole.to_bits());
         }
+    }
+
+    /// Any f64 terms (the batches' window, the small terms beside it, zeros, subnormals,
+    /// terms near overflow, in batches of any fill): `add_all` holds the exact sum `add`
+    /// builds term by term, so its rounded value is the same bits.
+    fn batched_against_one_by_one(terms: &[f64]) -> Result<(), TestCaseError> {
+        let mut one = ExactSum::new();
+        terms.iter().for_each(|&x| one.add(x));
+        let all = ExactSum::of(terms.iter().copied());
+        prop_assert_eq!(all.value().to_bits(), one.value().to_bits());
+        // and the same exact sum: subtracting one from the other leaves zero
+        let mut diff = all.clone();
+        diff.merge(&ExactSum::from_partials(one.partials().iter().map(|p| -p)));
+        prop_assert!(diff.value() == 0.0 || diff.value().is_nan());
+        Ok(())
+    }
+
+    proptest! {
+        #[test]
+        fn batched_sums_are_the_exact_sum(
+            terms in prop::collection::vec(
+                prop::num::f64::NORMAL | prop::num::f64::SUBNORMAL | prop::num::f64::ZERO,
+                0..700,
+            ),
+            scale in -300i32..300,
+        ) {
+            // scaled into every part of the exponent range, partial sums finite
+            let s = 2f64.powi(scale);
+            let terms: Vec<f64> = terms.iter().map(|t| (t * 1e-20) * s).filter(|t| t.is_finite()).collect();
+            batched_against_one_by_one(&terms)?;
+        }
+
+        /// Terms of similar magnitude (the solver's errors), the fast path's case, with a
+        /// few far smaller ones.
+        #[test]
+        fn batched_sums_of_similar_terms_are_exact(
+            terms in prop::collection::vec((1e-6f64..1e-2, prop::bool::ANY, 0u32..40), 0..1100),
+        ) {
+            let terms: Vec<f64> = terms
+                .iter()
+                .map(|&(x, neg, k)| if k == 0 { x * 1e-30 } else if neg { -x } else { x })
+                .collect();
+            batched_against_one_by_one(&terms)?;
+        }
+    }
+
+    #[test]
+    fn batched_sums_of_extreme_terms_are_exact() {
+        let cases: [&[f64]; 5] = [
+            &[f64::MAX, -f64::MAX, 1.0, 5e-324],
+            &[1e300, 1e300, -1e300, 1e-300, 3.0],
+            &[5e-324; 300],
+            &[f64::INFINITY, 1.0, 2.0],
+            &[1.0, f64::NAN],
+        ];
+        for terms in cases {
+            let mut one = ExactSum::new();
+            terms.iter().for_each(|&x| one.add(x));
+            let all = ExactSum::of(terms.iter().copied()).value();
+            assert!(all.to_bits() == one.value().to_bits() || (all.is_nan() && one.value().is_nan()), "{terms:?}");
+        }
+        // 1000 × 0.1 over four batches: 1000 · fl(0.1) = 100 + 5.55e-15, correctly rounded 100
+        assert_eq!(ExactSum::of((0..1000).map(|_| 0.1)).value(), 100.0);
     }
 
     #[test]

@@ -74,12 +74,8 @@ impl<V: SphVector, K: Kernel> StepContext<'_, V, K> {
         let (sum, count) = (0..end.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
-                let (mut s, mut k) = (ExactSum::new(), 0u64);
-                for a in (c * CHUNK..((c + 1) * CHUNK).min(end)).filter(|&a| own(a)) {
-                    s.add(f(a));
-                    k += 1;
-                }
-                (s, k)
+                let targets = (c * CHUNK..((c + 1) * CHUNK).min(end)).filter(|&a| own(a));
+                (ExactSum::of(targets.clone().map(&f)), targets.count() as u64)
             })
             .reduce(
                 || (ExactSum::new(), 0),
