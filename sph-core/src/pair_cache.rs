@@ -223,6 +223,24 @@ impl<T: Copy + Send + Sync> PairCache<T> {
         })
     }
 
+    /// The number of blocks of the last build (the unit of [`PairCache::block_target_pairs`]:
+    /// consecutive targets, 512 to a block).
+    pub fn blocks(&self) -> usize {
+        self.used().len()
+    }
+
+    /// The pairs `(k, b)` of block `c`'s targets, as [`PairCache::target_pairs`] gives them:
+    /// the blocks can be walked in parallel, and in block order they are that iterator.
+    ///
+    /// # Panics
+    /// If `c ≥ self.blocks()`.
+    pub fn block_target_pairs(&self, c: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let block = &self.used()[c];
+        block.offsets.windows(2).enumerate().flat_map(move |(i, w)| {
+            block.pairs[w[0] as usize..w[1] as usize].iter().map(move |(j, _)| (c * BLOCK + i, *j as usize))
+        })
+    }
+
     /// The number of targets of the last build.
     pub fn targets(&self) -> usize {
         self.targets

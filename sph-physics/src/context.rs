@@ -3,7 +3,7 @@
 use crate::Material;
 use crate::distributed::HaloSync;
 use rayon::prelude::*;
-use sph_core::{ExactSum, Neighborhood};
+use sph_core::{ExactSum, Neighborhood, PairCache};
 use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
 use sph_neighbors::NeighborSearch;
@@ -38,6 +38,13 @@ pub struct StepContext<'a, V: SphVector, K: Kernel> {
     /// iterations refresh the copies and reduce their error over the ranks); `None` in one
     /// process.
     pub halo: Option<&'a dyn HaloSync<V>>,
+    /// The step's `m_b ∇W_ab` of every pair of the fluid targets
+    /// ([`StepContext::fluid_targets`]) with all their neighbours, in id order, at the current
+    /// positions, when an implicit pressure solver built them this evaluation
+    /// ([`crate::PressureSolver::pair_gradients`]); `None` otherwise. A pairwise force of the
+    /// form `m_b f_ab ∇W_ab` may stream it instead of querying [`StepContext::search`]
+    /// ([`crate::AccelerationTerm::gradient_term`]): the same pairs in the same order.
+    pub pair_gradients: Option<&'a PairCache<V>>,
 }
 
 /// The chunk length of [`StepContext::owned_fluid_mean`]'s parallel sums.

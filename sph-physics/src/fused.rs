@@ -63,6 +63,21 @@ pub trait AccelerationTerm<V: SphVector, K: Kernel>: Send + Sync {
     fn name(&self) -> &'static str;
     /// The contribution of neighbour `pair.b` to `dv_a/dt`.
     fn term(&self, s: &SweepFields<'_, V>, pair: &Pair<'_, V, K>) -> V;
+    /// Whether [`AccelerationTerm::gradient_term`] gives the term (false by default): a term
+    /// of the form `m_b f_ab ∇W_ab` with `f_ab` from the fields and `r_ab` alone, which a
+    /// [`Sweep`] then evaluates from the step's table of `m_b ∇W_ab`
+    /// ([`crate::StepContext::pair_gradients`]) when there is one, without a neighbour
+    /// query or a kernel evaluation.
+    fn from_gradients(&self) -> bool {
+        false
+    }
+    /// The contribution of neighbour `b` to `dv_a/dt` from `r_ab = r_a − r_b` and
+    /// `m_grad_w = m_b ∇W_ab` (the same value as [`AccelerationTerm::term`] up to rounding);
+    /// called only where [`AccelerationTerm::from_gradients`] holds.
+    fn gradient_term(&self, s: &SweepFields<'_, V>, a: usize, b: usize, r_ab: V, m_grad_w: V) -> V {
+        let _ = (s, a, b, r_ab, m_grad_w);
+        unreachable!("{} has no gradient form", self.name())
+    }
 }
 
 impl<V: SphVector, K: Kernel, A: AccelerationTerm<V, K>, B: AccelerationTerm<V, K>> AccelerationTerm<V, K> for (A, B) {
@@ -73,10 +88,22 @@ impl<V: SphVector, K: Kernel, A: AccelerationTerm<V, K>, B: AccelerationTerm<V, 
     fn term(&self, s: &SweepFields<'_, V>, pair: &Pair<'_, V, K>) -> V {
         self.0.term(s, pair) + self.1.term(s, pair)
     }
+    fn from_gradients(&self) -> bool {
+        self.0.from_gradients() && self.1.from_gradients()
+    }
+    #[inline(always)]
+    fn gradient_term(&self, s: &SweepFields<'_, V>, a: usize, b: usize, r_ab: V, m_grad_w: V) -> V {
+        self.0.gradient_term(s, a, b, r_ab, m_grad_w) + self.1.gradient_term(s, a, b, r_ab, m_grad_w)
+    }
 }
 
 /// A plugin that evaluates an [`AccelerationTerm`] (one term or a tuple of them) in a single
-/// neighbour sweep over fluid targets and all (fluid and wall) neighbours.
+/// neighbour sweep over fluid targets and all (fluid and wall) neighbours: from the step's
+/// table of `m_b ∇W_ab` where an implicit solver built one and every term has a gradient form
+/// ([`AccelerationTerm::from_gradients`]), else from the neighbour search. Measured on
+/// `scenes/dam_break_3d_dfsph.ron` (31 250 particles, 2 threads, to 1 s, the two builds back
+/// to back): the artificial viscosity took 14.1 ms a step from the search and 4.6 ms from
+/// DFSPH's table (docs/performance.md, "Streaming the solver's table").
 pub struct Sweep<T> {
     term: T,
     name: &'static str,
@@ -109,9 +136,29 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Sweep<
             None => f.v,
         };
         let s = SweepFields::new(ctx, f.m, f.rho, f.p, f.v, wall_v, n);
-        let nh = ctx.neighborhood(f.x, n);
         let term = &self.term;
         let t = ctx.fluid_targets(n);
+        let x: &[V] = f.x;
+        if let Some(table) = ctx.pair_gradients.filter(|_| term.from_gradients()) {
+            assert_eq!(table.targets(), t.end, "the table's targets are the fluid targets");
+            let a_out = &mut f.a[t];
+            match ctx.search.domain().filter(|d| d.any_periodic()) {
+                None => table.sweep(
+                    a_out,
+                    |a, acc| (a, *acc),
+                    |(a, acc), b, mgw| *acc += term.gradient_term(&s, *a, b, x[*a] - x[b], *mgw),
+                    |(_, acc)| acc,
+                ),
+                Some(d) => table.sweep(
+                    a_out,
+                    |a, acc| (a, *acc),
+                    |(a, acc), b, mgw| *acc += term.gradient_term(&s, *a, b, d.min_image(x[*a] - x[b]), *mgw),
+                    |(_, acc)| acc,
+                ),
+            }
+            return;
+        }
+        let nh = ctx.neighborhood(x, n);
         nh.accumulate_pairs(t.clone(), Sources::All, &mut f.a[t], |acc, pair| *acc += term.term(&s, pair));
     }
 }

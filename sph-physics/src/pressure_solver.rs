@@ -3,7 +3,7 @@
 
 use crate::{FieldUse, StepContext};
 use serde::{Deserialize, Serialize};
-use sph_core::{FieldError, Particles};
+use sph_core::{FieldError, PairCache, Particles};
 use sph_kernels::prelude::*;
 
 /// The tolerances of an iterative pressure solve, as SPlisHSPlasH's users set them.
@@ -147,6 +147,14 @@ pub trait PressureSolver<V: SphVector, K: Kernel>: Send + Sync {
     /// carries ρ over steps ([`DensityEstimate::Hybrid`]).
     fn summation_density<'a>(&'a self, particles: &'a Particles<V>) -> &'a [V::Real] {
         &particles.rho()[..particles.n_fluid()]
+    }
+    /// The table of `m_b ∇W_ab` the last [`PressureSolver::prepare`] built, if it built one:
+    /// the fluid targets [`StepContext::fluid_targets`] with all their neighbours (fluid and
+    /// walls) in id order, at the current positions. The simulation lends it to the plugins
+    /// of the same evaluation ([`StepContext::pair_gradients`]), so that a pairwise force
+    /// streams it instead of searching and evaluating the kernel again. `None` by default.
+    fn pair_gradients(&self) -> Option<&PairCache<V>> {
+        None
     }
 }
 

@@ -214,6 +214,7 @@ macro_rules! step_context {
             step: $sim.step,
             owned: $owned,
             halo: $link.as_ref().map(|l| l as &dyn HaloSync<_>),
+            pair_gradients: None,
         }
     };
 }
@@ -614,6 +615,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
                 ctx.owned_fluid_mean(rho.len(), self.particles.ids(), |i| crate::solvers::compression(rho[i], rho0));
             self.solver_pending = (divergence, error);
         }
+        // the solver's table of m_b ∇W_ab, at these positions, for the pipeline's sweeps
+        let ctx = StepContext { pair_gradients: self.solver.as_ref().and_then(|s| s.pair_gradients()), ..ctx };
         for stage in Stage::ALL {
             self.pipeline.run_stage(stage, &ctx, &mut self.particles);
             if let Some(link) = link.as_ref().filter(|_| self.pipeline.runs(stage)) {

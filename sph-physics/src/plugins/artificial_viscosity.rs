@@ -32,16 +32,35 @@ impl<V: SphVector, K: Kernel> AccelerationTerm<V, K> for ArtificialViscosity {
     }
     #[inline(always)]
     fn term(&self, s: &SweepFields<'_, V>, p: &Pair<'_, V, K>) -> V {
-        let vb = if p.b < s.n_fluid { s.v[p.b] } else { s.wall_v[p.b] };
-        let vr = (s.v[p.a] - vb).dot(p.r_ab);
-        if vr < V::Real::zero() {
-            let eta2 = V::Real::of(0.01) * s.h * s.h;
-            let mu = s.h * vr / (p.r * p.r + eta2);
-            let pi = (-V::Real::of(self.alpha) * s.c0 * mu + V::Real::of(self.beta) * mu * mu)
-                / (V::Real::of(0.5) * (s.rho[p.a] + s.rho[p.b]));
-            p.grad_w() * (-s.m[p.b] * pi)
-        } else {
-            V::ZERO
-        }
+        let vr = Self::v_dot_r(s, p.a, p.b, p.r_ab);
+        if vr < V::Real::zero() { p.grad_w() * (-s.m[p.b] * self.pi(s, p.a, p.b, vr, p.r * p.r)) } else { V::ZERO }
+    }
+    fn from_gradients(&self) -> bool {
+        true
+    }
+    /// As [`AccelerationTerm::term`], with `v_ab·r_ab` taken as `min(v_ab·r_ab, 0)` in place
+    /// of the test (`Π_ab = 0` for a receding pair either way): no branch, which mispredicts
+    /// for about half the pairs of a flow, in the streamed sweep.
+    #[inline(always)]
+    fn gradient_term(&self, s: &SweepFields<'_, V>, a: usize, b: usize, r_ab: V, m_grad_w: V) -> V {
+        let vr = Self::v_dot_r(s, a, b, r_ab).min(V::Real::zero());
+        m_grad_w * -self.pi(s, a, b, vr, r_ab.length_squared())
+    }
+}
+
+impl ArtificialViscosity {
+    /// `v_ab·r_ab`, the wall neighbours with the velocity they present to viscosity.
+    #[inline(always)]
+    fn v_dot_r<V: SphVector>(s: &SweepFields<'_, V>, a: usize, b: usize, r_ab: V) -> V::Real {
+        let vb = if b < s.n_fluid { s.v[b] } else { s.wall_v[b] };
+        (s.v[a] - vb).dot(r_ab)
+    }
+    /// `Π_ab` from `vr = v_ab·r_ab ≤ 0` and `r2 = |r_ab|²`.
+    #[inline(always)]
+    fn pi<V: SphVector>(&self, s: &SweepFields<'_, V>, a: usize, b: usize, vr: V::Real, r2: V::Real) -> V::Real {
+        let eta2 = V::Real::of(0.01) * s.h * s.h;
+        let mu = s.h * vr / (r2 + eta2);
+        (-V::Real::of(self.alpha) * s.c0 * mu + V::Real::of(self.beta) * mu * mu)
+            / (V::Real::of(0.5) * (s.rho[a] + s.rho[b]))
     }
 }

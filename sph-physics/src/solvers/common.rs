@@ -62,15 +62,21 @@ impl<R: Real> HybridDensity<R> {
 
 /// `(Dρ/Dt)_a / ρ0 = Σ_b V_b (v_a − v_b)·∇W_ab` with rest volumes `V_b = m_b/ρ0`, over fluid
 /// and wall neighbours (walls with their prescribed velocity), from the step's cached
-/// `V_b ∇W_ab`: the continuity equation in the rest-volume form of Bender & Koschier 2017
-/// eq. 8. `finish(a, value)` maps it to the output.
+/// `m_b ∇W_ab` (`inv_rho0 = 1/ρ0`): the continuity equation in the rest-volume form of
+/// Bender & Koschier 2017 eq. 8. `finish(a, value)` maps it to the output.
 pub(crate) fn velocity_divergence<V: SphVector>(
     pairs: &PairCache<V>,
+    inv_rho0: V::Real,
     v: &[V],
     out: &mut [V::Real],
     finish: impl Fn(usize, V::Real) -> V::Real + Sync,
 ) {
-    pairs.sweep(out, |a, _| (a, V::Real::zero()), |(a, d), b, gv| *d += (v[*a] - v[b]).dot(*gv), |(a, d)| finish(a, d));
+    pairs.sweep(
+        out,
+        |a, _| (a, V::Real::zero()),
+        |(a, d), b, mg| *d += (v[*a] - v[b]).dot(*mg),
+        |(a, d)| finish(a, d * inv_rho0),
+    );
 }
 
 /// The error of a particle with residual `r` (compression) and stiffness `κ ≥ 0`: `|r|`
@@ -97,6 +103,9 @@ pub(crate) struct WallExtrapolation<R> {
     cursor: Vec<u32>,
     /// The wall particles with fluid neighbours, ascending.
     active: Vec<u32>,
+    /// Scratch, per block of the fluid table: its pairs `(wall, fluid)` with a wall
+    /// neighbour, in the table's order (found in parallel, block by block).
+    wall_pairs: Vec<Vec<(u32, u32)>>,
     /// Scratch: the active walls' fluid neighbours (the fluid table transposed), wall by
     /// wall from `offsets`, in fluid index order.
     fluid: Vec<u32>,
@@ -114,6 +123,7 @@ impl<R: Real> WallExtrapolation<R> {
         Self {
             n_fluid: 0,
             cursor: Vec::new(),
+            wall_pairs: Vec::new(),
             active: Vec::new(),
             fluid: Vec::new(),
             offsets: Vec::new(),
@@ -140,11 +150,21 @@ impl<R: Real> WallExtrapolation<R> {
         let (n, len) = (nh.n_fluid(), nh.x().len());
         debug_assert_eq!(fluid_pairs.targets(), n, "the fluid's table (all sources) finds the walls in reach");
         self.n_fluid = n;
+        // the fluid-wall pairs, block by block in parallel (most pairs are fluid-fluid)
+        let blocks = fluid_pairs.blocks();
+        if self.wall_pairs.len() < blocks {
+            self.wall_pairs.resize_with(blocks, Vec::new);
+        }
+        self.wall_pairs[..blocks].par_iter_mut().enumerate().for_each(|(c, out)| {
+            out.clear();
+            out.extend(fluid_pairs.block_target_pairs(c).filter(|&(_, b)| b >= n).map(|(a, b)| (b as u32, a as u32)));
+        });
+        let wall_pairs = &self.wall_pairs[..blocks];
         let cursor = &mut self.cursor;
         cursor.clear();
         cursor.resize(len - n, 0);
-        for b in fluid_pairs.neighbor_indices().filter(|&b| b >= n) {
-            cursor[b - n] += 1;
+        for &(w, _) in wall_pairs.iter().flatten() {
+            cursor[w as usize - n] += 1;
         }
         self.active.clear();
         self.offsets.clear();
@@ -160,9 +180,9 @@ impl<R: Real> WallExtrapolation<R> {
             }
         }
         self.fluid.resize(total as usize, 0);
-        for (a, b) in fluid_pairs.target_pairs().filter(|&(_, b)| b >= n) {
-            let slot = &mut cursor[b - n];
-            self.fluid[*slot as usize] = a as u32;
+        for &(w, a) in wall_pairs.iter().flatten() {
+            let slot = &mut cursor[w as usize - n];
+            self.fluid[*slot as usize] = a;
             *slot += 1;
         }
         let (active, offsets, fluid) = (&self.active, &self.offsets, &self.fluid);

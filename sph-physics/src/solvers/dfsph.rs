@@ -83,8 +83,9 @@ pub struct Dfsph<V: SphVector> {
     walls: WallExtrapolation<V::Real>,
     /// Scratch: neighbour counts from the last `prepare`.
     neighbors: Vec<u32>,
-    /// The step's fluid pairs with `V_b ∇W_ab`, built in the factor sweep and read by every
-    /// iteration of both solves.
+    /// The step's fluid pairs with `m_b ∇W_ab` (`ρ0 V_b ∇W_ab`), built in the factor sweep
+    /// and read by every iteration of both solves (and lent to the step's plugins:
+    /// [`PressureSolver::pair_gradients`]).
     pairs: PairCache<V>,
     /// Scratch: `(α_a, neighbour count, Σ_b m_b W_ab)` from the factor sweep.
     prep: Vec<(V::Real, u32, V::Real)>,
@@ -151,10 +152,15 @@ fn update_kappa<R: Real>(step: &mut [R], alpha: &[R], kappa: &mut [R], c: R, acc
 /// One Jacobi iteration's velocity update: `v_a += Δt a^p_a` with
 /// `a^p_a = −Σ_b V_b (κ_a + κ_b) ∇W_ab`, `V_b = m_b/ρ0`, over fluid and wall neighbours
 /// (`kappa` holds both, the walls' extrapolated from the fluid), from the step's cached
-/// `V_b ∇W_ab`; `dt = Δt`.
-pub(crate) fn apply_kappa<V: SphVector>(pairs: &PairCache<V>, kappa: &[V::Real], dt: V::Real, v: &mut [V]) {
+/// `m_b ∇W_ab`; `dt_over_rho0 = Δt/ρ0`.
+pub(crate) fn apply_kappa<V: SphVector>(pairs: &PairCache<V>, kappa: &[V::Real], dt_over_rho0: V::Real, v: &mut [V]) {
     let n = pairs.targets();
-    pairs.sweep(&mut v[..n], |a, v| (a, *v), |(a, v), b, gv| *v -= *gv * ((kappa[*a] + kappa[b]) * dt), |(_, v)| v);
+    pairs.sweep(
+        &mut v[..n],
+        |a, v| (a, *v),
+        |(a, v), b, mg| *v -= *mg * ((kappa[*a] + kappa[b]) * dt_over_rho0),
+        |(_, v)| v,
+    );
 }
 
 impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
@@ -181,6 +187,9 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
     fn summation_density<'a>(&'a self, particles: &'a Particles<V>) -> &'a [V::Real] {
         self.rho_summation.summation(self.density, &particles.rho()[..particles.n_fluid()])
     }
+    fn pair_gradients(&self) -> Option<&PairCache<V>> {
+        Some(&self.pairs)
+    }
 
     fn prepare(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) -> Option<SolveReport> {
         let [h_alpha, _, h_kappa_v] = self.handles.expect("init ran");
@@ -197,7 +206,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         // α_a, the neighbour count and the summation density ρ_a = Σ_b m_b W_ab (Monaghan
         // 1992 eq. 2.7, the walls with their rest mass), one sweep
         self.prep.resize(nt, (V::Real::zero(), 0, V::Real::zero()));
-        // V_b ∇W_ab is kept for every later sweep of the step (the positions stay put)
+        // m_b ∇W_ab is kept for every later sweep of the step (the positions stay put)
         self.pairs.build(
             &nh,
             nt,
@@ -207,7 +216,8 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
             |_| (V::ZERO, V::ZERO, V::Real::zero(), 0u32, V::Real::zero()),
             |(gf, gw, s2, count, rho), pair| {
                 *rho += m[pair.b] * pair.w();
-                let gv = pair.grad_w() * (m[pair.b] * inv_rho0);
+                let mg = pair.grad_w() * m[pair.b];
+                let gv = mg * inv_rho0;
                 if pair.b < n {
                     *gf += gv;
                     *s2 += gv.length_squared();
@@ -215,7 +225,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
                     *gw += gv;
                 }
                 *count += u32::from(pair.b != pair.a);
-                gv
+                mg
             },
             |(gf, gw, s2, count, rho)| {
                 // the walls mirror κ_a, so κ_a acts on them twice (see the type's doc)
@@ -264,7 +274,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         if ctx.any(kappa_v[..n].par_iter().with_min_len(4096).any(|k| *k != V::Real::zero())) {
             self.walls.extrapolate(kappa_v, V::Real::zero(), None);
             ctx.refresh_reals(&mut [&mut *kappa_v]);
-            apply_kappa(&self.pairs, kappa_v, dt, f.v);
+            apply_kappa(&self.pairs, kappa_v, dt * inv_rho0, f.v);
             ctx.refresh_vectors(f.v);
         }
         let min_nb = self.min_neighbors;
@@ -275,7 +285,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         let mut error;
         loop {
             // residual: the density rate where the neighbourhood is full
-            velocity_divergence(&self.pairs, f.v, &mut self.kappa_step[..nt], |a, d| {
+            velocity_divergence(&self.pairs, inv_rho0, f.v, &mut self.kappa_step[..nt], |a, d| {
                 if counts[a] < min_nb { V::Real::zero() } else { d }
             });
             let (ks, kv) = (&self.kappa_step, &*kappa_v);
@@ -291,7 +301,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
             ctx.refresh_reals(&mut [&mut *kappa_v, &mut self.kappa_step[..]]);
             self.walls.extrapolate(kappa_v, V::Real::zero(), Some(&mut self.kappa_step));
             ctx.refresh_reals(&mut [&mut *kappa_v, &mut self.kappa_step[..]]);
-            apply_kappa(&self.pairs, &self.kappa_step, dt, f.v);
+            apply_kappa(&self.pairs, &self.kappa_step, dt * inv_rho0, f.v);
             ctx.refresh_vectors(f.v);
             iterations += 1;
         }
@@ -326,7 +336,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         WallExtrapolation::clear(kappa, n);
         self.walls.extrapolate(kappa, one, None);
         ctx.refresh_reals(&mut [&mut *kappa]);
-        apply_kappa(&self.pairs, kappa, dt, f.v);
+        apply_kappa(&self.pairs, kappa, dt * inv_rho0, f.v);
         ctx.refresh_vectors(f.v);
         let acc = &mut self.acceleration;
         acc.start(nt, self.chebyshev);
@@ -334,7 +344,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         let mut error;
         loop {
             // residual: the predicted compression ρ*/ρ0 − 1
-            velocity_divergence(&self.pairs, f.v, &mut self.kappa_step[..nt], |a, d| {
+            velocity_divergence(&self.pairs, inv_rho0, f.v, &mut self.kappa_step[..nt], |a, d| {
                 rho[a] * inv_rho0 + d * dt - V::Real::one()
             });
             let (ks, kt) = (&self.kappa_step, &*kappa);
@@ -349,7 +359,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
             ctx.refresh_reals(&mut [&mut *kappa, &mut self.kappa_step[..]]);
             self.walls.extrapolate(kappa, one, Some(&mut self.kappa_step));
             ctx.refresh_reals(&mut [&mut *kappa, &mut self.kappa_step[..]]);
-            apply_kappa(&self.pairs, &self.kappa_step, dt, f.v);
+            apply_kappa(&self.pairs, &self.kappa_step, dt * inv_rho0, f.v);
             ctx.refresh_vectors(f.v);
             iterations += 1;
         }

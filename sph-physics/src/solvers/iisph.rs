@@ -96,6 +96,9 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Iisph<V> {
     fn summation_density<'a>(&'a self, particles: &'a Particles<V>) -> &'a [V::Real] {
         self.rho_summation.summation(self.density, &particles.rho()[..particles.n_fluid()])
     }
+    fn pair_gradients(&self) -> Option<&PairCache<V>> {
+        Some(&self.pairs)
+    }
 
     fn prepare(&mut self, ctx: &StepContext<'_, V, K>, particles: &mut Particles<V>) -> Option<SolveReport> {
         let f = particles.fields_mut();

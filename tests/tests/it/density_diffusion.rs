@@ -43,6 +43,7 @@ fn diffusion(p: &mut Particles<DVec2>, diffusion: DensityDiffusion) -> Vec<f64> 
         gravity: DVec2::new(0.0, -G),
         time: 0.0,
         dt: 0.0,
+        pair_gradients: None,
         step: 0,
         owned: None,
         halo: None,

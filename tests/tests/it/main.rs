@@ -12,4 +12,5 @@ mod incompressible;
 mod internal_flows;
 mod neighbor_upkeep;
 mod operators;
+mod pair_gradients;
 mod surface_tension;

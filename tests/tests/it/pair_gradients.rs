@@ -1,0 +1,135 @@
+//! A [`Sweep`] over the step's table of `m_b ∇W_ab` (`StepContext::pair_gradients`, lent by an
+//! implicit solver) gives the accelerations of the sweep over the neighbour search: the same
+//! pairs, the same terms, to rounding — with and without a periodic axis; and a term without
+//! a gradient form ignores the table.
+
+use glam::DVec2;
+use sph_core::{PairCache, ParticleInit, Particles, Sources};
+use sph_kernels::{SmoothingKernel, WendlandC2};
+use sph_neighbors::{Domain, NeighborKind, NeighborSearch};
+use sph_physics::plugins::{ArtificialViscosity, PressureForce};
+use sph_physics::{AccelerationTerm, Material, Pipeline, Stage, StepContext, Sweep};
+use sph_tests::{lattice_2d, tait_water, uniform};
+
+const DX: f64 = 0.02;
+const RHO0: f64 = 1000.0;
+
+/// A jittered 24 × 24 block of fluid with random velocities and densities over two rows of
+/// wall particles, moving too (so wall pairs approach and recede).
+fn particles() -> Particles<DVec2> {
+    let mut p = lattice_2d(24, 24, DX, RHO0, 0.2);
+    for k in 0..48 {
+        let x = DVec2::new((k % 24) as f64 + 0.5, -((k / 24) as f64) - 0.5) * DX;
+        p.add_boundary(ParticleInit { x, v: DVec2::ZERO, m: RHO0 * DX * DX, rho: RHO0 });
+    }
+    let mut rnd = uniform(0x1234_5678_9abc_def1);
+    let f = p.fields_mut();
+    for (v, rho) in f.v.iter_mut().zip(f.rho.iter_mut()) {
+        *v = DVec2::new(rnd(), rnd());
+        *rho = RHO0 * (1.0 + 0.01 * rnd());
+    }
+    p
+}
+
+/// The accelerations of `term`'s sweep, with the table `table` lent (or none).
+fn sweep<T: AccelerationTerm<DVec2, WendlandC2> + 'static>(
+    p: &mut Particles<DVec2>,
+    search: &dyn NeighborSearch<DVec2>,
+    kernel: SmoothingKernel<DVec2, WendlandC2>,
+    material: &Material,
+    term: T,
+    table: Option<&PairCache<DVec2>>,
+) -> Vec<DVec2> {
+    let mut pipe: Pipeline<DVec2, WendlandC2> = Pipeline::new();
+    pipe.push(Box::new(Sweep::new(term, "term")));
+    pipe.init(p).unwrap();
+    p.fields_mut().a.iter_mut().for_each(|a| *a = DVec2::ZERO);
+    let ctx = StepContext {
+        search,
+        kernel,
+        material,
+        gravity: DVec2::ZERO,
+        time: 0.0,
+        dt: 1e-4,
+        step: 0,
+        owned: None,
+        halo: None,
+        pair_gradients: table,
+    };
+    pipe.run_stage(Stage::Forces, &ctx, p);
+    p.a()[..p.n_fluid()].to_vec()
+}
+
+/// The table an implicit solver builds: `m_b ∇W_ab` of every fluid target, all sources.
+fn table(
+    p: &Particles<DVec2>,
+    search: &dyn NeighborSearch<DVec2>,
+    kernel: SmoothingKernel<DVec2, WendlandC2>,
+) -> PairCache<DVec2> {
+    let nh = sph_core::Neighborhood::new(search, p.x(), kernel, p.n_fluid());
+    let m = p.m();
+    let mut cache = PairCache::new();
+    let mut out = vec![(); p.n_fluid()];
+    cache.build(&nh, p.n_fluid(), |a| a, Sources::All, &mut out, |_| (), |_, pair| pair.grad_w() * m[pair.b], |_| ());
+    cache
+}
+
+/// The artificial viscosity from the table matches it from the search to 1e-12 of the
+/// largest acceleration (rounding: `m_b ∇W_ab` multiplied in another order, `|r_ab|²` taken
+/// without the square root), on a closed set and with a periodic x axis (the table's `r_ab`
+/// rebuilt with the minimum image); a table of zeros gives zero, so the table is what the
+/// sweep read.
+#[test]
+fn the_artificial_viscosity_from_the_solvers_table_matches_the_search() {
+    let kernel = SmoothingKernel::new(WendlandC2, 1.3 * DX);
+    let material = tait_water(RHO0, 20.0);
+    let periodic = Domain::new(DVec2::new(0.0, -1.0), DVec2::new(24.0 * DX, 1.0), [true, false, false]).unwrap();
+    for domain in [None, Some(periodic)] {
+        let mut p = particles();
+        let mut search = NeighborKind::Grid.build::<DVec2>(kernel.support_radius(), domain).unwrap();
+        search.update(p.x(), p.ids()).unwrap();
+        let av = ArtificialViscosity::new(0.1, 0.0);
+        let queried = sweep(&mut p, search.as_ref(), kernel, &material, av, None);
+        let t = table(&p, search.as_ref(), kernel);
+        let streamed = sweep(&mut p, search.as_ref(), kernel, &material, av, Some(&t));
+        let scale = queried.iter().map(|a| a.length()).fold(0.0, f64::max);
+        assert!(scale > 1.0, "{domain:?}: a random flow has viscous accelerations ({scale})");
+        for (k, (q, s)) in queried.iter().zip(&streamed).enumerate() {
+            assert!(
+                (*q - *s).length() <= 1e-12 * scale,
+                "{domain:?}, particle {k}: {q} from the search, {s} from the table"
+            );
+        }
+        // a fused pair of terms streams the table as one
+        let both = sweep(&mut p, search.as_ref(), kernel, &material, (av, av), Some(&t));
+        for (q, b) in queried.iter().zip(&both) {
+            assert!((*q * 2.0 - *b).length() <= 1e-12 * scale);
+        }
+        let mut zeros = t.clone();
+        let mut none = vec![(); p.n_fluid()];
+        let nh = sph_core::Neighborhood::new(search.as_ref(), p.x(), kernel, p.n_fluid());
+        zeros.build(&nh, p.n_fluid(), |a| a, Sources::All, &mut none, |_| (), |_, _| DVec2::ZERO, |_| ());
+        let from_zeros = sweep(&mut p, search.as_ref(), kernel, &material, av, Some(&zeros));
+        assert!(from_zeros.iter().all(|a| *a == DVec2::ZERO), "the sweep read the table");
+    }
+}
+
+/// A term without a gradient form (the pressure force) is evaluated from the search even
+/// with a table lent: the same bits as without one, whatever the table holds.
+#[test]
+fn a_term_without_a_gradient_form_ignores_the_table() {
+    let kernel = SmoothingKernel::new(WendlandC2, 1.3 * DX);
+    let material = tait_water(RHO0, 20.0);
+    let mut p = particles();
+    p.fields_mut().p.iter_mut().enumerate().for_each(|(k, p)| *p = 100.0 + k as f64);
+    let mut search = NeighborKind::Grid.build::<DVec2>(kernel.support_radius(), None).unwrap();
+    search.update(p.x(), p.ids()).unwrap();
+    let queried = sweep(&mut p, search.as_ref(), kernel, &material, PressureForce, None);
+    let mut zeros = PairCache::new();
+    let mut none = vec![(); p.n_fluid()];
+    let nh = sph_core::Neighborhood::new(search.as_ref(), p.x(), kernel, p.n_fluid());
+    zeros.build(&nh, p.n_fluid(), |a| a, Sources::All, &mut none, |_| (), |_, _| DVec2::ZERO, |_| ());
+    let with_table = sweep(&mut p, search.as_ref(), kernel, &material, PressureForce, Some(&zeros));
+    assert!(queried.iter().any(|a| *a != DVec2::ZERO));
+    assert_eq!(queried, with_table);
+}
