@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
-# The DFSPH scene beside SPlisHSPlasH, back to back (docs/performance.md, "The DFSPH scene
-# to 1 s with the measured feedback"): for each round, at 7 936 particles and at 31 250, to
+# The DFSPH scene beside SPlisHSPlasH, back to back (docs/performance.md, "Streaming the
+# solver's table"): for each round, at 7 936 particles and at 31 250, to
 # the same simulated time,
-#   - the shipped scenes/dam_break_3d_dfsph.ron (the measured feedback, the CFL step);
-#   - the scene as it was before the feedback (`force: 0.03`, `measured_feedback: false`, up
-#     to 100 iterations);
+#   - the shipped scenes/dam_break_3d_dfsph.ron (the measured feedback, the CFL step, the
+#     stored lists without a skin);
+#   - the shipped scene with the default neighbours (`neighbors: Auto`: a 20% skin);
 #   - the shipped scene with Chebyshev acceleration (`chebyshev: Some(0.95)`, opt-in);
+#   - with BASE_SPH=path/to/an/older/sph, that binary on the shipped scene and on the Auto
+#     one (the same scenes, another build: a change's gain measured in the same run);
 #   - SPlisHSPlasH's DFSPH on the same scene (its timed run); and, after the rounds, an
 #     untimed run of it at each size that measures its density at each step
 #     (bench/splishsplash_density.py).
-# Usage: bench/dfsph.sh [rounds=2] [sim_time=1.0] [peers_dir=../shared/peers]
+# Usage: [BASE_SPH=/absolute/path/sph] bench/dfsph.sh [rounds=2] [sim_time=1.0] [peers_dir=../shared/peers]
 # Needs PyPI (the SPlisHSPlasH wheel) on its first run. Prints the lines the table is made of.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -22,18 +24,28 @@ cd "$ROOT"
 cargo build --release -q -p sph-app
 SCENE=scenes/dam_break_3d_dfsph.ron
 SOLVER='Dfsph(tolerances: (max_density_error: 5e-4, max_iterations: 300))'
-grep -qF "$SOLVER" "$SCENE" && grep -q 'force: 0.25' "$SCENE" \
-  || { echo "the scene's solver or step changed: update this script" >&2; exit 1; }
-BEFORE='Dfsph(tolerances: (max_density_error: 5e-4, measured_feedback: false))'
+NEIGHBORS='neighbors: StoredList(skin: 0.0, rebuild_every: 1),'
+grep -qF "$SOLVER" "$SCENE" && grep -q 'force: 0.25' "$SCENE" && grep -qF "$NEIGHBORS" "$SCENE" \
+  || { echo "the scene's solver, step or neighbours changed: update this script" >&2; exit 1; }
 ACC='Dfsph(tolerances: (max_density_error: 5e-4, max_iterations: 300), chebyshev: Some(0.95))'
-sed "s/$SOLVER/$BEFORE/; s/force: 0.25/force: 0.03/" "$SCENE" > "$OUT/before_feedback.ron"
+sed "s/$NEIGHBORS/neighbors: Auto,/" "$SCENE" > "$OUT/auto_neighbors.ron"
 sed "s/$SOLVER/$ACC/" "$SCENE" > "$OUT/chebyshev.ron"
+bench() {
+  local bin=$1 sc=$2
+  shift 2
+  echo "--- $bin bench $(basename "$sc") $* (loadavg $(cut -d' ' -f1-3 /proc/loadavg))"
+  "$bin" bench "$sc" --threads 2 --sim-time "$T" "$@" 2>&1 \
+    | grep -E "steps |wall time|iterations|front  |neighbours  |peak RSS|^  [a-z]"
+}
 ours() {
-  for sc in "$SCENE" "$OUT/before_feedback.ron" "$OUT/chebyshev.ron"; do
-    echo "--- sph bench $(basename "$sc") $* (loadavg $(cut -d' ' -f1-3 /proc/loadavg))"
-    ./target/release/sph bench "$sc" --threads 2 --sim-time "$T" "$@" 2>&1 \
-      | grep -E "steps |wall time|iterations|front  |neighbours  |peak RSS|^  [a-z]"
+  for sc in "$SCENE" "$OUT/auto_neighbors.ron" "$OUT/chebyshev.ron"; do
+    bench ./target/release/sph "$sc" "$@"
   done
+  if [ -n "${BASE_SPH:-}" ]; then
+    for sc in "$SCENE" "$OUT/auto_neighbors.ron"; do
+      bench "$BASE_SPH" "$sc" "$@"
+    done
+  fi
 }
 VENV=${VENV:-/tmp/peers-venv}
 splish() {

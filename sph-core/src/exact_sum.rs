@@ -63,11 +63,11 @@ impl ExactSum {
     }
 
     /// Adds every term of `terms` exactly: the same exact sum as [`ExactSum::add`] term by
-    /// term, several times faster for many terms of similar magnitude (a mean over the
-    /// fluid). The terms go in batches of [`BATCH`]; within a batch, every finite term within
-    /// `2^SPAN` of the largest is a 53-bit integer times a power of two at or above
-    /// `2^(e_max − SPAN − 52)`, `e_max` the largest one's exponent, so their sum is an exact
-    /// `i128` (below `2^(53 + SPAN + 8) = 2^121`), which goes in as at most three exact
+    /// term, without walking the partials for each term where many terms have similar
+    /// magnitudes (a mean over the fluid). The terms go in batches of 256; within a batch,
+    /// every finite term within `2^60` of the largest is a 53-bit integer times a power of
+    /// two at or above `2^(e_max − 60 − 52)`, `e_max` the largest one's exponent, so their sum
+    /// is an exact `i128` (below `2^(53 + 60 + 8) = 2^121`), which goes in as at most three exact
     /// 52-bit pieces; the other terms (much smaller ones, non-finite ones, and every term of
     /// a batch near the ends of the exponent range, where the pieces could leave it) are
     /// added one by one. The fixed-point accumulation is the "small superaccumulator" idea of
@@ -105,6 +105,7 @@ impl ExactSum {
         }
         let floor = e_max - SPAN;
         let mut total: i128 = 0;
+        let mut windowed = false;
         for &x in batch {
             let bits = x.to_bits();
             let e = (bits >> 52) & 0x7ff;
@@ -118,6 +119,12 @@ impl ExactSum {
             let m = ((bits & ((1 << 52) - 1)) | (1 << 52)) as i128;
             let scaled = m << (e - floor);
             total += if bits >> 63 == 1 { -scaled } else { scaled };
+            windowed = true;
+        }
+        if windowed && total == 0 {
+            // terms that cancel exactly: +0, as term-by-term addition leaves it (x − x = +0),
+            // in place of a −0 the accumulator may hold (its sign would reach `value`)
+            self.add(0.0);
         }
         // total · 2^q, q = floor − 1075, as three exact pieces of 52 bits
         let negative = total < 0;
@@ -284,7 +291,8 @@ mod tests {
             ),
             scale in -300i32..300,
         ) {
-            // scaled into every part of the exponent range, partial sums finite
+            // scaled into every part of the exponent range; terms that overflow are dropped
+            // (a batch with terms near overflow goes term by term, the same additions)
             let s = 2f64.powi(scale);
             let terms: Vec<f64> = terms.iter().map(|t| (t * 1e-20) * s).filter(|t| t.is_finite()).collect();
             batched_against_one_by_one(&terms)?;
@@ -318,6 +326,25 @@ mod tests {
             terms.iter().for_each(|&x| one.add(x));
             let all = ExactSum::of(terms.iter().copied()).value();
             assert!(all.to_bits() == one.value().to_bits() || (all.is_nan() && one.value().is_nan()), "{terms:?}");
+        }
+        // terms that cancel after a −0: +0, as term by term (the sign of an exact zero)
+        let mut s = ExactSum::new();
+        s.add(-0.0);
+        s.add_all([1.0, -1.0]);
+        assert_eq!(s.value().to_bits(), 0.0f64.to_bits());
+        let mut s = ExactSum::new();
+        s.add_all([-0.0; 300]);
+        assert_eq!(s.value().to_bits(), (-0.0f64).to_bits(), "only −0 terms: −0, as term by term");
+        // batches whose largest term sits at the window's ends (biased exponents 113 and 1900)
+        for e_max in [113u64, 1900] {
+            let top = f64::from_bits(e_max << 52);
+            let terms: Vec<f64> = (0..600u64)
+                .map(|k| top * (1.0 - k as f64 / 1024.0) * if k % 3 == 0 { -1.0 } else { 1.0 })
+                .chain([top * 2f64.powi(-59), top * 2f64.powi(-61), f64::from_bits(1)])
+                .collect();
+            let mut one = ExactSum::new();
+            terms.iter().for_each(|&x| one.add(x));
+            assert_eq!(ExactSum::of(terms.iter().copied()).value().to_bits(), one.value().to_bits(), "e_max {e_max}");
         }
         // 1000 × 0.1 over four batches: 1000 · fl(0.1) = 100 + 5.55e-15, correctly rounded 100
         assert_eq!(ExactSum::of((0..1000).map(|_| 0.1)).value(), 100.0);

@@ -68,12 +68,12 @@ pub trait AccelerationTerm<V: SphVector, K: Kernel>: Send + Sync {
     /// [`Sweep`] then evaluates from the step's table of `m_b ∇W_ab`
     /// ([`crate::StepContext::pair_gradients`]) when there is one, without a neighbour
     /// query or a kernel evaluation.
-    fn from_gradients(&self) -> bool {
+    fn has_gradient_form(&self) -> bool {
         false
     }
     /// The contribution of neighbour `b` to `dv_a/dt` from `r_ab = r_a − r_b` and
     /// `m_grad_w = m_b ∇W_ab` (the same value as [`AccelerationTerm::term`] up to rounding);
-    /// called only where [`AccelerationTerm::from_gradients`] holds.
+    /// called only where [`AccelerationTerm::has_gradient_form`] holds.
     fn gradient_term(&self, s: &SweepFields<'_, V>, a: usize, b: usize, r_ab: V, m_grad_w: V) -> V {
         let _ = (s, a, b, r_ab, m_grad_w);
         unreachable!("{} has no gradient form", self.name())
@@ -88,8 +88,8 @@ impl<V: SphVector, K: Kernel, A: AccelerationTerm<V, K>, B: AccelerationTerm<V, 
     fn term(&self, s: &SweepFields<'_, V>, pair: &Pair<'_, V, K>) -> V {
         self.0.term(s, pair) + self.1.term(s, pair)
     }
-    fn from_gradients(&self) -> bool {
-        self.0.from_gradients() && self.1.from_gradients()
+    fn has_gradient_form(&self) -> bool {
+        self.0.has_gradient_form() && self.1.has_gradient_form()
     }
     #[inline(always)]
     fn gradient_term(&self, s: &SweepFields<'_, V>, a: usize, b: usize, r_ab: V, m_grad_w: V) -> V {
@@ -100,10 +100,10 @@ impl<V: SphVector, K: Kernel, A: AccelerationTerm<V, K>, B: AccelerationTerm<V, 
 /// A plugin that evaluates an [`AccelerationTerm`] (one term or a tuple of them) in a single
 /// neighbour sweep over fluid targets and all (fluid and wall) neighbours: from the step's
 /// table of `m_b ∇W_ab` where an implicit solver built one and every term has a gradient form
-/// ([`AccelerationTerm::from_gradients`]), else from the neighbour search. Measured on
-/// `scenes/dam_break_3d_dfsph.ron` (31 250 particles, 2 threads, to 1 s, the two builds back
-/// to back): the artificial viscosity took 14.1 ms a step from the search and 4.6 ms from
-/// DFSPH's table (docs/performance.md, "Streaming the solver's table").
+/// ([`AccelerationTerm::has_gradient_form`]), else from the neighbour search. Measured on
+/// `scenes/dam_break_3d_dfsph.ron` (31 250 particles, 2 threads, to 1 s, the two builds in
+/// the same run): the artificial viscosity took 12.0 ms a step from the search and 5.4 ms
+/// from DFSPH's table (docs/performance.md, "Streaming the solver's table").
 pub struct Sweep<T> {
     term: T,
     name: &'static str,
@@ -139,7 +139,7 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Sweep<
         let term = &self.term;
         let t = ctx.fluid_targets(n);
         let x: &[V] = f.x;
-        if let Some(table) = ctx.pair_gradients.filter(|_| term.from_gradients()) {
+        if let Some(table) = ctx.pair_gradients.filter(|_| term.has_gradient_form()) {
             assert_eq!(table.targets(), t.end, "the table's targets are the fluid targets");
             let a_out = &mut f.a[t];
             match ctx.search.domain().filter(|d| d.any_periodic()) {

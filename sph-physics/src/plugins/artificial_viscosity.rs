@@ -35,7 +35,7 @@ impl<V: SphVector, K: Kernel> AccelerationTerm<V, K> for ArtificialViscosity {
         let vr = Self::v_dot_r(s, p.a, p.b, p.r_ab);
         if vr < V::Real::zero() { p.grad_w() * (-s.m[p.b] * self.pi(s, p.a, p.b, vr, p.r * p.r)) } else { V::ZERO }
     }
-    fn from_gradients(&self) -> bool {
+    fn has_gradient_form(&self) -> bool {
         true
     }
     /// As [`AccelerationTerm::term`], with `v_ab·r_ab` taken as `min(v_ab·r_ab, 0)` in place

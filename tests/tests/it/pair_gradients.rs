@@ -8,7 +8,8 @@ use sph_core::{PairCache, ParticleInit, Particles, Sources};
 use sph_kernels::{SmoothingKernel, WendlandC2};
 use sph_neighbors::{Domain, NeighborKind, NeighborSearch};
 use sph_physics::plugins::{ArtificialViscosity, PressureForce};
-use sph_physics::{AccelerationTerm, Material, Pipeline, Stage, StepContext, Sweep};
+use sph_physics::solvers::{Dfsph, Iisph};
+use sph_physics::{AccelerationTerm, Material, Pipeline, PressureSolver, SolverTolerances, Stage, StepContext, Sweep};
 use sph_tests::{lattice_2d, tait_water, uniform};
 
 const DX: f64 = 0.02;
@@ -109,8 +110,12 @@ fn the_artificial_viscosity_from_the_solvers_table_matches_the_search() {
         let mut none = vec![(); p.n_fluid()];
         let nh = sph_core::Neighborhood::new(search.as_ref(), p.x(), kernel, p.n_fluid());
         zeros.build(&nh, p.n_fluid(), |a| a, Sources::All, &mut none, |_| (), |_, _| DVec2::ZERO, |_| ());
-        let from_zeros = sweep(&mut p, search.as_ref(), kernel, &material, av, Some(&zeros));
-        assert!(from_zeros.iter().all(|a| *a == DVec2::ZERO), "the sweep read the table");
+        for from_zeros in [
+            sweep(&mut p, search.as_ref(), kernel, &material, av, Some(&zeros)),
+            sweep(&mut p, search.as_ref(), kernel, &material, (av, av), Some(&zeros)),
+        ] {
+            assert!(from_zeros.iter().all(|a| *a == DVec2::ZERO), "the sweep read the table");
+        }
     }
 }
 
@@ -132,4 +137,62 @@ fn a_term_without_a_gradient_form_ignores_the_table() {
     let with_table = sweep(&mut p, search.as_ref(), kernel, &material, PressureForce, Some(&zeros));
     assert!(queried.iter().any(|a| *a != DVec2::ZERO));
     assert_eq!(queried, with_table);
+}
+
+/// What DFSPH and IISPH lend is `m_b ∇W_ab` itself (the form `gradient_term` takes), for the
+/// fluid targets and all their neighbours in id order: each table's `Σ_b (b + 1) g_ab`
+/// (weighted, so that a missing, extra or reordered pair shows) matches the same sum of
+/// `m_b ∇W_ab` from the search to 1e-12, and not that of `V_b ∇W_ab = m_b ∇W_ab / ρ0`.
+#[test]
+fn the_implicit_solvers_lend_their_table_of_m_b_grad_w() {
+    let kernel = SmoothingKernel::new(WendlandC2, 1.3 * DX);
+    let material = tait_water(RHO0, 20.0);
+    let solvers: [Box<dyn PressureSolver<DVec2, WendlandC2>>; 2] =
+        [Box::new(Dfsph::new(SolverTolerances::default(), 2)), Box::new(Iisph::new(SolverTolerances::default()))];
+    for mut solver in solvers {
+        let mut p = particles();
+        for field in solver.fields() {
+            if field.scalar {
+                p.register_scalar(field.name, 0.0).unwrap();
+            } else {
+                p.register_vector(field.name, DVec2::ZERO).unwrap();
+            }
+        }
+        solver.init(&mut p).unwrap();
+        let mut search = NeighborKind::Grid.build::<DVec2>(kernel.support_radius(), None).unwrap();
+        search.update(p.x(), p.ids()).unwrap();
+        let ctx = StepContext {
+            search: search.as_ref(),
+            kernel,
+            material: &material,
+            gravity: DVec2::new(0.0, -9.81),
+            time: 0.0,
+            dt: 0.0,
+            step: 0,
+            owned: None,
+            halo: None,
+            pair_gradients: None,
+        };
+        solver.prepare(&ctx, &mut p);
+        let n = p.n_fluid();
+        let lent = solver.pair_gradients().expect("an implicit solver lends its table");
+        assert_eq!(lent.targets(), n);
+        let mut from_table = vec![DVec2::ZERO; n];
+        lent.sweep(&mut from_table, |_, _| DVec2::ZERO, |acc, b, g| *acc += *g * (b + 1) as f64, |acc| acc);
+        let nh = sph_core::Neighborhood::new(search.as_ref(), p.x(), kernel, n);
+        let m = p.m();
+        let mut from_search = vec![DVec2::ZERO; n];
+        nh.accumulate_pairs(0..n, Sources::All, &mut from_search, |acc, pair| {
+            *acc += pair.grad_w() * m[pair.b] * (pair.b + 1) as f64
+        });
+        let scale = from_search.iter().map(|g| g.length()).fold(0.0, f64::max);
+        assert!(scale > 0.0);
+        for (k, (t, q)) in from_table.iter().zip(&from_search).enumerate() {
+            assert!(
+                (*t - *q).length() <= 1e-12 * scale,
+                "{}: target {k}: {t} from the table, {q} from the search",
+                solver.name()
+            );
+        }
+    }
 }
