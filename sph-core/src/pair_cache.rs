@@ -208,19 +208,10 @@ impl<T: Copy + Send + Sync> PairCache<T> {
         &self.blocks[..self.targets.div_ceil(BLOCK)]
     }
 
-    /// Every cached neighbour `b`, target by target, in the stored (id) order.
-    pub fn neighbor_indices(&self) -> impl Iterator<Item = usize> + '_ {
-        self.used().iter().flat_map(|b| b.pairs.iter().map(|(j, _)| *j as usize))
-    }
-
     /// Every cached pair as `(k, b)`, `k` the target's position in the build's list, target
     /// by target in the stored (id) order.
     pub fn target_pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
-        self.used().iter().enumerate().flat_map(|(c, block)| {
-            block.offsets.windows(2).enumerate().flat_map(move |(i, w)| {
-                block.pairs[w[0] as usize..w[1] as usize].iter().map(move |(j, _)| (c * BLOCK + i, *j as usize))
-            })
-        })
+        (0..self.blocks()).flat_map(|c| self.block_target_pairs(c))
     }
 
     /// The number of blocks of the last build (the unit of [`PairCache::block_target_pairs`]:
@@ -229,8 +220,8 @@ impl<T: Copy + Send + Sync> PairCache<T> {
         self.used().len()
     }
 
-    /// The pairs `(k, b)` of block `c`'s targets, as [`PairCache::target_pairs`] gives them:
-    /// the blocks can be walked in parallel, and in block order they are that iterator.
+    /// The pairs `(k, b)` of block `c`'s targets, in the stored order: the blocks can be
+    /// walked in parallel, and in block order they are [`PairCache::target_pairs`].
     ///
     /// # Panics
     /// If `c ≥ self.blocks()`.

@@ -141,21 +141,15 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Sweep<
         let x: &[V] = f.x;
         if let Some(table) = ctx.pair_gradients.filter(|_| term.has_gradient_form()) {
             assert_eq!(table.targets(), t.end, "the table's targets are the fluid targets");
-            let a_out = &mut f.a[t];
-            match ctx.search.domain().filter(|d| d.any_periodic()) {
-                None => table.sweep(
-                    a_out,
-                    |a, acc| (a, *acc),
-                    |(a, acc), b, mgw| *acc += term.gradient_term(&s, *a, b, x[*a] - x[b], *mgw),
-                    |(_, acc)| acc,
-                ),
-                Some(d) => table.sweep(
-                    a_out,
-                    |a, acc| (a, *acc),
-                    |(a, acc), b, mgw| *acc += term.gradient_term(&s, *a, b, d.min_image(x[*a] - x[b]), *mgw),
-                    |(_, acc)| acc,
-                ),
-            }
+            // r_ab as the search takes it (the minimum image on periodic axes)
+            let domain = ctx.search.domain();
+            let r_ab = |a: usize, b: usize| domain.as_ref().map_or(x[a] - x[b], |d| d.min_image(x[a] - x[b]));
+            table.sweep(
+                &mut f.a[t],
+                |a, acc| (a, *acc),
+                |(a, acc), b, mgw| *acc += term.gradient_term(&s, *a, b, r_ab(*a, b), *mgw),
+                |(_, acc)| acc,
+            );
             return;
         }
         let nh = ctx.neighborhood(x, n);

@@ -32,6 +32,28 @@ fn particles() -> Particles<DVec2> {
     p
 }
 
+/// The context of one evaluation at rest time 0 (`Δt = 0`: an implicit solver's `prepare`
+/// stops after its tables), lending `table` (or none).
+fn context<'a>(
+    search: &'a dyn NeighborSearch<DVec2>,
+    kernel: SmoothingKernel<DVec2, WendlandC2>,
+    material: &'a Material,
+    table: Option<&'a PairCache<DVec2>>,
+) -> StepContext<'a, DVec2, WendlandC2> {
+    StepContext {
+        search,
+        kernel,
+        material,
+        gravity: DVec2::new(0.0, -9.81),
+        time: 0.0,
+        dt: 0.0,
+        step: 0,
+        owned: None,
+        halo: None,
+        pair_gradients: table,
+    }
+}
+
 /// The accelerations of `term`'s sweep, with the table `table` lent (or none).
 fn sweep<T: AccelerationTerm<DVec2, WendlandC2> + 'static>(
     p: &mut Particles<DVec2>,
@@ -45,33 +67,32 @@ fn sweep<T: AccelerationTerm<DVec2, WendlandC2> + 'static>(
     pipe.push(Box::new(Sweep::new(term, "term")));
     pipe.init(p).unwrap();
     p.fields_mut().a.iter_mut().for_each(|a| *a = DVec2::ZERO);
-    let ctx = StepContext {
-        search,
-        kernel,
-        material,
-        gravity: DVec2::ZERO,
-        time: 0.0,
-        dt: 1e-4,
-        step: 0,
-        owned: None,
-        halo: None,
-        pair_gradients: table,
-    };
-    pipe.run_stage(Stage::Forces, &ctx, p);
+    pipe.run_stage(Stage::Forces, &context(search, kernel, material, table), p);
     p.a()[..p.n_fluid()].to_vec()
 }
 
-/// The table an implicit solver builds: `m_b ∇W_ab` of every fluid target, all sources.
+/// The table an implicit solver builds, `m_b ∇W_ab` of every fluid target with all sources,
+/// times `scale` (0: a table of zeros, the same pairs).
 fn table(
     p: &Particles<DVec2>,
     search: &dyn NeighborSearch<DVec2>,
     kernel: SmoothingKernel<DVec2, WendlandC2>,
+    scale: f64,
 ) -> PairCache<DVec2> {
     let nh = sph_core::Neighborhood::new(search, p.x(), kernel, p.n_fluid());
     let m = p.m();
     let mut cache = PairCache::new();
     let mut out = vec![(); p.n_fluid()];
-    cache.build(&nh, p.n_fluid(), |a| a, Sources::All, &mut out, |_| (), |_, pair| pair.grad_w() * m[pair.b], |_| ());
+    cache.build(
+        &nh,
+        p.n_fluid(),
+        |a| a,
+        Sources::All,
+        &mut out,
+        |_| (),
+        |_, pair| pair.grad_w() * (m[pair.b] * scale),
+        |_| (),
+    );
     cache
 }
 
@@ -91,7 +112,7 @@ fn the_artificial_viscosity_from_the_solvers_table_matches_the_search() {
         search.update(p.x(), p.ids()).unwrap();
         let av = ArtificialViscosity::new(0.1, 0.0);
         let queried = sweep(&mut p, search.as_ref(), kernel, &material, av, None);
-        let t = table(&p, search.as_ref(), kernel);
+        let t = table(&p, search.as_ref(), kernel, 1.0);
         let streamed = sweep(&mut p, search.as_ref(), kernel, &material, av, Some(&t));
         let scale = queried.iter().map(|a| a.length()).fold(0.0, f64::max);
         assert!(scale > 1.0, "{domain:?}: a random flow has viscous accelerations ({scale})");
@@ -106,10 +127,7 @@ fn the_artificial_viscosity_from_the_solvers_table_matches_the_search() {
         for (q, b) in queried.iter().zip(&both) {
             assert!((*q * 2.0 - *b).length() <= 1e-12 * scale);
         }
-        let mut zeros = t.clone();
-        let mut none = vec![(); p.n_fluid()];
-        let nh = sph_core::Neighborhood::new(search.as_ref(), p.x(), kernel, p.n_fluid());
-        zeros.build(&nh, p.n_fluid(), |a| a, Sources::All, &mut none, |_| (), |_, _| DVec2::ZERO, |_| ());
+        let zeros = table(&p, search.as_ref(), kernel, 0.0);
         for from_zeros in [
             sweep(&mut p, search.as_ref(), kernel, &material, av, Some(&zeros)),
             sweep(&mut p, search.as_ref(), kernel, &material, (av, av), Some(&zeros)),
@@ -130,10 +148,7 @@ fn a_term_without_a_gradient_form_ignores_the_table() {
     let mut search = NeighborKind::Grid.build::<DVec2>(kernel.support_radius(), None).unwrap();
     search.update(p.x(), p.ids()).unwrap();
     let queried = sweep(&mut p, search.as_ref(), kernel, &material, PressureForce, None);
-    let mut zeros = PairCache::new();
-    let mut none = vec![(); p.n_fluid()];
-    let nh = sph_core::Neighborhood::new(search.as_ref(), p.x(), kernel, p.n_fluid());
-    zeros.build(&nh, p.n_fluid(), |a| a, Sources::All, &mut none, |_| (), |_, _| DVec2::ZERO, |_| ());
+    let zeros = table(&p, search.as_ref(), kernel, 0.0);
     let with_table = sweep(&mut p, search.as_ref(), kernel, &material, PressureForce, Some(&zeros));
     assert!(queried.iter().any(|a| *a != DVec2::ZERO));
     assert_eq!(queried, with_table);
@@ -161,19 +176,7 @@ fn the_implicit_solvers_lend_their_table_of_m_b_grad_w() {
         solver.init(&mut p).unwrap();
         let mut search = NeighborKind::Grid.build::<DVec2>(kernel.support_radius(), None).unwrap();
         search.update(p.x(), p.ids()).unwrap();
-        let ctx = StepContext {
-            search: search.as_ref(),
-            kernel,
-            material: &material,
-            gravity: DVec2::new(0.0, -9.81),
-            time: 0.0,
-            dt: 0.0,
-            step: 0,
-            owned: None,
-            halo: None,
-            pair_gradients: None,
-        };
-        solver.prepare(&ctx, &mut p);
+        solver.prepare(&context(search.as_ref(), kernel, &material, None), &mut p);
         let n = p.n_fluid();
         let lent = solver.pair_gradients().expect("an implicit solver lends its table");
         assert_eq!(lent.targets(), n);
