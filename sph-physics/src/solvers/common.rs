@@ -73,9 +73,9 @@ pub(crate) fn velocity_divergence<V: SphVector>(
 ) {
     pairs.sweep(
         out,
-        |a, _| (a, V::Real::zero()),
-        |(a, d), b, mg| *d += (v[*a] - v[b]).dot(*mg),
-        |(a, d)| finish(a, d * inv_rho0),
+        |a, _| (a, v[a], V::Real::zero()),
+        |(_, v_a, d), b, mg| *d += (*v_a - v[b]).dot(*mg),
+        |(a, _, d)| finish(a, d * inv_rho0),
     );
 }
 
@@ -196,7 +196,11 @@ impl<R: Real> WallExtrapolation<R> {
             let w = active[k] as usize;
             let start = table.len();
             table.extend(fluid[offsets[k] as usize..offsets[k + 1] as usize].iter().map(|&f| (f, R::zero())));
-            table[start..].sort_unstable_by_key(|&(f, _)| id[f as usize]);
+            // in fluid index order: already in id order unless the ids are out of order
+            let own = &mut table[start..];
+            if !own.is_sorted_by_key(|&(f, _)| id[f as usize]) {
+                own.sort_unstable_by_key(|&(f, _)| id[f as usize]);
+            }
             let (mut sw, mut srw) = (R::zero(), V::ZERO);
             for (f, w_wf) in &mut table[start..] {
                 let d = r_wf(w, *f as usize);

@@ -155,11 +155,13 @@ fn update_kappa<R: Real>(step: &mut [R], alpha: &[R], kappa: &mut [R], c: R, acc
 /// `m_b ∇W_ab`; `dt_over_rho0 = Δt/ρ0`.
 pub(crate) fn apply_kappa<V: SphVector>(pairs: &PairCache<V>, kappa: &[V::Real], dt_over_rho0: V::Real, v: &mut [V]) {
     let n = pairs.targets();
+    // κ_a read once per particle, the sum scaled once: the loop over the pairs carries
+    // only the running sum
     pairs.sweep(
         &mut v[..n],
-        |a, v| (a, *v),
-        |(a, v), b, mg| *v -= *mg * ((kappa[*a] + kappa[b]) * dt_over_rho0),
-        |(_, v)| v,
+        |a, v| (kappa[a], *v, V::ZERO),
+        |(k_a, _, s), b, mg| *s += *mg * (*k_a + kappa[b]),
+        |(_, v, s)| v - s * dt_over_rho0,
     );
 }
 

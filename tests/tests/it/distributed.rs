@@ -15,7 +15,9 @@
 //!   pressure (their iterations refresh the copies between sweeps and reduce the error over
 //!   the ranks exactly): the iteration counts and the measured errors must agree too, also
 //!   with the thinnest halo the step's motion allows, with particles excluded within the
-//!   steps (a speed limit), and with Chebyshev acceleration (per-particle previous iterates).
+//!   steps (a speed limit), and with Chebyshev acceleration (per-particle previous iterates);
+//! - in one process, the DFSPH dam break reordered in memory every 3 steps against the same
+//!   run without reordering.
 //!
 //! No tolerance: the comparison is of bits.
 
@@ -319,6 +321,27 @@ fn a_dam_break_on_two_and_three_ranks_is_bit_identical() {
 fn a_dam_break_with_dfsph_on_two_and_three_ranks_is_bit_identical() {
     check(dfsph_dam_break, 250, "DFSPH dam break");
     check_with_skin(dfsph_dam_break, 150, "DFSPH dam break, thinnest halo", 0.0);
+}
+
+/// The DFSPH dam break sorted into Morton order every 3 steps: the fluid's ids then no
+/// longer ascend with the index, so the walls' fluid neighbours (the fluid table transposed,
+/// in index order) need their sort by id.
+fn dfsph_dam_break_reordered() -> Sim {
+    let mut sim = dfsph_dam_break();
+    sim.set_reorder_every(Some(3));
+    sim
+}
+
+/// Reordering the particles in memory leaves every field of every particle the same bits
+/// (one process), and the solver's iterations and errors too.
+#[test]
+fn a_dam_break_with_dfsph_reordered_in_memory_is_bit_identical() {
+    let (plain, reordered) = (alone(dfsph_dam_break, 150), alone(dfsph_dam_break_reordered, 150));
+    assert_eq!(reordered.1, plain.1, "clock (steps, time, dt; solver iterations, errors)");
+    assert_eq!(reordered.0.len(), plain.0.len(), "particle count");
+    for (a, b) in reordered.0.iter().zip(&plain.0) {
+        assert_eq!(a, b, "particle {} differs", b[0]);
+    }
 }
 
 #[test]
