@@ -336,6 +336,13 @@ fn dfsph_dam_break_reordered() -> Sim {
 /// (one process), and the solver's iterations and errors too.
 #[test]
 fn a_dam_break_with_dfsph_reordered_in_memory_is_bit_identical() {
+    // the reordering takes the fluid out of id order (else the sort is never needed)
+    let mut sim = dfsph_dam_break_reordered();
+    for _ in 0..4 {
+        sim.step().unwrap();
+    }
+    let (ids, n) = (sim.particles().ids(), sim.particles().n_fluid());
+    assert!(ids[..n].windows(2).any(|w| w[0] > w[1]), "the fluid is still in id order after reordering");
     let (plain, reordered) = (alone(dfsph_dam_break, 150), alone(dfsph_dam_break_reordered, 150));
     assert_eq!(reordered.1, plain.1, "clock (steps, time, dt; solver iterations, errors)");
     assert_eq!(reordered.0.len(), plain.0.len(), "particle count");
