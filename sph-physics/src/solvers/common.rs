@@ -196,7 +196,8 @@ impl<R: Real> WallExtrapolation<R> {
             let w = active[k] as usize;
             let start = table.len();
             table.extend(fluid[offsets[k] as usize..offsets[k + 1] as usize].iter().map(|&f| (f, R::zero())));
-            // in fluid index order: already in id order unless the ids are out of order
+            // gathered in fluid index order, which is id order until the store is permuted (a
+            // Morton reordering, exclusions): sorted only then
             let own = &mut table[start..];
             if !own.is_sorted_by_key(|&(f, _)| id[f as usize]) {
                 own.sort_unstable_by_key(|&(f, _)| id[f as usize]);
