@@ -81,8 +81,13 @@ impl<V: SphVector, K: Kernel> StepContext<'_, V, K> {
         let (sum, count) = (0..end.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
-                let targets = (c * CHUNK..((c + 1) * CHUNK).min(end)).filter(|&a| own(a));
-                (ExactSum::of(targets.clone().map(&f)), targets.count() as u64)
+                // one pass: the ownership test and `f` once per particle, counted as summed
+                let mut count = 0u64;
+                let sum = ExactSum::of((c * CHUNK..((c + 1) * CHUNK).min(end)).filter(|&a| own(a)).map(|a| {
+                    count += 1;
+                    f(a)
+                }));
+                (sum, count)
             })
             .reduce(
                 || (ExactSum::new(), 0),
