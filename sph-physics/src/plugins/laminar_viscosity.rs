@@ -71,4 +71,25 @@ impl<V: SphVector, K: Kernel> AccelerationTerm<V, K> for LaminarViscosity {
             }
         }
     }
+    /// Both forms are `m_b ∇W_ab` times fields and `r_ab` (Morris through
+    /// `r_ab·(m_b ∇W_ab)`), so a [`crate::Sweep`] streams them from an implicit solver's table.
+    fn has_gradient_form(&self) -> bool {
+        true
+    }
+    /// As [`AccelerationTerm::term`], from `m_grad_w = m_b ∇W_ab`. A self pair (`b = a`,
+    /// which the table holds) adds zero: `r_ab`, `v_ab` and `∇W_aa` all vanish.
+    #[inline(always)]
+    fn gradient_term(&self, s: &SweepFields<'_, V>, a: usize, b: usize, r_ab: V, m_grad_w: V) -> V {
+        let vb = if b < s.n_fluid { s.v[b] } else { s.wall_v[b] };
+        let v_ab = s.v[a] - vb;
+        let (ra, rb) = (s.rho[a], s.rho[b]);
+        let q = r_ab.length_squared() + V::Real::of(1e-4) * s.h * s.h;
+        match self.form {
+            ViscosityForm::Morris => v_ab * (s.nu * (ra + rb) / (ra * rb) * r_ab.dot(m_grad_w) / q),
+            ViscosityForm::Monaghan => {
+                let k = V::Real::of(2.0 * (V::DIM as f64 + 2.0));
+                m_grad_w * (k * s.nu / (V::Real::of(0.5) * (ra + rb)) * v_ab.dot(r_ab) / q)
+            }
+        }
+    }
 }

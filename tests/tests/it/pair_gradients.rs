@@ -1,13 +1,13 @@
 //! A [`Sweep`] over the step's table of `m_b ∇W_ab` (`StepContext::pair_gradients`, lent by an
 //! implicit solver) gives the accelerations of the sweep over the neighbour search: the same
-//! pairs, the same terms, to rounding — with and without a periodic axis; and a term without
-//! a gradient form ignores the table.
+//! pairs, the same terms, to rounding — with and without a periodic axis, for the artificial
+//! and the laminar viscosity; and a term without a gradient form ignores the table.
 
 use glam::DVec2;
 use sph_core::{PairCache, ParticleInit, Particles, Sources};
 use sph_kernels::{SmoothingKernel, WendlandC2};
 use sph_neighbors::{Domain, NeighborKind, NeighborSearch};
-use sph_physics::plugins::{ArtificialViscosity, PressureForce};
+use sph_physics::plugins::{ArtificialViscosity, LaminarViscosity, PressureForce, ViscosityForm};
 use sph_physics::solvers::{Dfsph, Iisph};
 use sph_physics::{AccelerationTerm, Material, Pipeline, PressureSolver, SolverTolerances, Stage, StepContext, Sweep};
 use sph_tests::{lattice_2d, tait_water, uniform};
@@ -133,6 +133,39 @@ fn the_artificial_viscosity_from_the_solvers_table_matches_the_search() {
             sweep(&mut p, search.as_ref(), kernel, &material, (av, av), Some(&zeros)),
         ] {
             assert!(from_zeros.iter().all(|a| *a == DVec2::ZERO), "the sweep read the table");
+        }
+    }
+}
+
+/// Laminar viscosity, in both forms, from the table matches it from the search to 1e-12 of
+/// the largest acceleration (rounding: `m_b` multiplied in another order, `|r_ab|²` without
+/// the square root), on a closed set and with a periodic x axis; a table of zeros gives
+/// zero, so the table is what the sweep read.
+#[test]
+fn laminar_viscosity_from_the_solvers_table_matches_the_search() {
+    let kernel = SmoothingKernel::new(WendlandC2, 1.3 * DX);
+    let material = Material { nu: 0.01, ..tait_water(RHO0, 20.0) };
+    let periodic = Domain::new(DVec2::new(0.0, -1.0), DVec2::new(24.0 * DX, 1.0), [true, false, false]).unwrap();
+    for form in [ViscosityForm::Morris, ViscosityForm::Monaghan] {
+        for domain in [None, Some(periodic)] {
+            let mut p = particles();
+            let mut search = NeighborKind::Grid.build::<DVec2>(kernel.support_radius(), domain).unwrap();
+            search.update(p.x(), p.ids()).unwrap();
+            let nu = LaminarViscosity::new(form);
+            let queried = sweep(&mut p, search.as_ref(), kernel, &material, nu, None);
+            let t = table(&p, search.as_ref(), kernel, 1.0);
+            let streamed = sweep(&mut p, search.as_ref(), kernel, &material, nu, Some(&t));
+            let scale = queried.iter().map(|a| a.length()).fold(0.0, f64::max);
+            assert!(scale > 1.0, "{form:?}, {domain:?}: a random flow has viscous accelerations ({scale})");
+            for (k, (q, s)) in queried.iter().zip(&streamed).enumerate() {
+                assert!(
+                    (*q - *s).length() <= 1e-12 * scale,
+                    "{form:?}, {domain:?}, particle {k}: {q} from the search, {s} from the table"
+                );
+            }
+            let zeros = table(&p, search.as_ref(), kernel, 0.0);
+            let from_zeros = sweep(&mut p, search.as_ref(), kernel, &material, nu, Some(&zeros));
+            assert!(from_zeros.iter().all(|a| *a == DVec2::ZERO), "{form:?}: the sweep read the table");
         }
     }
 }
