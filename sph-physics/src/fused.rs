@@ -102,8 +102,9 @@ impl<V: SphVector, K: Kernel, A: AccelerationTerm<V, K>, B: AccelerationTerm<V, 
 /// table of `m_b ∇W_ab` where an implicit solver built one and every term has a gradient form
 /// ([`AccelerationTerm::has_gradient_form`]), else from the neighbour search. Measured on
 /// `scenes/dam_break_3d_dfsph.ron` (31 250 particles, 2 threads, to 1 s, the two builds in
-/// the same run): the artificial viscosity took 12.0 ms a step from the search and 5.4 ms
-/// from DFSPH's table (docs/performance.md, "Streaming the solver's table").
+/// the same run), when it had an artificial viscosity: that took 12.0 ms a step from the
+/// search and 5.4 ms from DFSPH's table (docs/performance.md, "Streaming the solver's
+/// table"); its laminar viscosity now takes 4.5–4.9 ms from the table.
 pub struct Sweep<T> {
     term: T,
     name: &'static str,

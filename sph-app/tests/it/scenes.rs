@@ -267,7 +267,7 @@ fn run_coarse_dfsph_scene(
 /// A scene's `chebyshev: Some(ρ)` reaches the solver: the DFSPH scene at a coarse spacing
 /// (dx = 0.05 m) without its force condition, so that the steps are the solver's 5 ms
 /// `max_dt` (40 steps to 0.2 s) and the solves long, takes fewer iterations a step with it
-/// (measured 5.60 against 13.50), and both runs keep the density measured at each step
+/// (measured 5.30 against 12.30), and both runs keep the density measured at each step
 /// within the tolerance (the measured feedback).
 #[test]
 fn a_scenes_chebyshev_option_accelerates_its_solver() {
@@ -293,7 +293,7 @@ fn a_scenes_chebyshev_option_accelerates_its_solver() {
 
 /// The DFSPH scene (cubic spline at h/dx = 1, 2 wall layers) collapses the column at a
 /// coarse spacing (dx = 0.05 m, 2 000 fluid particles) to t = 0.2 s, past T = 1.19 where the
-/// front's lead on Martin & Moyce 1952 peaks (19.7% at dx = 0.0317 m, docs/validation.md):
+/// front's lead on Martin & Moyce 1952 peaks (10.9% at dx = 0.0317 m, docs/validation.md):
 /// the density measured at each step stays within the scene's density tolerance (the
 /// solver's measured feedback), no mass is lost, and the front stays within 25% of the
 /// experiment (the issue puts SPlisHSPlasH 12–24% ahead on this scene between t = 0.1 and
