@@ -64,7 +64,8 @@ pub trait AccelerationTerm<V: SphVector, K: Kernel>: Send + Sync {
     /// The contribution of neighbour `pair.b` to `dv_a/dt`.
     fn term(&self, s: &SweepFields<'_, V>, pair: &Pair<'_, V, K>) -> V;
     /// Whether [`AccelerationTerm::gradient_term`] gives the term (false by default): a term
-    /// of the form `m_b f_ab ∇W_ab` with `f_ab` from the fields and `r_ab` alone, which a
+    /// that reads the kernel only through `m_b ∇W_ab`, with the fields and `r_ab` (such as
+    /// `m_b f_ab ∇W_ab`, or Morris's `v_ab (r_ab·m_b ∇W_ab) f_ab`), which a
     /// [`Sweep`] then evaluates from the step's table of `m_b ∇W_ab`
     /// ([`crate::StepContext::pair_gradients`]) when there is one, without a neighbour
     /// query or a kernel evaluation.
@@ -104,7 +105,8 @@ impl<V: SphVector, K: Kernel, A: AccelerationTerm<V, K>, B: AccelerationTerm<V, 
 /// `scenes/dam_break_3d_dfsph.ron` (31 250 particles, 2 threads, to 1 s, the two builds in
 /// the same run), when it had an artificial viscosity: that took 12.0 ms a step from the
 /// search and 5.4 ms from DFSPH's table (docs/performance.md, "Streaming the solver's
-/// table"); its laminar viscosity now takes 4.5–4.9 ms from the table.
+/// table"); its laminar viscosity now takes 3.4–5.0 ms a step from the table (docs/performance.md,
+/// "DFSPH with the peer run's viscosity").
 pub struct Sweep<T> {
     term: T,
     name: &'static str,

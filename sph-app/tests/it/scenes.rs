@@ -265,7 +265,8 @@ fn run_coarse_dfsph_scene(
 }
 
 /// A scene's `chebyshev: Some(ρ)` reaches the solver: the DFSPH scene at a coarse spacing
-/// (dx = 0.05 m) without its force condition, so that the steps are the solver's 5 ms
+/// (dx = 0.05 m) without its force condition (its viscous one, 16 ms here, does not bind),
+/// so that the steps are the solver's 5 ms
 /// `max_dt` (40 steps to 0.2 s) and the solves long, takes fewer iterations a step with it
 /// (measured 5.30 against 12.30), and both runs keep the density measured at each step
 /// within the tolerance (the measured feedback).
@@ -274,7 +275,7 @@ fn a_scenes_chebyshev_option_accelerates_its_solver() {
     use sph_app::scene::PressureSolverSpec;
     let run = |rho: Option<f64>| {
         let (r, totals) = run_coarse_dfsph_scene(0.2, |scene| {
-            scene.time_step = sph_physics::TimeStepControl::Adaptive { cfl: 0.4, force: 1.0, viscous: 0.125 };
+            scene.time_step = sph_physics::TimeStepControl::Adaptive { cfl: 0.4, force: 1.0, viscous: 0.0625 };
             let PressureSolverSpec::Dfsph { chebyshev, .. } = &mut scene.pressure_solver else { panic!("DFSPH") };
             *chebyshev = rho;
         });
