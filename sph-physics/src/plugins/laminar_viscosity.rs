@@ -58,18 +58,7 @@ impl<V: SphVector, K: Kernel> AccelerationTerm<V, K> for LaminarViscosity {
         if p.a == p.b {
             return V::ZERO;
         }
-        let vb = if p.b < s.n_fluid { s.v[p.b] } else { s.wall_v[p.b] };
-        let v_ab = s.v[p.a] - vb;
-        let (ra, rb) = (s.rho[p.a], s.rho[p.b]);
-        let q = p.r * p.r + V::Real::of(1e-4) * s.h * s.h;
-        let grad_w = p.grad_w();
-        match self.form {
-            ViscosityForm::Morris => v_ab * (s.m[p.b] * s.nu * (ra + rb) / (ra * rb) * p.r_ab.dot(grad_w) / q),
-            ViscosityForm::Monaghan => {
-                let k = V::Real::of(2.0 * (V::DIM as f64 + 2.0));
-                grad_w * (s.m[p.b] * k * s.nu / (V::Real::of(0.5) * (ra + rb)) * v_ab.dot(p.r_ab) / q)
-            }
-        }
+        self.pair_term(s, p.a, p.b, p.r_ab, p.r * p.r, s.m[p.b], p.grad_w())
     }
     /// Both forms are `m_b ∇W_ab` times fields and `r_ab` (Morris through
     /// `r_ab·(m_b ∇W_ab)`), so a [`crate::Sweep`] streams them from an implicit solver's table.
@@ -80,15 +69,36 @@ impl<V: SphVector, K: Kernel> AccelerationTerm<V, K> for LaminarViscosity {
     /// which the table holds) adds zero: `r_ab`, `v_ab` and `∇W_aa` all vanish.
     #[inline(always)]
     fn gradient_term(&self, s: &SweepFields<'_, V>, a: usize, b: usize, r_ab: V, m_grad_w: V) -> V {
+        self.pair_term(s, a, b, r_ab, r_ab.length_squared(), V::Real::one(), m_grad_w)
+    }
+}
+
+impl LaminarViscosity {
+    /// The pair's term in the chosen form, from `r_ab`, `r2 = |r_ab|²` and the kernel
+    /// gradient as `m ∇W_ab` split into a factor `m` and a vector `g` (the search's
+    /// `m_b` and `∇W_ab`, or the table's `1` and `m_b ∇W_ab`: each path multiplies as it
+    /// did before the two shared this body).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn pair_term<V: SphVector>(
+        &self,
+        s: &SweepFields<'_, V>,
+        a: usize,
+        b: usize,
+        r_ab: V,
+        r2: V::Real,
+        m: V::Real,
+        g: V,
+    ) -> V {
         let vb = if b < s.n_fluid { s.v[b] } else { s.wall_v[b] };
         let v_ab = s.v[a] - vb;
         let (ra, rb) = (s.rho[a], s.rho[b]);
-        let q = r_ab.length_squared() + V::Real::of(1e-4) * s.h * s.h;
+        let q = r2 + V::Real::of(1e-4) * s.h * s.h;
         match self.form {
-            ViscosityForm::Morris => v_ab * (s.nu * (ra + rb) / (ra * rb) * r_ab.dot(m_grad_w) / q),
+            ViscosityForm::Morris => v_ab * (m * s.nu * (ra + rb) / (ra * rb) * r_ab.dot(g) / q),
             ViscosityForm::Monaghan => {
                 let k = V::Real::of(2.0 * (V::DIM as f64 + 2.0));
-                m_grad_w * (k * s.nu / (V::Real::of(0.5) * (ra + rb)) * v_ab.dot(r_ab) / q)
+                g * (m * k * s.nu / (V::Real::of(0.5) * (ra + rb)) * v_ab.dot(r_ab) / q)
             }
         }
     }

@@ -96,77 +96,63 @@ fn table(
     cache
 }
 
-/// The artificial viscosity from the table matches it from the search to 1e-12 of the
-/// largest acceleration (rounding: `m_b ∇W_ab` multiplied in another order, `|r_ab|²` taken
-/// without the square root), on a closed set and with a periodic x axis (the table's `r_ab`
-/// rebuilt with the minimum image); a table of zeros gives zero, so the table is what the
-/// sweep read.
-#[test]
-fn the_artificial_viscosity_from_the_solvers_table_matches_the_search() {
+/// `term` from the table matches it from the search to 1e-12 of the largest acceleration, on
+/// a closed set and with a periodic x axis (the table's `r_ab` rebuilt with the minimum
+/// image); a fused pair `(term, term)` streams the table as one (twice the term); a table of
+/// zeros gives zero for both, so the table is what the sweep read. `label` names the case.
+fn assert_streams_the_table_as_the_search<T>(term: T, material: &Material, label: &str)
+where
+    T: AccelerationTerm<DVec2, WendlandC2> + Copy + 'static,
+{
     let kernel = SmoothingKernel::new(WendlandC2, 1.3 * DX);
-    let material = tait_water(RHO0, 20.0);
     let periodic = Domain::new(DVec2::new(0.0, -1.0), DVec2::new(24.0 * DX, 1.0), [true, false, false]).unwrap();
     for domain in [None, Some(periodic)] {
         let mut p = particles();
         let mut search = NeighborKind::Grid.build::<DVec2>(kernel.support_radius(), domain).unwrap();
         search.update(p.x(), p.ids()).unwrap();
-        let av = ArtificialViscosity::new(0.1, 0.0);
-        let queried = sweep(&mut p, search.as_ref(), kernel, &material, av, None);
+        let queried = sweep(&mut p, search.as_ref(), kernel, material, term, None);
         let t = table(&p, search.as_ref(), kernel, 1.0);
-        let streamed = sweep(&mut p, search.as_ref(), kernel, &material, av, Some(&t));
+        let streamed = sweep(&mut p, search.as_ref(), kernel, material, term, Some(&t));
         let scale = queried.iter().map(|a| a.length()).fold(0.0, f64::max);
-        assert!(scale > 1.0, "{domain:?}: a random flow has viscous accelerations ({scale})");
+        assert!(scale > 1.0, "{label}, {domain:?}: a random flow has viscous accelerations ({scale})");
         for (k, (q, s)) in queried.iter().zip(&streamed).enumerate() {
             assert!(
                 (*q - *s).length() <= 1e-12 * scale,
-                "{domain:?}, particle {k}: {q} from the search, {s} from the table"
+                "{label}, {domain:?}, particle {k}: {q} from the search, {s} from the table"
             );
         }
         // a fused pair of terms streams the table as one
-        let both = sweep(&mut p, search.as_ref(), kernel, &material, (av, av), Some(&t));
+        let both = sweep(&mut p, search.as_ref(), kernel, material, (term, term), Some(&t));
         for (q, b) in queried.iter().zip(&both) {
-            assert!((*q * 2.0 - *b).length() <= 1e-12 * scale);
+            assert!((*q * 2.0 - *b).length() <= 1e-12 * scale, "{label}: the fused pair");
         }
         let zeros = table(&p, search.as_ref(), kernel, 0.0);
         for from_zeros in [
-            sweep(&mut p, search.as_ref(), kernel, &material, av, Some(&zeros)),
-            sweep(&mut p, search.as_ref(), kernel, &material, (av, av), Some(&zeros)),
+            sweep(&mut p, search.as_ref(), kernel, material, term, Some(&zeros)),
+            sweep(&mut p, search.as_ref(), kernel, material, (term, term), Some(&zeros)),
         ] {
-            assert!(from_zeros.iter().all(|a| *a == DVec2::ZERO), "the sweep read the table");
+            assert!(from_zeros.iter().all(|a| *a == DVec2::ZERO), "{label}: the sweep read the table");
         }
     }
 }
 
-/// Laminar viscosity, in both forms, from the table matches it from the search to 1e-12 of
-/// the largest acceleration (rounding: `m_b` multiplied in another order, `|r_ab|²` without
-/// the square root), on a closed set and with a periodic x axis; a table of zeros gives
-/// zero, so the table is what the sweep read.
+/// The artificial viscosity from the table matches it from the search
+/// ([`assert_streams_the_table_as_the_search`]; rounding: `m_b ∇W_ab` multiplied in another
+/// order, `|r_ab|²` taken without the square root).
+#[test]
+fn the_artificial_viscosity_from_the_solvers_table_matches_the_search() {
+    let av = ArtificialViscosity::new(0.1, 0.0);
+    assert_streams_the_table_as_the_search(av, &tait_water(RHO0, 20.0), "artificial viscosity");
+}
+
+/// Laminar viscosity, in both forms, from the table matches it from the search
+/// ([`assert_streams_the_table_as_the_search`]; rounding: `m_b` multiplied in another order,
+/// `|r_ab|²` without the square root).
 #[test]
 fn laminar_viscosity_from_the_solvers_table_matches_the_search() {
-    let kernel = SmoothingKernel::new(WendlandC2, 1.3 * DX);
     let material = Material { nu: 0.01, ..tait_water(RHO0, 20.0) };
-    let periodic = Domain::new(DVec2::new(0.0, -1.0), DVec2::new(24.0 * DX, 1.0), [true, false, false]).unwrap();
     for form in [ViscosityForm::Morris, ViscosityForm::Monaghan] {
-        for domain in [None, Some(periodic)] {
-            let mut p = particles();
-            let mut search = NeighborKind::Grid.build::<DVec2>(kernel.support_radius(), domain).unwrap();
-            search.update(p.x(), p.ids()).unwrap();
-            let nu = LaminarViscosity::new(form);
-            let queried = sweep(&mut p, search.as_ref(), kernel, &material, nu, None);
-            let t = table(&p, search.as_ref(), kernel, 1.0);
-            let streamed = sweep(&mut p, search.as_ref(), kernel, &material, nu, Some(&t));
-            let scale = queried.iter().map(|a| a.length()).fold(0.0, f64::max);
-            assert!(scale > 1.0, "{form:?}, {domain:?}: a random flow has viscous accelerations ({scale})");
-            for (k, (q, s)) in queried.iter().zip(&streamed).enumerate() {
-                assert!(
-                    (*q - *s).length() <= 1e-12 * scale,
-                    "{form:?}, {domain:?}, particle {k}: {q} from the search, {s} from the table"
-                );
-            }
-            let zeros = table(&p, search.as_ref(), kernel, 0.0);
-            let from_zeros = sweep(&mut p, search.as_ref(), kernel, &material, nu, Some(&zeros));
-            assert!(from_zeros.iter().all(|a| *a == DVec2::ZERO), "{form:?}: the sweep read the table");
-        }
+        assert_streams_the_table_as_the_search(LaminarViscosity::new(form), &material, &format!("{form:?}"));
     }
 }
 
