@@ -23,11 +23,11 @@ trap 'rm -rf "$OUT"' EXIT
 cd "$ROOT"
 cargo build --release -q -p sph-app
 SCENE=scenes/dam_break_3d_dfsph.ron
-SOLVER='Dfsph(tolerances: (max_density_error: 5e-4, max_iterations: 300))'
+SOLVER='Dfsph(tolerances: (max_density_error: 5e-4, max_iterations: 300), omega: Some(0.6))'
 NEIGHBORS='neighbors: StoredList(skin: 0.0, rebuild_every: 1),'
 grep -qF "$SOLVER" "$SCENE" && grep -q 'force: 0.25' "$SCENE" && grep -qF "$NEIGHBORS" "$SCENE" \
   || { echo "the scene's solver, step or neighbours changed: update this script" >&2; exit 1; }
-ACC='Dfsph(tolerances: (max_density_error: 5e-4, max_iterations: 300), chebyshev: Some(0.95))'
+ACC='Dfsph(tolerances: (max_density_error: 5e-4, max_iterations: 300), omega: Some(0.6), chebyshev: Some(0.95))'
 sed "s/$NEIGHBORS/neighbors: Auto,/" "$SCENE" > "$OUT/auto_neighbors.ron"
 sed "s/$SOLVER/$ACC/" "$SCENE" > "$OUT/chebyshev.ron"
 bench() {

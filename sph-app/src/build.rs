@@ -491,10 +491,14 @@ pub fn material_of(scene: &Scene) -> Material {
 fn check_pressure_solver(s: &Scene, path: &str) -> Result<(), SceneError> {
     let bad =
         |field: &str, message: String| Err(SceneError::Invalid { path: path.into(), field: field.into(), message });
-    let (tol, max_dt, chebyshev, name) = match s.pressure_solver {
+    let (tol, max_dt, chebyshev, omega, name) = match s.pressure_solver {
         PressureSolverSpec::Wcsph => return Ok(()),
-        PressureSolverSpec::Dfsph { tolerances, max_dt, chebyshev, .. } => (tolerances, max_dt, chebyshev, "Dfsph"),
-        PressureSolverSpec::Iisph { tolerances, max_dt, chebyshev, .. } => (tolerances, max_dt, chebyshev, "Iisph"),
+        PressureSolverSpec::Dfsph { tolerances, max_dt, chebyshev, omega, .. } => {
+            (tolerances, max_dt, chebyshev, omega, "Dfsph")
+        }
+        PressureSolverSpec::Iisph { tolerances, max_dt, chebyshev, omega, .. } => {
+            (tolerances, max_dt, chebyshev, omega, "Iisph")
+        }
     };
     let f = "pressure_solver";
     if !(max_dt.is_finite() && max_dt > 0.0) {
@@ -507,6 +511,16 @@ fn check_pressure_solver(s: &Scene, path: &str) -> Result<(), SceneError> {
             &format!("{f}.chebyshev"),
             format!(
                 "Some({rho:?}) must be a spectral radius in (0, 1) (Some(0.95) cut the iterations 3× on the 3D dam break), or None"
+            ),
+        );
+    }
+    if let Some(w) = omega
+        && !(w.is_finite() && w > 0.0 && w < 1.0)
+    {
+        return bad(
+            &format!("{f}.omega"),
+            format!(
+                "Some({w:?}) must be a relaxation factor in (0, 1) that keeps ω λ_max below 2 (λ_max is 2.8 for the cubic spline at h/dx 1.0 in 3D, 4.2 for Wendland C2 at 1.3), or None for min(0.5, 1.5/λ_max)"
             ),
         );
     }
@@ -889,19 +903,21 @@ pub fn build_simulation<V: SphVector, K: Kernel>(
     let d = scene.dimension;
     let built = match scene.pressure_solver {
         PressureSolverSpec::Wcsph => Simulation::new(setup),
-        PressureSolverSpec::Dfsph { tolerances, max_dt, density, chebyshev } => {
+        PressureSolverSpec::Dfsph { tolerances, max_dt, density, chebyshev, omega } => {
             let mut solver = Dfsph::new(tolerances, d);
             solver.density = density;
             solver.chebyshev = chebyshev;
+            solver.omega = omega;
             Simulation::with_pressure_solver(setup, Box::new(solver)).map(|mut s| {
                 s.set_max_dt(Some(max_dt));
                 s
             })
         }
-        PressureSolverSpec::Iisph { tolerances, max_dt, density, chebyshev } => {
+        PressureSolverSpec::Iisph { tolerances, max_dt, density, chebyshev, omega } => {
             let mut solver = Iisph::<V>::new(tolerances);
             solver.density = density;
             solver.chebyshev = chebyshev;
+            solver.omega = omega;
             Simulation::with_pressure_solver(setup, Box::new(solver)).map(|mut s| {
                 s.set_max_dt(Some(max_dt));
                 s

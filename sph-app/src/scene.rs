@@ -205,6 +205,12 @@ pub enum PressureSolverSpec {
         /// relaxed Jacobi.
         #[serde(default)]
         chebyshev: Option<f64>,
+        /// The Jacobi relaxation factor ω of both solves, in (0, 1); `None` (default) takes
+        /// `min(0.5, 1.5/λ_max)` from the kernel's lattice spectrum. Jacobi diverges for
+        /// `ω λ_max ≥ 2` (λ_max = 2.8 for the cubic spline at h/dx 1.0 in 3D, 4.2 for
+        /// Wendland C2 at 1.3; docs/theory.md, "Relaxation").
+        #[serde(default)]
+        omega: Option<f64>,
     },
     /// Implicit incompressible SPH (Ihmsen et al. 2014).
     Iisph {
@@ -220,6 +226,9 @@ pub enum PressureSolverSpec {
         /// The Chebyshev acceleration (as `Dfsph`'s; `None` by default).
         #[serde(default)]
         chebyshev: Option<f64>,
+        /// The Jacobi relaxation factor ω (as `Dfsph`'s; `None` by default).
+        #[serde(default)]
+        omega: Option<f64>,
     },
 }
 
@@ -241,12 +250,12 @@ fn default_max_dt() -> f64 {
 impl PressureSolverSpec {
     /// The solver of `choice` with default tolerances and `max_dt`.
     pub fn of(choice: SolverChoice) -> Self {
-        let (tolerances, max_dt, density, chebyshev) =
-            (SolverTolerances::default(), default_max_dt(), DensityEstimate::default(), None);
+        let (tolerances, max_dt, density, chebyshev, omega) =
+            (SolverTolerances::default(), default_max_dt(), DensityEstimate::default(), None, None);
         match choice {
             SolverChoice::Wcsph => PressureSolverSpec::Wcsph,
-            SolverChoice::Dfsph => PressureSolverSpec::Dfsph { tolerances, max_dt, density, chebyshev },
-            SolverChoice::Iisph => PressureSolverSpec::Iisph { tolerances, max_dt, density, chebyshev },
+            SolverChoice::Dfsph => PressureSolverSpec::Dfsph { tolerances, max_dt, density, chebyshev, omega },
+            SolverChoice::Iisph => PressureSolverSpec::Iisph { tolerances, max_dt, density, chebyshev, omega },
         }
     }
     /// Sets an implicit solver's tolerances (nothing for `Wcsph`).

@@ -96,6 +96,12 @@ fn an_implicit_pressure_solver_holds_only_its_own_fields() {
         let e = parse_scene(&with(&format!("Dfsph(chebyshev: {bad})"), "BodyForce"), "r.ron").unwrap_err().to_string();
         assert!(e.contains("r.ron") && e.contains("pressure_solver.chebyshev") && e.contains("(0, 1)"), "{e}");
     }
+    // the Jacobi relaxation: a factor in (0, 1), or None for the kernel's automatic one
+    inspect("omega.ron", with("Iisph(omega: Some(0.4))", "BodyForce"));
+    for bad in ["Some(1.0)", "Some(0.0)", "Some(-0.1)", "Some(NaN)"] {
+        let e = parse_scene(&with(&format!("Dfsph(omega: {bad})"), "BodyForce"), "w.ron").unwrap_err().to_string();
+        assert!(e.contains("w.ron") && e.contains("pressure_solver.omega") && e.contains("(0, 1)"), "{e}");
+    }
     let e = parse_scene(&with("Dfsph(tolerance: 1e-3)", "BodyForce"), "u.ron").unwrap_err().to_string();
     assert!(e.contains("u.ron:") && e.contains("tolerance"), "a typo is located: {e}");
     let lattice = with("Dfsph()", "BodyForce").replace("hi: [1.0, 1.0])", "hi: [1.0, 1.0], mass: Lattice)");
@@ -268,7 +274,7 @@ fn run_coarse_dfsph_scene(
 /// (dx = 0.05 m) without its force condition (its viscous one, 16 ms here, does not bind),
 /// so that the steps are the solver's 5 ms
 /// `max_dt` (40 steps to 0.2 s) and the solves long, takes fewer iterations a step with it
-/// (measured 5.30 against 12.30), and both runs keep the density measured at each step
+/// (measured 5.08 against 10.22 at the scene's ω = 0.6), and both runs keep the density measured at each step
 /// within the tolerance (the measured feedback).
 #[test]
 fn a_scenes_chebyshev_option_accelerates_its_solver() {
@@ -290,6 +296,70 @@ fn a_scenes_chebyshev_option_accelerates_its_solver() {
     };
     let (plain, fast) = (run(None), run(Some(0.95)));
     assert!(fast < 0.8 * plain, "{fast:.2} iterations a step with Chebyshev against {plain:.2}");
+}
+
+/// A scene's `omega` reaches the solver: the DFSPH scene at a coarse spacing with the
+/// steps of the Chebyshev test above (5 ms, long solves) takes fewer iterations a step with
+/// its shipped `Some(0.6)` than with the automatic ω (0.5 for the cubic spline at h/dx = 1
+/// in 3D), both within the tolerance at every step. Jacobi's smooth modes, the slow ones,
+/// shrink by `1 − ω λ` an iteration, so the iterations go as 1/ω: at most 0.9 of them here.
+#[test]
+fn a_scenes_omega_reaches_its_solver() {
+    use sph_app::scene::PressureSolverSpec;
+    let run = |w: Option<f64>| {
+        let (r, totals) = run_coarse_dfsph_scene(0.2, |scene| {
+            scene.time_step = sph_physics::TimeStepControl::Adaptive { cfl: 0.4, force: 1.0, viscous: 0.0625 };
+            let PressureSolverSpec::Dfsph { omega, .. } = &mut scene.pressure_solver else { panic!("DFSPH") };
+            if w.is_none() {
+                assert_eq!(*omega, Some(0.6), "the shipped scene's ω");
+            }
+            *omega = w;
+        });
+        println!(
+            "{w:?}: {} steps, {:.2} iterations/step, measured error max {:.3e}",
+            r.steps,
+            totals.mean_density_iterations(),
+            totals.max_density_error
+        );
+        assert!(totals.max_density_error <= 5e-4, "{w:?}: {:.3e}", totals.max_density_error);
+        totals.mean_density_iterations()
+    };
+    let (auto, shipped) = (run(None), run(Some(0.6)));
+    assert!(shipped < 0.9 * auto, "{shipped:.2} iterations a step with ω = 0.6 against {auto:.2}");
+}
+
+/// The DFSPH scene's solver holds a layer at rest: its fluid replaced by a 0.3 m layer over
+/// the whole tank floor (dx = 0.05 m, 2 400 fluid particles), 0.5 s at its own steps. With
+/// the shipped ω = 0.6 (ω λ_max = 1.69 on the lattice) the layer stands: it moves at most
+/// 5% of √(gH) (8.6 cm/s; measured 3.0 cm/s) and the solve converges in at most 40
+/// iterations a step (measured 7.0), within the tolerance at every step. The test fails past
+/// the lattice bound: ω = 0.75 (ω λ_max = 2.11) took 111.6 iterations a step, reached a
+/// density error of 7.5e-3 and 0.30 m/s (measured). ω = 0.7 (1.97) passes it at rest but
+/// lost the tolerance in the disordered flow of the 3D dam break (5.5e-3 at 7 936
+/// particles; docs/performance.md, "The relaxation factor").
+#[test]
+fn the_dfsph_scenes_solver_holds_a_layer_at_rest() {
+    use sph_app::scene::{FluidSpec, PressureSolverSpec};
+    let mut eta = 0.0;
+    let (r, totals) = run_coarse_dfsph_scene(0.5, |scene| {
+        let PressureSolverSpec::Dfsph { tolerances, .. } = scene.pressure_solver else { panic!("DFSPH") };
+        eta = tolerances.max_density_error;
+        let FluidSpec::Block { hi, .. } = &mut scene.fluid[0] else { panic!("a block") };
+        *hi = vec![2.0, 0.5, 0.3];
+    });
+    // the fastest fluid particle at each sample (the output's interval, 0.05 s) and at the end
+    let vmax = r.gauges.iter().map(|g| g.max_speed).fold(0.0, f64::max);
+    assert!(r.gauges.len() >= 10, "sampled through the run: {}", r.gauges.len());
+    println!(
+        "{} steps, {:.2} iterations/step, density error mean {:.3e} max {:.3e}, max |v| {vmax:.4} m/s",
+        r.steps,
+        totals.mean_density_iterations(),
+        totals.mean_density_error(),
+        totals.max_density_error
+    );
+    assert!(totals.max_density_error <= eta, "{:.3e}", totals.max_density_error);
+    assert!(totals.mean_density_iterations() < 40.0, "{:.1} iterations a step", totals.mean_density_iterations());
+    assert!(vmax < 0.05 * (9.81f64 * 0.3).sqrt(), "a layer at rest moves at {vmax:.4} m/s");
 }
 
 /// The DFSPH scene (cubic spline at h/dx = 1, 2 wall layers) collapses the column at a
