@@ -11,6 +11,7 @@
 #   - SPlisHSPlasH's DFSPH on the same scene (its timed run); and, after the rounds, an
 #     untimed run of it at each size that measures its density at each step
 #     (bench/splishsplash_density.py).
+# BASE_SPH must read the shipped scene (its `omega`, in `sph` since the twelfth session).
 # Usage: [BASE_SPH=/absolute/path/sph] bench/dfsph.sh [rounds=2] [sim_time=1.0] [peers_dir=../shared/peers]
 # Needs PyPI (the SPlisHSPlasH wheel) on its first run. Prints the lines the table is made of.
 set -euo pipefail

@@ -520,7 +520,7 @@ fn check_pressure_solver(s: &Scene, path: &str) -> Result<(), SceneError> {
         return bad(
             &format!("{f}.omega"),
             format!(
-                "Some({w:?}) must be a relaxation factor in (0, 1) that keeps ω λ_max below 2 (λ_max is 2.8 for the cubic spline at h/dx 1.0 in 3D, 4.2 for Wendland C2 at 1.3), or None for min(0.5, 1.5/λ_max)"
+                "Some({w:?}) must be a relaxation factor in (0, 1), or None for min(0.5, 1.5/λ_max); Jacobi diverges for ω λ_max ≥ 2 (λ_max is 2.8 for the cubic spline at h/dx 1.0 in 3D, 4.2 for Wendland C2 at 1.3), so keep ω below 2/λ_max"
             ),
         );
     }

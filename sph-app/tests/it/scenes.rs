@@ -274,8 +274,8 @@ fn run_coarse_dfsph_scene(
 /// (dx = 0.05 m) without its force condition (its viscous one, 16 ms here, does not bind),
 /// so that the steps are the solver's 5 ms
 /// `max_dt` (40 steps to 0.2 s) and the solves long, takes fewer iterations a step with it
-/// (measured 5.08 against 10.22 at the scene's ω = 0.6), and both runs keep the density measured at each step
-/// within the tolerance (the measured feedback).
+/// (measured 5.08 against 10.22 at the scene's ω = 0.6), and both runs keep the density
+/// measured at each step within the tolerance (the measured feedback).
 #[test]
 fn a_scenes_chebyshev_option_accelerates_its_solver() {
     use sph_app::scene::PressureSolverSpec;
@@ -332,7 +332,7 @@ fn a_scenes_omega_reaches_its_solver() {
 /// the whole tank floor (dx = 0.05 m, 2 400 fluid particles), 0.5 s at its own steps. With
 /// the shipped ω = 0.6 (ω λ_max = 1.69 on the lattice) the layer stands: it moves at most
 /// 5% of √(gH) (8.6 cm/s; measured 3.0 cm/s) and the solve converges in at most 40
-/// iterations a step (measured 7.0), within the tolerance at every step. The test fails past
+/// iterations a step on average (measured 7.0), within the tolerance at every step. The test fails past
 /// the lattice bound: ω = 0.75 (ω λ_max = 2.11) took 111.6 iterations a step, reached a
 /// density error of 7.5e-3 and 0.30 m/s (measured). ω = 0.7 (1.97) passes it at rest but
 /// lost the tolerance in the disordered flow of the 3D dam break (5.5e-3 at 7 936
@@ -347,9 +347,10 @@ fn the_dfsph_scenes_solver_holds_a_layer_at_rest() {
         let FluidSpec::Block { hi, .. } = &mut scene.fluid[0] else { panic!("a block") };
         *hi = vec![2.0, 0.5, 0.3];
     });
-    // the fastest fluid particle at each sample (the output's interval, 0.05 s) and at the end
+    // the fastest fluid particle after every step
     let vmax = r.gauges.iter().map(|g| g.max_speed).fold(0.0, f64::max);
-    assert!(r.gauges.len() >= 10, "sampled through the run: {}", r.gauges.len());
+    let last = r.gauges.last().map_or(0.0, |g| g.time);
+    assert!(last >= 0.5 - 1e-9, "sampled to the end: the last sample at t = {last}");
     println!(
         "{} steps, {:.2} iterations/step, density error mean {:.3e} max {:.3e}, max |v| {vmax:.4} m/s",
         r.steps,
