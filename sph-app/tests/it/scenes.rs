@@ -332,9 +332,9 @@ fn a_scenes_omega_reaches_its_solver() {
 /// the whole tank floor (dx = 0.05 m, 2 400 fluid particles), 0.5 s at its own steps. With
 /// the shipped ω = 0.6 (ω λ_max = 1.69 on the lattice) the layer stands: it moves at most
 /// 5% of √(gH) (8.6 cm/s; measured 3.0 cm/s) and the solve converges in at most 40
-/// iterations a step on average (measured 7.0), within the tolerance at every step. The test fails past
-/// the lattice bound: ω = 0.75 (ω λ_max = 2.11) took 111.6 iterations a step, reached a
-/// density error of 7.5e-3 and 0.30 m/s (measured). ω = 0.7 (1.97) passes it at rest but
+/// iterations a step on average (measured 7.0), within the tolerance at every step. The
+/// test fails past the lattice bound: ω = 0.75 (ω λ_max = 2.11) took 111.6 iterations a
+/// step, reached a density error of 7.5e-3 and 0.30 m/s (measured). ω = 0.7 (1.97) passes it at rest but
 /// lost the tolerance in the disordered flow of the 3D dam break (5.5e-3 at 7 936
 /// particles; docs/performance.md, "The relaxation factor").
 #[test]
