@@ -504,25 +504,25 @@ fn check_pressure_solver(s: &Scene, path: &str) -> Result<(), SceneError> {
     if !(max_dt.is_finite() && max_dt > 0.0) {
         return bad(&format!("{f}.max_dt"), format!("{max_dt} must be a positive time step in s (0.005 is usual)"));
     }
-    if let Some(rho) = chebyshev
-        && !(rho.is_finite() && rho > 0.0 && rho < 1.0)
-    {
-        return bad(
-            &format!("{f}.chebyshev"),
-            format!(
-                "Some({rho:?}) must be a spectral radius in (0, 1) (Some(0.95) cut the iterations 3× on the 3D dam break), or None"
-            ),
-        );
-    }
-    if let Some(w) = omega
-        && !(w.is_finite() && w > 0.0 && w < 1.0)
-    {
-        return bad(
-            &format!("{f}.omega"),
-            format!(
-                "Some({w:?}) must be a relaxation factor in (0, 1), or None for min(0.5, 1.5/λ_max); Jacobi diverges for ω λ_max ≥ 2 (λ_max is 2.8 for the cubic spline at h/dx 1.0 in 3D, 4.2 for Wendland C2 at 1.3), so keep ω below 2/λ_max"
-            ),
-        );
+    // the two options that take a factor in (0, 1) or None; `what` completes "must be"
+    let unit_factors = [
+        (
+            "chebyshev",
+            chebyshev,
+            "a spectral radius in (0, 1) (Some(0.95) cut the iterations 3× on the 3D dam break), or None",
+        ),
+        (
+            "omega",
+            omega,
+            "a relaxation factor in (0, 1), or None for min(0.5, 1.5/λ_max); Jacobi diverges for ω λ_max ≥ 2 (λ_max is 2.8 for the cubic spline at h/dx 1.0 in 3D, 4.2 for Wendland C2 at 1.3), so keep ω below 2/λ_max",
+        ),
+    ];
+    for (key, value, what) in unit_factors {
+        if let Some(x) = value
+            && !(x.is_finite() && x > 0.0 && x < 1.0)
+        {
+            return bad(&format!("{f}.{key}"), format!("Some({x:?}) must be {what}"));
+        }
     }
     for (k, e) in [("max_density_error", tol.max_density_error), ("max_divergence_error", tol.max_divergence_error)] {
         if !(e.is_finite() && e > 0.0 && e < 0.1) {

@@ -270,61 +270,50 @@ fn run_coarse_dfsph_scene(
     (r, totals)
 }
 
-/// A scene's `chebyshev: Some(ρ)` reaches the solver: the DFSPH scene at a coarse spacing
-/// (dx = 0.05 m) without its force condition (its viscous one, 16 ms here, does not bind),
-/// so that the steps are the solver's 5 ms
-/// `max_dt` (40 steps to 0.2 s) and the solves long, takes fewer iterations a step with it
-/// (measured 5.08 against 10.22 at the scene's ω = 0.6), and both runs keep the density
-/// measured at each step within the tolerance (the measured feedback).
+/// The shipped DFSPH scene at a coarse spacing (dx = 0.05 m) to 0.2 s without its force
+/// condition (its viscous one, 16 ms here, does not bind), so that the steps are the
+/// solver's 5 ms `max_dt` (40 steps) and the solves long, with `adjust` applied to its
+/// `Dfsph(..)`: asserts the density measured at each step stays within the 5e-4 tolerance
+/// (the measured feedback) and returns the mean iterations a step. `label` names the run.
+fn iterations_at_5_ms_steps(label: &str, adjust: impl FnOnce(&mut Option<f64>, &mut Option<f64>)) -> f64 {
+    use sph_app::scene::PressureSolverSpec;
+    let (r, totals) = run_coarse_dfsph_scene(0.2, |scene| {
+        scene.time_step = sph_physics::TimeStepControl::Adaptive { cfl: 0.4, force: 1.0, viscous: 0.0625 };
+        let PressureSolverSpec::Dfsph { chebyshev, omega, .. } = &mut scene.pressure_solver else { panic!("DFSPH") };
+        adjust(chebyshev, omega);
+    });
+    println!(
+        "{label}: {} steps, {:.2} iterations/step, measured error max {:.3e}",
+        r.steps,
+        totals.mean_density_iterations(),
+        totals.max_density_error
+    );
+    assert!(totals.max_density_error <= 5e-4, "{label}: {:.3e}", totals.max_density_error);
+    totals.mean_density_iterations()
+}
+
+/// A scene's `chebyshev: Some(ρ)` reaches the solver: at the long solves of
+/// [`iterations_at_5_ms_steps`] it takes fewer iterations a step with it (measured 5.08
+/// against 10.22 at the scene's ω = 0.6), both runs within the tolerance.
 #[test]
 fn a_scenes_chebyshev_option_accelerates_its_solver() {
-    use sph_app::scene::PressureSolverSpec;
-    let run = |rho: Option<f64>| {
-        let (r, totals) = run_coarse_dfsph_scene(0.2, |scene| {
-            scene.time_step = sph_physics::TimeStepControl::Adaptive { cfl: 0.4, force: 1.0, viscous: 0.0625 };
-            let PressureSolverSpec::Dfsph { chebyshev, .. } = &mut scene.pressure_solver else { panic!("DFSPH") };
-            *chebyshev = rho;
-        });
-        println!(
-            "{rho:?}: {} steps, {:.2} iterations/step, measured error max {:.3e}",
-            r.steps,
-            totals.mean_density_iterations(),
-            totals.max_density_error
-        );
-        assert!(totals.max_density_error <= 5e-4, "{rho:?}: {:.3e}", totals.max_density_error);
-        totals.mean_density_iterations()
-    };
-    let (plain, fast) = (run(None), run(Some(0.95)));
+    let plain = iterations_at_5_ms_steps("plain", |chebyshev, _| *chebyshev = None);
+    let fast = iterations_at_5_ms_steps("Some(0.95)", |chebyshev, _| *chebyshev = Some(0.95));
     assert!(fast < 0.8 * plain, "{fast:.2} iterations a step with Chebyshev against {plain:.2}");
 }
 
-/// A scene's `omega` reaches the solver: the DFSPH scene at a coarse spacing with the
-/// steps of the Chebyshev test above (5 ms, long solves) takes fewer iterations a step with
-/// its shipped `Some(0.6)` than with the automatic ω (0.5 for the cubic spline at h/dx = 1
-/// in 3D), both within the tolerance at every step. Jacobi's smooth modes, the slow ones,
-/// shrink by `1 − ω λ` an iteration, so the iterations go as 1/ω: at most 0.9 of them here.
+/// A scene's `omega` reaches the solver: at the long solves of [`iterations_at_5_ms_steps`]
+/// the DFSPH scene takes fewer iterations a step with its shipped `Some(0.6)` than with the
+/// automatic ω (0.5 for the cubic spline at h/dx = 1 in 3D), both within the tolerance.
+/// Jacobi's smooth modes, the slow ones, shrink by `1 − ω λ` an iteration, so the
+/// iterations go as 1/ω: at most 0.9 of them here.
 #[test]
 fn a_scenes_omega_reaches_its_solver() {
-    use sph_app::scene::PressureSolverSpec;
-    let run = |w: Option<f64>| {
-        let (r, totals) = run_coarse_dfsph_scene(0.2, |scene| {
-            scene.time_step = sph_physics::TimeStepControl::Adaptive { cfl: 0.4, force: 1.0, viscous: 0.0625 };
-            let PressureSolverSpec::Dfsph { omega, .. } = &mut scene.pressure_solver else { panic!("DFSPH") };
-            if w.is_none() {
-                assert_eq!(*omega, Some(0.6), "the shipped scene's ω");
-            }
-            *omega = w;
-        });
-        println!(
-            "{w:?}: {} steps, {:.2} iterations/step, measured error max {:.3e}",
-            r.steps,
-            totals.mean_density_iterations(),
-            totals.max_density_error
-        );
-        assert!(totals.max_density_error <= 5e-4, "{w:?}: {:.3e}", totals.max_density_error);
-        totals.mean_density_iterations()
-    };
-    let (auto, shipped) = (run(None), run(Some(0.6)));
+    let auto = iterations_at_5_ms_steps("automatic ω", |_, omega| {
+        assert_eq!(*omega, Some(0.6), "the shipped scene's ω");
+        *omega = None;
+    });
+    let shipped = iterations_at_5_ms_steps("ω = 0.6", |_, omega| *omega = Some(0.6));
     assert!(shipped < 0.9 * auto, "{shipped:.2} iterations a step with ω = 0.6 against {auto:.2}");
 }
 
@@ -334,9 +323,9 @@ fn a_scenes_omega_reaches_its_solver() {
 /// 5% of √(gH) (8.6 cm/s; measured 3.0 cm/s) and the solve converges in at most 40
 /// iterations a step on average (measured 7.0), within the tolerance at every step. The
 /// test fails past the lattice bound: ω = 0.75 (ω λ_max = 2.11) took 111.6 iterations a
-/// step, reached a density error of 7.5e-3 and 0.30 m/s (measured). ω = 0.7 (1.97) passes it at rest but
-/// lost the tolerance in the disordered flow of the 3D dam break (5.5e-3 at 7 936
-/// particles; docs/performance.md, "The relaxation factor").
+/// step, reached a density error of 7.5e-3 and 0.30 m/s (measured). ω = 0.7 (1.97) passes
+/// it at rest but lost the tolerance in the disordered flow of the 3D dam break (5.5e-3 at
+/// 7 936 particles; docs/performance.md, "The relaxation factor").
 #[test]
 fn the_dfsph_scenes_solver_holds_a_layer_at_rest() {
     use sph_app::scene::{FluidSpec, PressureSolverSpec};
