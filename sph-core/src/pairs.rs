@@ -57,6 +57,26 @@ impl<V: SphVector, K: Kernel> Pair<'_, V, K> {
     pub fn kernel(&self) -> &SmoothingKernel<V, K> {
         self.kernel
     }
+    /// `1/(|r_ab|² + η²)`, `η = 0.1 h` ([`inv_r2_eta2`]). Terms that share a sweep and each
+    /// call it share one division.
+    #[inline(always)]
+    pub fn inv_r2_eta2(&self) -> V::Real {
+        inv_r2_eta2(self.r * self.r, self.kernel.h())
+    }
+}
+
+/// `1/(r² + η²)` with `η = 0.1 h`: the regularised inverse square distance of Monaghan's
+/// artificial viscosity (`μ_ab = h v_ab·r_ab/(r² + η²)`, Monaghan 1992, eq. 4.2) and of
+/// density diffusion (`2 r_ba·∇W/(r² + η²)`, Molteni & Colagrossi 2009, eq. 9), finite as
+/// `r → 0`.
+///
+/// ```
+/// let (r2, h) = (0.0004_f64, 0.026);
+/// assert_eq!(sph_core::inv_r2_eta2(r2, h), 1.0 / (r2 + 0.01 * h * h));
+/// ```
+#[inline(always)]
+pub fn inv_r2_eta2<R: Real>(r2: R, h: R) -> R {
+    R::one() / (r2 + R::of(0.01) * h * h)
 }
 
 /// What a pairwise loop needs: the neighbour search (already updated for the positions

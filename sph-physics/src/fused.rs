@@ -3,6 +3,7 @@
 
 use crate::plugins::WALL_VELOCITY;
 use crate::{Plugin, Stage, StepContext};
+use rayon::prelude::*;
 use sph_core::{FieldError, Pair, Particles, Sources, VectorField};
 use sph_kernels::prelude::*;
 
@@ -14,6 +15,10 @@ pub struct SweepFields<'a, V: SphVector> {
     pub rho: &'a [V::Real],
     /// Pressures.
     pub p: &'a [V::Real],
+    /// `p/ρ²` of every particle, divided once per sweep rather than once per pair (the
+    /// pressure force reads it); empty unless a term of the sweep asks for it
+    /// ([`AccelerationTerm::reads_p_over_rho2`]).
+    pub p_over_rho2: &'a [V::Real],
     /// Velocities.
     pub v: &'a [V],
     /// The velocity wall neighbours present to viscosity (the Adami no-slip velocity if an
@@ -31,12 +36,15 @@ pub struct SweepFields<'a, V: SphVector> {
 
 impl<'a, V: SphVector> SweepFields<'a, V> {
     /// The fields of one sweep, with the material's `c0` and `ν` and the kernel's `h` from
-    /// `ctx`; `wall_v` is what wall neighbours present to viscosity (`v` without Adami walls).
+    /// `ctx`; `wall_v` is what wall neighbours present to viscosity (`v` without Adami walls),
+    /// `p_over_rho2` is `p/ρ²` per particle ([`fill_p_over_rho2`]) or empty.
+    #[allow(clippy::too_many_arguments)]
     pub fn new<K: Kernel>(
         ctx: &StepContext<'_, V, K>,
         m: &'a [V::Real],
         rho: &'a [V::Real],
         p: &'a [V::Real],
+        p_over_rho2: &'a [V::Real],
         v: &'a [V],
         wall_v: &'a [V],
         n_fluid: usize,
@@ -45,6 +53,7 @@ impl<'a, V: SphVector> SweepFields<'a, V> {
             m,
             rho,
             p,
+            p_over_rho2,
             v,
             wall_v,
             n_fluid,
@@ -52,6 +61,17 @@ impl<'a, V: SphVector> SweepFields<'a, V> {
             h: ctx.h(),
             nu: V::Real::of(ctx.material.nu),
         }
+    }
+}
+
+/// `out[i] = p_i/ρ_i²` for every particle (in parallel; `out` keeps its allocation between
+/// sweeps), or `out` emptied when `needed` is false. The same division as the pair body's
+/// `p_b/(ρ_b ρ_b)`, so hoisting it changes no bit of the result.
+pub fn fill_p_over_rho2<R: Real>(needed: bool, p: &[R], rho: &[R], out: &mut Vec<R>) {
+    out.clear();
+    if needed {
+        out.resize(p.len(), R::zero());
+        out.par_iter_mut().zip(p).zip(rho).with_min_len(4096).for_each(|((o, p), rho)| *o = *p / (*rho * *rho));
     }
 }
 
@@ -70,6 +90,11 @@ pub trait AccelerationTerm<V: SphVector, K: Kernel>: Send + Sync {
     /// ([`crate::StepContext::pair_gradients`]) when there is one, without a neighbour
     /// query or a kernel evaluation.
     fn has_gradient_form(&self) -> bool {
+        false
+    }
+    /// Whether the term reads [`SweepFields::p_over_rho2`] (false by default; the sweep
+    /// fills it only then).
+    fn reads_p_over_rho2(&self) -> bool {
         false
     }
     /// The contribution of neighbour `b` to `dv_a/dt` from `r_ab = r_a − r_b` and
@@ -92,6 +117,9 @@ impl<V: SphVector, K: Kernel, A: AccelerationTerm<V, K>, B: AccelerationTerm<V, 
     fn has_gradient_form(&self) -> bool {
         self.0.has_gradient_form() && self.1.has_gradient_form()
     }
+    fn reads_p_over_rho2(&self) -> bool {
+        self.0.reads_p_over_rho2() || self.1.reads_p_over_rho2()
+    }
     #[inline(always)]
     fn gradient_term(&self, s: &SweepFields<'_, V>, a: usize, b: usize, r_ab: V, m_grad_w: V) -> V {
         self.0.gradient_term(s, a, b, r_ab, m_grad_w) + self.1.gradient_term(s, a, b, r_ab, m_grad_w)
@@ -107,20 +135,22 @@ impl<V: SphVector, K: Kernel, A: AccelerationTerm<V, K>, B: AccelerationTerm<V, 
 /// search and 5.4 ms from DFSPH's table (docs/performance.md, "Streaming the solver's
 /// table"); its laminar viscosity now takes 3.4–5.0 ms a step from the table (docs/performance.md,
 /// "DFSPH with the peer run's viscosity").
-pub struct Sweep<T> {
+pub struct Sweep<V: SphVector, T> {
     term: T,
     name: &'static str,
     wall_v: Option<VectorField>,
+    /// `p/ρ²` per particle when the term reads it (kept for its allocation).
+    p_over_rho2: Vec<V::Real>,
 }
 
-impl<T> Sweep<T> {
+impl<V: SphVector, T> Sweep<V, T> {
     /// A sweep of `term`, named `name` in timings.
     pub fn new(term: T, name: &'static str) -> Self {
-        Self { term, name, wall_v: None }
+        Self { term, name, wall_v: None, p_over_rho2: Vec::new() }
     }
 }
 
-impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Sweep<T> {
+impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Sweep<V, T> {
     fn name(&self) -> &'static str {
         self.name
     }
@@ -138,8 +168,9 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Sweep<
             Some(h) => f.extra.vector(h),
             None => f.v,
         };
-        let s = SweepFields::new(ctx, f.m, f.rho, f.p, f.v, wall_v, n);
         let term = &self.term;
+        fill_p_over_rho2(term.reads_p_over_rho2(), f.p, f.rho, &mut self.p_over_rho2);
+        let s = SweepFields::new(ctx, f.m, f.rho, f.p, &self.p_over_rho2, f.v, wall_v, n);
         let t = ctx.fluid_targets(n);
         let x: &[V] = f.x;
         if let Some(table) = ctx.pair_gradients.filter(|_| term.has_gradient_form()) {

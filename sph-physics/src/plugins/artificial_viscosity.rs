@@ -30,21 +30,22 @@ impl<V: SphVector, K: Kernel> AccelerationTerm<V, K> for ArtificialViscosity {
     fn name(&self) -> &'static str {
         "artificial_viscosity"
     }
+    /// With `v_ab·r_ab` taken as `min(v_ab·r_ab, 0)` in place of the test (`Π_ab = 0` for a
+    /// receding pair either way, and `−m_b·0·∇W` adds nothing): no branch, which mispredicts
+    /// for about half the pairs of a flow.
     #[inline(always)]
     fn term(&self, s: &SweepFields<'_, V>, p: &Pair<'_, V, K>) -> V {
-        let vr = Self::v_dot_r(s, p.a, p.b, p.r_ab);
-        if vr < V::Real::zero() { p.grad_w() * (-s.m[p.b] * self.pi(s, p.a, p.b, vr, p.r * p.r)) } else { V::ZERO }
+        let vr = Self::v_dot_r(s, p.a, p.b, p.r_ab).min(V::Real::zero());
+        p.grad_w() * (-s.m[p.b] * self.pi(s, p.a, p.b, vr, p.inv_r2_eta2()))
     }
     fn has_gradient_form(&self) -> bool {
         true
     }
-    /// As [`AccelerationTerm::term`], with `v_ab·r_ab` taken as `min(v_ab·r_ab, 0)` in place
-    /// of the test (`Π_ab = 0` for a receding pair either way): no branch, which mispredicts
-    /// for about half the pairs of a flow, in the streamed sweep.
+    /// As [`AccelerationTerm::term`], from the streamed table.
     #[inline(always)]
     fn gradient_term(&self, s: &SweepFields<'_, V>, a: usize, b: usize, r_ab: V, m_grad_w: V) -> V {
         let vr = Self::v_dot_r(s, a, b, r_ab).min(V::Real::zero());
-        m_grad_w * -self.pi(s, a, b, vr, r_ab.length_squared())
+        m_grad_w * -self.pi(s, a, b, vr, sph_core::inv_r2_eta2(r_ab.length_squared(), s.h))
     }
 }
 
@@ -55,11 +56,10 @@ impl ArtificialViscosity {
         let vb = if b < s.n_fluid { s.v[b] } else { s.wall_v[b] };
         (s.v[a] - vb).dot(r_ab)
     }
-    /// `Π_ab` from `vr = v_ab·r_ab ≤ 0` and `r2 = |r_ab|²`.
+    /// `Π_ab` from `vr = v_ab·r_ab ≤ 0` and `inv_d = 1/(|r_ab|² + η²)` ([`sph_core::inv_r2_eta2`]).
     #[inline(always)]
-    fn pi<V: SphVector>(&self, s: &SweepFields<'_, V>, a: usize, b: usize, vr: V::Real, r2: V::Real) -> V::Real {
-        let eta2 = V::Real::of(0.01) * s.h * s.h;
-        let mu = s.h * vr / (r2 + eta2);
+    fn pi<V: SphVector>(&self, s: &SweepFields<'_, V>, a: usize, b: usize, vr: V::Real, inv_d: V::Real) -> V::Real {
+        let mu = s.h * vr * inv_d;
         (-V::Real::of(self.alpha) * s.c0 * mu + V::Real::of(self.beta) * mu * mu)
             / (V::Real::of(0.5) * (s.rho[a] + s.rho[b]))
     }

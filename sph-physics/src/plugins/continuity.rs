@@ -168,7 +168,6 @@ impl<V: SphVector> ContinuityDensity<V> {
         let mat = ctx.material;
         let h = ctx.h();
         let coef = V::Real::of(self.diffusion.delta() * mat.c0) * h;
-        let eta2 = V::Real::of(0.01) * h * h;
         let g = ctx.gravity;
         let hydrostatic = HydrostaticDensity::new(mat);
         // V_b = m_b/ρ_b once per particle, not once per pair; only the diffusion reads it
@@ -179,7 +178,7 @@ impl<V: SphVector> ContinuityDensity<V> {
             });
         }
         let volume = &self.volume;
-        let c = ContinuitySweep { n, targets, m, v, rho, volume, coef, eta2 };
+        let c = ContinuitySweep { n, targets, m, v, rho, volume, coef };
         match self.diffusion {
             DensityDiffusion::None => driver.drive::<false, _>(&nh, &c, drho, with, |_, _, _, _| V::Real::zero()),
             DensityDiffusion::MolteniColagrossi { .. } => {
@@ -231,7 +230,6 @@ struct ContinuitySweep<'a, V: SphVector> {
     rho: &'a [V::Real],
     volume: &'a [V::Real],
     coef: V::Real,
-    eta2: V::Real,
 }
 
 impl<V: SphVector> ContinuitySweep<'_, V> {
@@ -245,13 +243,13 @@ impl<V: SphVector> ContinuitySweep<'_, V> {
     where
         P: Fn(V::Real, &Pair<'_, V, K>, V, V::Real) -> V::Real,
     {
-        let Self { n, m, v, rho, volume, coef, eta2, .. } = *self;
+        let Self { n, m, v, rho, volume, coef, .. } = *self;
         let grad_w = p.grad_w();
         *acc += m[p.b] * (v[p.a] - v[p.b]).dot(grad_w);
         if !DIFFUSE || p.b >= n || p.b == p.a {
             return;
         }
-        let w = V::Real::of(2.0) * (-p.r_ab).dot(grad_w) / (p.r * p.r + eta2) * volume[p.b];
+        let w = V::Real::of(2.0) * (-p.r_ab).dot(grad_w) * p.inv_r2_eta2() * volume[p.b];
         *acc += coef * psi(rho[p.b] - rho[p.a], p, grad_w, w);
     }
 }
@@ -272,13 +270,15 @@ pub struct ContinuityWithForces<V: SphVector, T> {
     term: T,
     name: &'static str,
     wall_v: Option<VectorField>,
+    /// `p/ρ²` per particle when the term reads it (kept for its allocation).
+    p_over_rho2: Vec<V::Real>,
 }
 
 impl<V: SphVector, T> ContinuityWithForces<V, T> {
     /// The continuity equation `continuity` and the force `term` in one sweep, named `name`
     /// in timings.
     pub fn new(continuity: ContinuityDensity<V>, term: T, name: &'static str) -> Self {
-        Self { continuity, term, name, wall_v: None }
+        Self { continuity, term, name, wall_v: None, p_over_rho2: Vec::new() }
     }
 }
 
@@ -331,7 +331,8 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Contin
         let n = f.n_fluid;
         let sph_core::FieldsMut { x, v, a, m, rho, p, extra, .. } = f;
         let (x, v, m, rho, p) = (&*x, &*v, &*m, &*rho, &*p);
-        let s = SweepFields::new(ctx, m, rho, p, v, v, n);
+        crate::fused::fill_p_over_rho2(self.term.reads_p_over_rho2(), p, rho, &mut self.p_over_rho2);
+        let s = SweepFields::new(ctx, m, rho, p, &self.p_over_rho2, v, v, n);
         let targets = self.continuity.targets(ctx, n);
         let driver = WithForces { term: &self.term, a: &mut a[..targets], s };
         self.continuity.sweep(ctx, n, Inputs { x, v, m, rho }, extra, self.wall_v, driver);
@@ -345,7 +346,8 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Contin
 /// Within a kernel support `x = ρ0 g·r_ba / B` is small (|x| ≈ 2e-3 for a 1 m column at
 /// c0 = 10 √(2gH)), so the power is evaluated by its binomial series to x⁸,
 /// `Σ_k C(1/γ, k) x^k`, whose remainder below |x| = 0.01 is under 1e-16 of the sum: the
-/// f64 value of `powf` at a fraction of its cost. Larger |x| falls back to `powf`.
+/// f64 value of `powf` at a fraction of its cost. In f32 the series stops at x⁴ (remainder
+/// under 2e-9 of the sum, below the f32 epsilon of 1.2e-7). Larger |x| falls back to `powf`.
 #[derive(Clone, Copy, Debug)]
 pub struct HydrostaticDensity<R: Real> {
     rho0: R,
@@ -391,8 +393,14 @@ impl<R: Real> HydrostaticDensity<R> {
         match self.binomial {
             None => self.rho0 * x,
             Some(c) if x.abs() <= R::of(0.01) => {
-                let tail = c[4] + x * (c[5] + x * (c[6] + x * c[7]));
-                self.rho0 * x * (c[0] + x * (c[1] + x * (c[2] + x * (c[3] + x * tail))))
+                // f32 stops at x⁴: the x⁵ term is below 2e-9 of the sum (a sixtieth of the
+                // f32 epsilon) and the Horner chain is half as long
+                let tail = if R::epsilon() > R::of(1e-10) {
+                    c[3]
+                } else {
+                    c[3] + x * (c[4] + x * (c[5] + x * (c[6] + x * c[7])))
+                };
+                self.rho0 * x * (c[0] + x * (c[1] + x * (c[2] + x * tail)))
             }
             Some(_) => self.rho0 * ((R::one() + x).max(R::of(1e-6)).powf(self.inv_gamma) - R::one()),
         }
@@ -425,6 +433,21 @@ mod tests {
             let got = rho_h.difference(gz);
             let tol = if x.abs() <= 0.01 { 1e-15 } else { 1e-15 / x.abs() };
             assert!((got - exact).abs() <= tol * exact.abs() + 1e-300, "x = {x}: {got} vs {exact}");
+        }
+        // f32: the series to x⁴, within two f32 epsilons of the closed form at the same x
+        // (three terms would leave 2e-7 at |x| = 0.01 and fail)
+        let rho_h32 = HydrostaticDensity::<f32>::new(&mat);
+        let scale32 = scale as f32;
+        for k in -200..=200 {
+            let gz = (2e-4 * k as f64 / scale) as f32;
+            let x = scale32 * gz; // as the method forms it
+            if x.abs() > 0.01 {
+                continue;
+            }
+            let exact = mat.rho0 * ((x as f64).ln_1p() / mat.gamma).exp_m1();
+            let got = rho_h32.difference(gz) as f64;
+            let tol = 2.0 * f32::EPSILON as f64;
+            assert!((got - exact).abs() <= tol * exact.abs() + 1e-30, "f32, x = {x}: {got} vs {exact}");
         }
         let lin = HydrostaticDensity::<f64>::new(&water(EosKind::Linear));
         let want = 1000.0 * 9.81 * 0.05 / (44.3f64 * 44.3);

@@ -16,9 +16,14 @@ impl<V: SphVector, K: Kernel> AccelerationTerm<V, K> for PressureForce {
     fn name(&self) -> &'static str {
         "pressure_force"
     }
+    /// `p_a/ρ_a²` and `p_b/ρ_b²` from [`SweepFields::p_over_rho2`], divided once per
+    /// particle.
     #[inline(always)]
     fn term(&self, s: &SweepFields<'_, V>, pair: &Pair<'_, V, K>) -> V {
-        let (ra, rb) = (s.rho[pair.a], s.rho[pair.b]);
-        pair.grad_w() * (-s.m[pair.b] * (s.p[pair.a] / (ra * ra) + s.p[pair.b] / (rb * rb)))
+        let p_over_rho2 = s.p_over_rho2;
+        pair.grad_w() * (-s.m[pair.b] * (p_over_rho2[pair.a] + p_over_rho2[pair.b]))
+    }
+    fn reads_p_over_rho2(&self) -> bool {
+        true
     }
 }
