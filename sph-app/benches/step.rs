@@ -1,9 +1,12 @@
-//! One full WCSPH step (neighbour update, every plugin, the integrator) of the shipped dam
-//! breaks, rescaled to 10k and 100k fluid particles (1M with `SPH_BENCH_1M=1`), in 2D and 3D,
-//! f32 and f64, with the grid and with the stored list: the per-step cost behind
-//! `sph bench`. Throughput is in fluid particles, so criterion's elements/s are fluid
-//! particle-steps per second.
-//! Run: `cargo bench -p sph-app --bench step` (one case: `-- step/3D/f32/100000/grid`).
+//! One full step (neighbour update, every plugin, the integrator) of the shipped dam breaks,
+//! rescaled to 10k and 100k fluid particles (1M with `SPH_BENCH_1M=1`), in 2D and 3D, f32 and
+//! f64, with the grid and with the stored list, for each pressure solver: the scene's WCSPH,
+//! and DFSPH and IISPH with default tolerances (as `sph bench --solver`): the per-step cost
+//! behind `sph bench`. Throughput is in fluid particles, so criterion's elements/s are fluid
+//! particle-steps per second (an implicit step is several of WCSPH's in cost and in
+//! simulated time).
+//! Run: `cargo bench -p sph-app --bench step` (one case: `-- step/3D/f32/100000/grid`, or
+//! `-- step/3D/f32/100000/dfsph/grid`).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{DVec2, DVec3, Vec2, Vec3};
@@ -11,15 +14,29 @@ mod common;
 
 use common::shipped_scene;
 use sph_app::build::build_simulation;
-use sph_app::scene::Precision;
+use sph_app::scene::{Precision, PressureSolverSpec, SolverChoice};
 use sph_kernels::WendlandC2;
 use sph_kernels::prelude::*;
 use sph_neighbors::{AUTO_STORED_LIST, NeighborKind};
 use std::time::Duration;
 
-fn bench_case<V: SphVector>(c: &mut Criterion, name: &str, precision: Precision, particles: usize) {
+fn bench_case<V: SphVector>(
+    c: &mut Criterion,
+    name: &str,
+    precision: Precision,
+    particles: usize,
+    solver: SolverChoice,
+) {
     for (label, kind) in [("grid", NeighborKind::Grid), ("stored_list", AUTO_STORED_LIST)] {
-        let s = shipped_scene(name, precision, particles, kind);
+        let mut s = shipped_scene(name, precision, particles, kind);
+        let label = match solver {
+            SolverChoice::Wcsph => label.to_string(),
+            SolverChoice::Dfsph => format!("dfsph/{label}"),
+            SolverChoice::Iisph => format!("iisph/{label}"),
+        };
+        if solver != SolverChoice::Wcsph {
+            s.use_pressure_solver(PressureSolverSpec::of(solver));
+        }
         assert_eq!(s.kernel, sph_kernels::KernelKind::WendlandC2, "the shipped dam breaks use Wendland C2");
         let mut sim = build_simulation::<V, WendlandC2>(&s, WendlandC2, name, Vec::new()).expect("builds");
         let n = sim.particles().n_fluid();
@@ -30,7 +47,7 @@ fn bench_case<V: SphVector>(c: &mut Criterion, name: &str, precision: Precision,
         } else {
             g.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
         }
-        g.bench_function(label, |b| b.iter(|| sim.step().expect("a dam break steps")));
+        g.bench_function(&label, |b| b.iter(|| sim.step().expect("a dam break steps")));
         g.finish();
     }
 }
@@ -41,10 +58,12 @@ fn step(c: &mut Criterion) {
         sizes.push(1_000_000);
     }
     for &n in &sizes {
-        bench_case::<Vec3>(c, "dam-break-3d", Precision::F32, n);
-        bench_case::<DVec3>(c, "dam-break-3d", Precision::F64, n);
-        bench_case::<Vec2>(c, "dam-break-2d", Precision::F32, n);
-        bench_case::<DVec2>(c, "dam-break-2d", Precision::F64, n);
+        for solver in [SolverChoice::Wcsph, SolverChoice::Dfsph, SolverChoice::Iisph] {
+            bench_case::<Vec3>(c, "dam-break-3d", Precision::F32, n, solver);
+            bench_case::<DVec3>(c, "dam-break-3d", Precision::F64, n, solver);
+            bench_case::<Vec2>(c, "dam-break-2d", Precision::F32, n, solver);
+            bench_case::<DVec2>(c, "dam-break-2d", Precision::F64, n, solver);
+        }
     }
 }
 
