@@ -2,8 +2,9 @@
 # sph against its peers on the 3D dam break of ../shared/peers, back to back in one run, so the
 # ratios compare numbers taken on the same machine in the same minutes (it is shared and noisy).
 # Usage: bench/peers.sh [sim_time_s=0.2] [peers_dir=../shared/peers]
-# sph runs its WCSPH (Auto), DFSPH and IISPH (`--solver`), and, unless GRID=0, WCSPH on the
-# cell grid (the slowest run; GRID=0, exactly, skips it).
+# sph runs its WCSPH (Auto), DFSPH and IISPH (`--solver`) on the benchmark scene, the shipped
+# DFSPH scene (scenes/dam_break_3d_dfsph.ron: SPlisHSPlasH's kernel, tolerance and viscosity),
+# and, unless GRID=0, WCSPH on the cell grid (the slowest run; GRID=0, exactly, skips it).
 # Needs crates.io (salva's first build) and PyPI (the SPlisHSPlasH wheel). Prints each code's
 # raw output, then a markdown table of fluid particle-steps per second and the ratios.
 set -euo pipefail
@@ -19,6 +20,8 @@ for solver in dfsph iisph; do
   echo "=== sph --solver $solver (loadavg $(cut -d' ' -f1-3 /proc/loadavg))"
   ./target/release/sph bench --sim-time "$SIM" --solver "$solver" --format json | tee "$OUT/sph_$solver.json"
 done
+echo "=== sph scenes/dam_break_3d_dfsph.ron (loadavg $(cut -d' ' -f1-3 /proc/loadavg))"
+./target/release/sph bench scenes/dam_break_3d_dfsph.ron --sim-time "$SIM" --format json | tee "$OUT/sph_dfsph_scene.json"
 if [ "${GRID:-1}" != 0 ]; then
   echo "=== sph --neighbors Grid (loadavg $(cut -d' ' -f1-3 /proc/loadavg))"
   ./target/release/sph bench --sim-time "$SIM" --neighbors Grid --format json | tee "$OUT/sph_grid.json"
@@ -32,7 +35,9 @@ import json, os, re, sys
 out, sim = sys.argv[1], sys.argv[2]
 rows = []
 for name, f in (("sph WCSPH f32, Auto (stored list)", "sph.json"), ("sph DFSPH f32, Auto", "sph_dfsph.json"),
-                ("sph IISPH f32, Auto", "sph_iisph.json"), ("sph WCSPH f32, grid", "sph_grid.json")):
+                ("sph IISPH f32, Auto", "sph_iisph.json"),
+                ("sph DFSPH f32, scenes/dam_break_3d_dfsph.ron", "sph_dfsph_scene.json"),
+                ("sph WCSPH f32, grid", "sph_grid.json")):
     if not os.path.exists(f"{out}/{f}"):
         continue
     d = json.load(open(f"{out}/{f}"))
