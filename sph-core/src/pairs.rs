@@ -58,7 +58,7 @@ impl<V: SphVector, K: Kernel> Pair<'_, V, K> {
         self.kernel
     }
     /// `1/(|r_ab|² + η²)`, `η = 0.1 h` ([`inv_r2_eta2`]). Terms that share a sweep and each
-    /// call it share one division.
+    /// call it can share one division (the compiler merges the two after inlining).
     #[inline(always)]
     pub fn inv_r2_eta2(&self) -> V::Real {
         inv_r2_eta2(self.r * self.r, self.kernel.h())
@@ -66,9 +66,10 @@ impl<V: SphVector, K: Kernel> Pair<'_, V, K> {
 }
 
 /// `1/(r² + η²)` with `η = 0.1 h`: the regularised inverse square distance of Monaghan's
-/// artificial viscosity (`μ_ab = h v_ab·r_ab/(r² + η²)`, Monaghan 1992, eq. 4.2) and of
-/// density diffusion (`2 r_ba·∇W/(r² + η²)`, Molteni & Colagrossi 2009, eq. 9), finite as
-/// `r → 0`.
+/// artificial viscosity (`μ_ab = h v_ab·r_ab/(r² + η²)`, Monaghan 1992, eqs. 4.1–4.2) and of
+/// the density diffusion of Molteni & Colagrossi 2009 (`2 r_ba·∇W/(r² + η²)`), finite as
+/// `r → 0`. (Other terms regularise with other `η`: the laminar viscosity and heat
+/// conduction use `0.01 h`.)
 ///
 /// ```
 /// let (r2, h) = (0.0004_f64, 0.026);

@@ -65,14 +65,16 @@ impl<'a, V: SphVector> SweepFields<'a, V> {
 }
 
 /// `out[i] = p_i/ρ_i²` for every particle (in parallel; `out` keeps its allocation between
-/// sweeps), or `out` emptied when `needed` is false. The same division as the pair body's
-/// `p_b/(ρ_b ρ_b)`, so hoisting it changes no bit of the result.
+/// sweeps), or `out` emptied when `needed` is false. The same division as the pressure
+/// force's pair body did per pair, `p_b/(ρ_b ρ_b)`, so hoisting it changed no bit of the
+/// result.
 pub fn fill_p_over_rho2<R: Real>(needed: bool, p: &[R], rho: &[R], out: &mut Vec<R>) {
-    out.clear();
-    if needed {
-        out.resize(p.len(), R::zero());
-        out.par_iter_mut().zip(p).zip(rho).with_min_len(4096).for_each(|((o, p), rho)| *o = *p / (*rho * *rho));
+    if !needed {
+        out.clear();
+        return;
     }
+    out.resize(p.len(), R::zero()); // zero-fills only what it adds
+    out.par_iter_mut().zip(p).zip(rho).with_min_len(4096).for_each(|((o, p), rho)| *o = *p / (*rho * *rho));
 }
 
 /// A pairwise term of `dv_a/dt` that can share a neighbour sweep with other terms: the sum

@@ -1,4 +1,4 @@
-use crate::fused::{AccelerationTerm, SweepFields};
+use crate::fused::{AccelerationTerm, SweepFields, fill_p_over_rho2};
 use crate::plugins::WALL_VELOCITY;
 use crate::{Access, FieldUse, Plugin, Stage, StepContext};
 use rayon::prelude::*;
@@ -331,7 +331,7 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Contin
         let n = f.n_fluid;
         let sph_core::FieldsMut { x, v, a, m, rho, p, extra, .. } = f;
         let (x, v, m, rho, p) = (&*x, &*v, &*m, &*rho, &*p);
-        crate::fused::fill_p_over_rho2(self.term.reads_p_over_rho2(), p, rho, &mut self.p_over_rho2);
+        fill_p_over_rho2(self.term.reads_p_over_rho2(), p, rho, &mut self.p_over_rho2);
         let s = SweepFields::new(ctx, m, rho, p, &self.p_over_rho2, v, v, n);
         let targets = self.continuity.targets(ctx, n);
         let driver = WithForces { term: &self.term, a: &mut a[..targets], s };
@@ -434,11 +434,11 @@ mod tests {
             let tol = if x.abs() <= 0.01 { 1e-15 } else { 1e-15 / x.abs() };
             assert!((got - exact).abs() <= tol * exact.abs() + 1e-300, "x = {x}: {got} vs {exact}");
         }
-        // f32: the series to x⁴, within two f32 epsilons of the closed form at the same x
-        // (three terms would leave 2e-7 at |x| = 0.01 and fail)
+        // f32: the series to x⁴, within 1.5 f32 epsilons of the closed form at the same x
+        // (three terms leave 1.9e-7 of truncation at |x| = 0.01 and fail)
         let rho_h32 = HydrostaticDensity::<f32>::new(&mat);
         let scale32 = scale as f32;
-        for k in -200..=200 {
+        for k in -50..=50 {
             let gz = (2e-4 * k as f64 / scale) as f32;
             let x = scale32 * gz; // as the method forms it
             if x.abs() > 0.01 {
@@ -446,7 +446,7 @@ mod tests {
             }
             let exact = mat.rho0 * ((x as f64).ln_1p() / mat.gamma).exp_m1();
             let got = rho_h32.difference(gz) as f64;
-            let tol = 2.0 * f32::EPSILON as f64;
+            let tol = 1.5 * f32::EPSILON as f64;
             assert!((got - exact).abs() <= tol * exact.abs() + 1e-30, "f32, x = {x}: {got} vs {exact}");
         }
         let lin = HydrostaticDensity::<f64>::new(&water(EosKind::Linear));

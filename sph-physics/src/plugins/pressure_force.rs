@@ -21,6 +21,7 @@ impl<V: SphVector, K: Kernel> AccelerationTerm<V, K> for PressureForce {
     #[inline(always)]
     fn term(&self, s: &SweepFields<'_, V>, pair: &Pair<'_, V, K>) -> V {
         let p_over_rho2 = s.p_over_rho2;
+        debug_assert_eq!(p_over_rho2.len(), s.p.len(), "SweepFields::p_over_rho2 unfilled (fill_p_over_rho2)");
         pair.grad_w() * (-s.m[pair.b] * (p_over_rho2[pair.a] + p_over_rho2[pair.b]))
     }
     fn reads_p_over_rho2(&self) -> bool {
