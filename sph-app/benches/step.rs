@@ -8,6 +8,7 @@
 //! Run: `cargo bench -p sph-app --bench step` (one case: `-- step/3D/f32/100000/grid`, or
 //! `-- step/3D/f32/100000/dfsph/grid`).
 
+use clap::ValueEnum;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{DVec2, DVec3, Vec2, Vec3};
 mod common;
@@ -29,14 +30,13 @@ fn bench_case<V: SphVector>(
 ) {
     for (label, kind) in [("grid", NeighborKind::Grid), ("stored_list", AUTO_STORED_LIST)] {
         let mut s = shipped_scene(name, precision, particles, kind);
+        // (WCSPH leaves the scene as it is)
+        s.use_pressure_solver(PressureSolverSpec::of(solver));
         let label = match solver {
             SolverChoice::Wcsph => label.to_string(),
-            SolverChoice::Dfsph => format!("dfsph/{label}"),
-            SolverChoice::Iisph => format!("iisph/{label}"),
+            // the `--solver` name
+            implicit => format!("{}/{label}", implicit.to_possible_value().expect("named").get_name()),
         };
-        if solver != SolverChoice::Wcsph {
-            s.use_pressure_solver(PressureSolverSpec::of(solver));
-        }
         assert_eq!(s.kernel, sph_kernels::KernelKind::WendlandC2, "the shipped dam breaks use Wendland C2");
         let mut sim = build_simulation::<V, WendlandC2>(&s, WendlandC2, name, Vec::new()).expect("builds");
         let n = sim.particles().n_fluid();
