@@ -1,6 +1,6 @@
 //! Quick timing of one strategy (not a benchmark; use `cargo bench` for figures):
-//! `cargo run --release -p sph-neighbors --example timing -- N STRATEGY THREADS`
-//! with STRATEGY one of grid, kdtree, stored. Random 3D f32 points at ≈ 33 neighbours.
+//! `cargo run --release -p sph-neighbors --example timing -- N STRATEGY THREADS [ORDER]`
+//! with STRATEGY one of grid, kdtree, stored and ORDER `rows` (default), `lattice` or `morton`. Random 3D f32 points at ≈ 33 neighbours.
 use glam::Vec3;
 use sph_neighbors::{NeighborKind, par_map_particles};
 use std::time::Instant;
@@ -25,11 +25,23 @@ fn main() {
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
     let mut x: Vec<Vec3> = (0..n).map(|_| Vec3::new(rnd() as f32, rnd() as f32, rnd() as f32) * side as f32).collect();
-    let cells = (side / radius).ceil() as usize + 1;
-    x.sort_by_key(|p| {
-        ((p.z as f64 / radius) as usize * cells + (p.y as f64 / radius) as usize) * cells
-            + (p.x as f64 / radius) as usize
-    });
+    // the points in the cells' row order, or with ORDER = morton in the Morton order of cells
+    // of edge radius/2 (what `reorder_every` gives a run: Morton cells of h, support 2h)
+    if args.get(4).map(String::as_str) == Some("morton") {
+        let spread = |v: u64| (0..21).fold(0u64, |m, b| m | ((v >> b) & 1) << (3 * b));
+        let code = |p: &Vec3| {
+            let c = |t: f32| (t as f64 / (radius / 2.0)) as u64;
+            spread(c(p.x)) | spread(c(p.y)) << 1 | spread(c(p.z)) << 2
+        };
+        x.sort_by_cached_key(code);
+    } else {
+        // ORDER = lattice: rows of edge radius/2.6, as a lattice at h/dx = 1.3 is generated
+        let edge = if args.get(4).map(String::as_str) == Some("lattice") { radius / 2.6 } else { radius };
+        let cells = (side / edge).ceil() as usize + 1;
+        x.sort_by_key(|p| {
+            ((p.z as f64 / edge) as usize * cells + (p.y as f64 / edge) as usize) * cells + (p.x as f64 / edge) as usize
+        });
+    }
     let ids: Vec<u64> = (0..n as u64).collect();
     let mut search = kind.build::<Vec3>(radius, None).unwrap();
     let mut counts = vec![0u32; n];

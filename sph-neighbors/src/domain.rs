@@ -68,18 +68,24 @@ impl<V: SphVector> Domain<V> {
         if !self.any_periodic() {
             return d;
         }
-        let mut a = d.to_array();
-        for (i, c) in a.as_mut().iter_mut().enumerate() {
-            if self.periodic[i] {
-                let (l, h) = (self.period.component(i), self.half.component(i));
-                if *c > h {
-                    *c -= l;
-                } else if *c < -h {
-                    *c += l;
-                }
-            }
+        V::from_fn(|i| self.min_image_axis(i, d.component(i)))
+    }
+    /// The minimum image of the component `d` of a displacement along `axis`
+    /// (`axis < V::DIM`): on a periodic axis shifted by ±L into `[−L/2, L/2]`, as
+    /// [`Domain::min_image`] does on every axis.
+    #[inline(always)]
+    pub fn min_image_axis(&self, axis: usize, d: V::Real) -> V::Real {
+        if !self.periodic[axis] {
+            return d;
         }
-        V::from_array(a)
+        let (l, h) = (self.period.component(axis), self.half.component(axis));
+        if d > h {
+            d - l
+        } else if d < -h {
+            d + l
+        } else {
+            d
+        }
     }
     /// `x` wrapped into `[lo, hi)` along the periodic axes (other axes unchanged).
     pub fn wrap(&self, x: V) -> V {

@@ -2,9 +2,10 @@
 
 use crate::domain::check_search_radius;
 use crate::search::{OrderKeys, in_subset, within};
-use crate::{Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
+use crate::{Domain, Neighbor, NeighborError, NeighborSearch, QueryCache, UpdateInfo, check_positions};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The cell-linked list of Hockney & Eastwood 1988 (§8-4) as used by SPH codes (Monaghan
 /// 1992 §8; DualSPHysics' `JCellDiv`): uniform cells of edge ≥ the search radius, so the
@@ -12,8 +13,9 @@ use sph_kernels::prelude::*;
 ///
 /// Particles are binned by a counting sort into flat arrays (no `Vec` per cell, no hashing):
 /// `cell_start[c]..cell_start[c+1]` are the slots of cell `c`, and each slot holds the
-/// particle's original index and a copy of its position, so a query streams contiguous
-/// memory. Cells are numbered with x fastest, so the three cells of a stencil row are one
+/// particle's original index and a copy of its position, kept by axis (one array of x, one of
+/// y, one of z: structure of arrays), so a query streams contiguous memory and screens
+/// [`LANES`] candidates at once in SIMD registers. Cells are numbered with x fastest, so the three cells of a stencil row are one
 /// contiguous slot range. Rebuilt on every [`NeighborSearch::update`]; memory is O(N) plus one
 /// `u32` per cell, and the number of cells is capped at `2N + 64` (cells grow beyond the radius
 /// for very sparse or clustered sets, which stays correct; the kd-tree serves those better).
@@ -38,10 +40,70 @@ pub struct CellGrid<V: SphVector> {
     dims: [usize; 3],
     cell_start: Vec<u32>,
     order: Vec<u32>,
-    pos: Vec<V>,
+    /// The slots' positions by axis (`xs[c][slot]`, `c < V::DIM`), each followed by
+    /// [`LANES`] zeros so that a screen may read a whole set of lanes past a run's end.
+    xs: [Vec<V::Real>; 3],
     ids: OrderKeys,
     cell_of: Vec<u32>,
     cursor: Vec<u32>,
+    /// This rebuild's number, unique in the process ([`BUILDS`]): what tells a
+    /// [`QueryCache`] that its candidates are stale.
+    build: u64,
+}
+
+/// The rebuilds of all grids so far (each takes the next number as its [`CellGrid::build`]).
+static BUILDS: AtomicU64 = AtomicU64::new(0);
+
+/// The slots' positions by axis and their particle indices: a grid's own arrays, or a
+/// [`QueryCache`]'s gathered copy of one stencil's.
+#[derive(Clone, Copy)]
+pub(crate) struct Slots<'a, R> {
+    pub(crate) xs: [&'a [R]; 3],
+    pub(crate) order: &'a [u32],
+}
+
+/// The slots [`CellGrid::screen`] tests at a time (the length of its array of kept slots).
+const SCREEN: usize = 64;
+
+/// The candidates [`CellGrid::screen`] tests together: two SSE registers of f32, four of f64
+/// (the compiler's vectorisation of the lane loops; no intrinsics).
+pub(crate) const LANES: usize = 8;
+
+/// For each mask `m` of [`LANES`] bits, the set lanes in ascending order (the rest 0): the
+/// left-pack table of [`CellGrid::screen`].
+static COMPRESS: [[u8; LANES]; 1 << LANES] = compress_table();
+
+/// The number of set bits of each mask of [`LANES`] bits (a table: the target's baseline has
+/// no `popcnt` instruction).
+static POPCOUNT: [u8; 1 << LANES] = popcount_table();
+
+/// Builds [`POPCOUNT`].
+const fn popcount_table() -> [u8; 1 << LANES] {
+    let mut t = [0u8; 1 << LANES];
+    let mut m = 0;
+    while m < 1 << LANES {
+        t[m] = (m as u32).count_ones() as u8;
+        m += 1;
+    }
+    t
+}
+
+/// Builds [`COMPRESS`].
+const fn compress_table() -> [[u8; LANES]; 1 << LANES] {
+    let mut t = [[0u8; LANES]; 1 << LANES];
+    let mut m = 0;
+    while m < 1 << LANES {
+        let (mut k, mut l) = (0, 0);
+        while l < LANES {
+            if (m >> l) & 1 == 1 {
+                t[m][k] = l as u8;
+                k += 1;
+            }
+            l += 1;
+        }
+        m += 1;
+    }
+    t
 }
 
 /// Up to three distinct cell indices along one axis, and for each the squared gap between the
@@ -67,11 +129,6 @@ impl StencilRuns {
     fn iter(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
         self.runs[..self.len].iter().map(|&(s, e)| s as usize..e as usize)
     }
-    /// The number of candidates.
-    #[inline(always)]
-    fn candidates(&self) -> usize {
-        self.runs[..self.len].iter().map(|&(s, e)| (e - s) as usize).sum()
-    }
 }
 
 impl<V: SphVector> CellGrid<V> {
@@ -87,10 +144,11 @@ impl<V: SphVector> CellGrid<V> {
             dims: [1; 3],
             cell_start: Vec::new(),
             order: Vec::new(),
-            pos: Vec::new(),
+            xs: [Vec::new(), Vec::new(), Vec::new()],
             ids: OrderKeys::default(),
             cell_of: Vec::new(),
             cursor: Vec::new(),
+            build: 0,
         })
     }
 
@@ -265,12 +323,18 @@ impl<V: SphVector> CellGrid<V> {
     /// kept on average (`1 + 6 + 12 π/4 + 8 π/6`, a point uniform in its cell): a quarter
     /// drop out.
     #[inline(always)]
-    fn for_each_run(&self, p: V, mut f: impl FnMut(std::ops::Range<usize>)) {
-        if self.pos.is_empty() {
+    fn for_each_run(&self, p: V, f: impl FnMut(std::ops::Range<usize>)) {
+        let reach = self.radius.as_f64() * 1.001;
+        self.for_each_run_within(p, reach * reach, f);
+    }
+
+    /// [`CellGrid::for_each_run`] with the cells beyond `reach2` (squared) left out: all 3^d
+    /// with `f64::INFINITY`.
+    #[inline(always)]
+    fn for_each_run_within(&self, p: V, reach2: f64, mut f: impl FnMut(std::ops::Range<usize>)) {
+        if self.order.is_empty() {
             return;
         }
-        let reach = self.radius.as_f64() * 1.001;
-        let reach2 = reach * reach;
         let xs = self.axis_cells(0, p);
         let ys = self.axis_cells(1, p);
         let zs = self.axis_cells(2, p);
@@ -304,15 +368,161 @@ impl<V: SphVector> CellGrid<V> {
         }
     }
 
-    /// Calls `f(j, stored position of j)` for every particle in the stencil cells around `p`
-    /// (a superset of the neighbours within the grid radius of `p`), in slot order.
+    /// Calls `f(j)` for every particle `j` in the stencil cells around `p` (a superset of the
+    /// neighbours within the grid radius of `p`), in slot order.
     #[inline(always)]
-    pub(crate) fn for_each_candidate(&self, p: V, mut f: impl FnMut(u32, V)) {
-        self.for_each_run(p, |range| {
-            for k in range {
-                f(self.order[k], self.pos[k]);
+    pub(crate) fn for_each_candidate(&self, p: V, mut f: impl FnMut(u32)) {
+        self.for_each_run(p, |range| self.order[range].iter().for_each(|&j| f(j)));
+    }
+
+    /// The position held in `slot`, with its minimum image taken from `p` by `image`:
+    /// `image(c, p_c − x_c)` on each axis `c`.
+    #[inline(always)]
+    fn displacement(&self, pc: &[V::Real; 3], slot: usize, image: &impl Fn(usize, V::Real) -> V::Real) -> V {
+        V::from_fn(|c| image(c, pc[c] - self.xs[c][slot]))
+    }
+
+    /// The grid's own slots.
+    #[inline(always)]
+    fn slots(&self) -> Slots<'_, V::Real> {
+        Slots { xs: [&self.xs[0], &self.xs[1], &self.xs[2]], order: &self.order }
+    }
+
+    /// The screen of a run of at most [`SCREEN`] slots `run` of `slots` around the point of
+    /// components `pc`: writes the slots whose `|p − x_b|² < r2` (minimum image by `image` on
+    /// each axis) to `kept_slots`, in slot order, and returns how many. [`LANES`] slots at a
+    /// time:
+    /// 1. the squared distances of all lanes (summed over the axes in order, as
+    ///    `length_squared` does, so each is the same number as `(p − x_b).length_squared()`),
+    ///    the lanes past the run's end masked out (the arrays are padded, so they may be read);
+    /// 2. the lanes within the radius as the bits of a mask `m`;
+    /// 3. the compaction without a branch: [`COMPRESS`]`[m]` lists the set lanes in order,
+    ///    all [`LANES`] entries are written from the next free place, and the place advances
+    ///    by the number of set bits (the left-pack of Lemire's and others' SIMD filters,
+    ///    here with a 256-entry table).
+    #[inline(always)]
+    fn screen(
+        slots: Slots<'_, V::Real>,
+        pc: &[V::Real; 3],
+        r2: V::Real,
+        run: std::ops::Range<usize>,
+        kept_slots: &mut [u32; SCREEN + LANES],
+        image: &impl Fn(usize, V::Real) -> V::Real,
+    ) -> usize {
+        debug_assert!(run.len() <= SCREEN);
+        let n8 = run.len().div_ceil(LANES) * LANES;
+        let lanes = run.start..run.start + n8;
+        let mut d2 = [V::Real::zero(); SCREEN];
+        let d2 = &mut d2[..n8];
+        // 1. squared distances: a loop the compiler vectorises
+        let x0 = &slots.xs[0][lanes.clone()];
+        match V::DIM {
+            1 => {
+                for (d2, &a) in d2.iter_mut().zip(x0) {
+                    let d = image(0, pc[0] - a);
+                    *d2 = d * d;
+                }
             }
-        });
+            2 => {
+                let x1 = &slots.xs[1][lanes];
+                for ((d2, &a), &b) in d2.iter_mut().zip(x0).zip(x1) {
+                    let (d0, d1) = (image(0, pc[0] - a), image(1, pc[1] - b));
+                    *d2 = d0 * d0 + d1 * d1;
+                }
+            }
+            _ => {
+                let (x1, x2) = (&slots.xs[1][lanes.clone()], &slots.xs[2][lanes]);
+                for (((d2, &a), &b), &c) in d2.iter_mut().zip(x0).zip(x1).zip(x2) {
+                    let (d0, d1, d2_) = (image(0, pc[0] - a), image(1, pc[1] - b), image(2, pc[2] - c));
+                    *d2 = d0 * d0 + d1 * d1 + d2_ * d2_;
+                }
+            }
+        }
+        // 2.–3. the mask of each set of lanes and its left-pack
+        let mut kept = 0;
+        for (i, lanes) in d2.chunks_exact(LANES).enumerate() {
+            let mut m = 0usize;
+            for (l, &d2) in lanes.iter().enumerate() {
+                m |= usize::from(d2 < r2) << l;
+            }
+            m &= (1usize << (run.len() - i * LANES).min(LANES)) - 1;
+            let base = (run.start + i * LANES) as u32;
+            let dst: &mut [u32; LANES] = (&mut kept_slots[kept..kept + LANES]).try_into().expect("room for LANES");
+            for (d, &l) in dst.iter_mut().zip(&COMPRESS[m]) {
+                *d = base + u32::from(l);
+            }
+            kept += usize::from(POPCOUNT[m]);
+        }
+        kept
+    }
+
+    /// Calls `f(kept slots)` for the slots of `runs` of `slots` within `sqrt(r2)` of the
+    /// point of components `pc`, [`SCREEN`] candidates at a time ([`CellGrid::screen`]), in
+    /// slot order.
+    #[inline(always)]
+    fn for_each_kept(
+        slots: Slots<'_, V::Real>,
+        pc: &[V::Real; 3],
+        r2: V::Real,
+        runs: impl Iterator<Item = std::ops::Range<usize>>,
+        image: &impl Fn(usize, V::Real) -> V::Real,
+        mut f: impl FnMut(&[u32]),
+    ) {
+        let mut kept_slots = [0u32; SCREEN + LANES];
+        for range in runs {
+            let mut s = range.start;
+            while s < range.end {
+                let e = (s + SCREEN).min(range.end);
+                let kept = Self::screen(slots, pc, r2, s..e, &mut kept_slots, image);
+                f(&kept_slots[..kept]);
+                s = e;
+            }
+        }
+    }
+
+    /// Appends the [`Neighbor`] records of the `kept` slots of `slots` around the point of
+    /// components `pc` to `out`: `r_ab` with its minimum image by `image`, and `|r_ab|²` (the
+    /// caller takes the roots).
+    #[inline(always)]
+    fn record(
+        slots: Slots<'_, V::Real>,
+        pc: &[V::Real; 3],
+        kept: &[u32],
+        image: &impl Fn(usize, V::Real) -> V::Real,
+        out: &mut Vec<Neighbor<V>>,
+    ) {
+        let [x0, x1, x2] = slots.xs;
+        let d = |k: u32| {
+            let k = k as usize;
+            V::from_fn(|c| {
+                let x = match c {
+                    0 => x0[k],
+                    1 => x1[k],
+                    _ => x2[k],
+                };
+                image(c, pc[c] - x)
+            })
+        };
+        out.reserve(kept.len());
+        for &k in kept {
+            let d = d(k);
+            out.push(Neighbor { j: slots.order[k as usize], r_ab: d, r: d.length_squared() });
+        }
+    }
+
+    /// The components of `p` on the grid's axes (0 beyond `V::DIM`).
+    #[inline(always)]
+    fn components(p: V) -> [V::Real; 3] {
+        std::array::from_fn(|c| if c < V::DIM { p.component(c) } else { V::Real::zero() })
+    }
+
+    /// The minimum image of the component `d` of a displacement along `axis`.
+    #[inline(always)]
+    fn image_axis(&self, axis: usize, d: V::Real) -> V::Real {
+        match &self.domain {
+            Some(dom) => dom.min_image_axis(axis, d),
+            None => d,
+        }
     }
 
     /// The indices of the particles in the stencil cells around `p` that lie within
@@ -324,28 +534,54 @@ impl<V: SphVector> CellGrid<V> {
     /// stencil's cells (edge at least the grid radius r) only a ball's share is within r
     /// (4π/81 ≈ 16% of the 27 cells in 3D, ≈ 20% of the 20.6 left after the far ones are
     /// skipped), in no predictable pattern, so a branch on the test mispredicts often.
+    ///
+    /// The candidates come from `cache` ([`CellGrid::gather`]), refilled when `p` lies in
+    /// another cell than the last query's.
     #[inline(always)]
-    pub(crate) fn indices_within(&self, p: V, r2: V::Real, out: &mut Vec<u32>) {
-        let runs = self.stencil_runs(p);
+    pub(crate) fn indices_within(&self, p: V, r2: V::Real, out: &mut Vec<u32>, cache: &mut QueryCache<V>) {
+        self.gather(p, cache);
+        let slots = cache.slots();
+        let pc = Self::components(p);
         out.clear();
-        out.resize(runs.candidates(), 0);
-        let mut kept = 0;
-        let periodic = self.any_periodic();
-        for range in runs.iter() {
-            let (pos, order) = (&self.pos[range.clone()], &self.order[range]);
-            if periodic {
-                for (&xb, &j) in pos.iter().zip(order) {
-                    out[kept] = j;
-                    kept += usize::from(self.min_image(p - xb).length_squared() < r2);
-                }
-            } else {
-                for (&xb, &j) in pos.iter().zip(order) {
-                    out[kept] = j;
-                    kept += usize::from((p - xb).length_squared() < r2);
-                }
-            }
+        let push = |out: &mut Vec<u32>, kept: &[u32]| out.extend(kept.iter().map(|&k| slots.order[k as usize]));
+        let runs = std::iter::once(0..slots.order.len());
+        if self.any_periodic() {
+            Self::for_each_kept(slots, &pc, r2, runs, &|c, d| self.image_axis(c, d), |kept| push(out, kept));
+        } else {
+            Self::for_each_kept(slots, &pc, r2, runs, &|_, d| d, |kept| push(out, kept));
         }
-        out.truncate(kept);
+    }
+
+    /// Fills `cache` with the candidates of the whole 3^d stencil around `p` (no cell left
+    /// out: the copy serves every point of `p`'s cell), unless it holds them already from
+    /// this rebuild. The stencil depends only on the cell (its raw coordinates, which also
+    /// tell the points beyond the grid's edge cells apart), so that is the key.
+    ///
+    /// The copy holds the stencil's ≈ 27 × 7.9 candidates for 33 neighbours in 3D, against
+    /// ≈ 162 in the pruned runs of [`CellGrid::for_each_run`]: a third more to screen, in one
+    /// run instead of about eight, with the stencil computed once per cell instead of once
+    /// per particle.
+    #[inline(always)]
+    fn gather(&self, p: V, cache: &mut QueryCache<V>) {
+        let key = [0, 1, 2].map(|c| self.raw_coord(p, c));
+        if cache.build == self.build && cache.key == key {
+            return;
+        }
+        cache.build = self.build;
+        cache.key = key;
+        cache.order.clear();
+        for xs in &mut cache.xs {
+            xs.clear();
+        }
+        self.for_each_run_within(p, f64::INFINITY, |range| {
+            cache.order.extend_from_slice(&self.order[range.clone()]);
+            for c in 0..V::DIM {
+                cache.xs[c].extend_from_slice(&self.xs[c][range.clone()]);
+            }
+        });
+        for xs in cache.xs.iter_mut().take(V::DIM) {
+            xs.extend_from_slice(&[V::Real::zero(); LANES]);
+        }
     }
 
     /// Whether any axis is periodic (so that displacements need [`CellGrid::min_image`]).
@@ -367,47 +603,58 @@ impl<V: SphVector> CellGrid<V> {
         self.domain
     }
 
-    /// The particles within the radius of `p` whose index passes `keep` (tested with the
-    /// distance, without a branch; the full queries pass `|_| true`, and a subset goes to
-    /// [`CellGrid::query_subset`]), sorted by id: the 3^d stencil's candidates tested
-    /// branch-free, as [`CellGrid::indices_within`] does (each written at the next
-    /// free slot, the slot advanced only if it is within the radius; `|r_ab|` taken for the
-    /// kept ones only).
-    ///
-    /// The loop is written out rather than shared with [`CellGrid::indices_within`] through a
-    /// generic compaction helper, and keeps its `keep` parameter: both variants compiled
-    /// slower here (100 000 random 3D points, criterion `grid/query_all`, one thread: a
-    /// shared helper 64–76 ms, the helper with `keep` 59 ms, this loop without `keep`
-    /// 59–60 ms, this loop 51–52 ms).
+    /// The particles within the radius of `p`, sorted by id, in two passes over the 3^d
+    /// stencil's runs of slots ([`CellGrid::screen_and_record`]).
     #[inline(always)]
-    fn query(&self, p: V, out: &mut Vec<Neighbor<V>>, keep: impl Fn(u32) -> bool) {
+    fn query(&self, p: V, out: &mut Vec<Neighbor<V>>) {
         let p = self.domain.map_or(p, |d| d.wrap(p));
-        let r2 = self.radius * self.radius;
         let runs = self.stencil_runs(p);
+        self.screen_and_record(self.slots(), p, runs.iter(), out);
+    }
+
+    /// [`CellGrid::query`] over the candidates held in `cache` ([`CellGrid::gather`]): the
+    /// same list, bit for bit (the same set, the same operations on the same copies of the
+    /// positions, the same sort).
+    #[inline(always)]
+    fn query_cached(&self, p: V, out: &mut Vec<Neighbor<V>>, cache: &mut QueryCache<V>) {
+        let p = self.domain.map_or(p, |d| d.wrap(p));
+        self.gather(p, cache);
+        let slots = cache.slots();
+        self.screen_and_record(slots, p, std::iter::once(0..slots.order.len()), out);
+    }
+
+    /// The particles of `runs` of `slots` within the radius of `p` (wrapped), sorted by id,
+    /// into `out` (cleared first), in two passes:
+    /// 1. the screen ([`CellGrid::screen`]): `|p − x_b|²` against `r²` for [`LANES`]
+    ///    candidates at once, the slots within the radius written to a small array on the
+    ///    stack without a branch (one 4-byte store per candidate);
+    /// 2. the record: for the kept slots only (about one candidate in five in 3D), the
+    ///    displacement again (the same operations, so the same bits) and `|r_ab|`, pushed
+    ///    as a [`Neighbor`].
+    ///
+    /// One scalar pass that writes every candidate's whole record (20 bytes in 3D f32) and
+    /// advances past the kept ones took 665 ns per particle on 1M random 3D points
+    /// (`examples/timing`, one thread); see docs/performance.md, "Neighbour search".
+    #[inline(always)]
+    fn screen_and_record(
+        &self,
+        slots: Slots<'_, V::Real>,
+        p: V,
+        runs: impl Iterator<Item = std::ops::Range<usize>>,
+        out: &mut Vec<Neighbor<V>>,
+    ) {
+        let r2 = self.radius * self.radius;
+        let pc = Self::components(p);
         out.clear();
-        out.resize(runs.candidates(), Neighbor { j: 0, r_ab: V::ZERO, r: V::Real::zero() });
-        let mut kept = 0;
-        let periodic = self.any_periodic();
-        for range in runs.iter() {
-            let (pos, order) = (&self.pos[range.clone()], &self.order[range]);
-            // `r` holds |r_ab|² until the root below
-            if periodic {
-                for (&xb, &j) in pos.iter().zip(order) {
-                    let d = self.min_image(p - xb);
-                    let d2 = d.length_squared();
-                    out[kept] = Neighbor { j, r_ab: d, r: d2 };
-                    kept += usize::from(keep(j) & (d2 < r2));
-                }
-            } else {
-                for (&xb, &j) in pos.iter().zip(order) {
-                    let d = p - xb;
-                    let d2 = d.length_squared();
-                    out[kept] = Neighbor { j, r_ab: d, r: d2 };
-                    kept += usize::from(keep(j) & (d2 < r2));
-                }
-            }
+        if self.any_periodic() {
+            let image = |c, d| self.image_axis(c, d);
+            Self::for_each_kept(slots, &pc, r2, runs, &image, |kept| Self::record(slots, &pc, kept, &image, out));
+        } else {
+            let image = |_, d| d;
+            Self::for_each_kept(slots, &pc, r2, runs, &image, |kept| Self::record(slots, &pc, kept, &image, out));
         }
-        out.truncate(kept);
+        // the roots in a loop of their own: independent, so they overlap (taken in the loop
+        // that pushes the records, each push waited for its root: 20% slower)
         for n in out.iter_mut() {
             n.r = n.r.sqrt();
         }
@@ -426,17 +673,18 @@ impl<V: SphVector> CellGrid<V> {
         let r2 = self.radius * self.radius;
         let periodic = self.any_periodic();
         let keep = in_subset(subset);
+        let pc = Self::components(p);
         self.for_each_run(p, |range| {
-            let (pos, order) = (&self.pos[range.clone()], &self.order[range]);
+            let slots = range.clone().zip(&self.order[range]);
             if periodic {
+                let image = |c, d| self.image_axis(c, d);
                 out.extend(
-                    pos.iter()
-                        .zip(order)
-                        .filter_map(|(&xb, &j)| if keep(j) { within(j, self.min_image(p - xb), r2) } else { None }),
+                    slots.filter_map(|(k, &j)| keep(j).then(|| within(j, self.displacement(&pc, k, &image), r2))?),
                 );
             } else {
+                let image = |_, d| d;
                 out.extend(
-                    pos.iter().zip(order).filter_map(|(&xb, &j)| if keep(j) { within(j, p - xb, r2) } else { None }),
+                    slots.filter_map(|(k, &j)| keep(j).then(|| within(j, self.displacement(&pc, k, &image), r2))?),
                 );
             }
         });
@@ -472,15 +720,21 @@ impl<V: SphVector> CellGrid<V> {
         self.cursor.clear();
         self.cursor.extend_from_slice(&self.cell_start[..n_cells]);
         self.order.resize(x.len(), 0);
-        self.pos.resize(x.len(), V::ZERO);
+        for (c, xs) in self.xs.iter_mut().enumerate() {
+            xs.clear();
+            xs.resize(if c < V::DIM { x.len() + LANES } else { 0 }, V::Real::zero());
+        }
         for (i, &c) in cell_of.iter().enumerate() {
             let slot = self.cursor[c as usize] as usize;
             self.cursor[c as usize] += 1;
             self.order[slot] = i as u32;
-            self.pos[slot] = x[i];
+            for (c, xs) in self.xs.iter_mut().enumerate().take(V::DIM) {
+                xs[slot] = x[i].component(c);
+            }
         }
         self.cell_of = cell_of;
         self.ids.set(ids);
+        self.build = BUILDS.fetch_add(1, Ordering::Relaxed) + 1;
     }
 }
 
@@ -497,18 +751,21 @@ impl<V: SphVector> NeighborSearch<V> for CellGrid<V> {
         Ok(UpdateInfo { rebuilt: true })
     }
     fn neighbors(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>) {
-        self.query(x[a], out, |_| true);
+        self.query(x[a], out);
+    }
+    fn neighbors_cached(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>, cache: &mut QueryCache<V>) {
+        self.query_cached(x[a], out, cache);
     }
     fn neighbors_in(&self, a: usize, x: &[V], subset: std::ops::Range<usize>, out: &mut Vec<Neighbor<V>>) {
         self.query_subset(x[a], out, subset);
     }
     fn neighbors_of_point(&self, p: V, _x: &[V], out: &mut Vec<Neighbor<V>>) {
-        self.query(p, out, |_| true);
+        self.query(p, out);
     }
     fn memory_bytes(&self) -> usize {
         self.cell_start.capacity() * 4
             + self.order.capacity() * 4
-            + self.pos.capacity() * std::mem::size_of::<V>()
+            + self.xs.iter().map(|xs| xs.capacity() * std::mem::size_of::<V::Real>()).sum::<usize>()
             + self.ids.memory_bytes()
             + self.cell_of.capacity() * 4
             + self.cursor.capacity() * 4

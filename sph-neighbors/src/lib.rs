@@ -29,6 +29,7 @@
 //! ```
 
 mod brute;
+mod cache;
 mod domain;
 mod error;
 mod grid;
@@ -38,6 +39,7 @@ mod search;
 mod stored;
 
 pub use brute::BruteForce;
+pub use cache::QueryCache;
 pub use domain::{Domain, check_positions};
 pub use error::NeighborError;
 pub use grid::CellGrid;

@@ -1,6 +1,6 @@
 //! The [`NeighborSearch`] trait every strategy implements, and the helpers around it.
 
-use crate::{Domain, NeighborError};
+use crate::{Domain, NeighborError, QueryCache};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
 use std::ops::Range;
@@ -51,6 +51,14 @@ pub trait NeighborSearch<V: SphVector>: Send + Sync {
     fn update(&mut self, x: &[V], ids: &[u64]) -> Result<UpdateInfo, NeighborError>;
     /// Writes the neighbours of particle `a` (itself included), sorted by id, into `out`.
     fn neighbors(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>);
+    /// [`NeighborSearch::neighbors`] for a caller that queries many particles in turn, with a
+    /// [`QueryCache`] of its own kept between the calls: the same list, bit for bit. The grid
+    /// reuses the candidates it gathered for the last particle when this one lies in the same
+    /// cell; the default ignores the cache.
+    fn neighbors_cached(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>, cache: &mut QueryCache<V>) {
+        let _ = cache;
+        self.neighbors(a, x, out);
+    }
     /// Writes the neighbours of particle `a` whose index lies in `subset` (the fluid
     /// `0..n_fluid`, or the walls after it), sorted by id, into `out`: the same list as
     /// [`NeighborSearch::neighbors`] with the others left out. Strategies override it to
@@ -102,9 +110,9 @@ where
     F: Fn(usize, &[Neighbor<V>]) + Sync + Send,
 {
     (0..x.len()).into_par_iter().with_min_len(64).for_each_init(
-        || Vec::with_capacity(64),
-        |buf, a| {
-            search.neighbors(a, x, buf);
+        || (Vec::with_capacity(64), QueryCache::new()),
+        |(buf, cache), a| {
+            search.neighbors_cached(a, x, buf, cache);
             f(a, buf);
         },
     );
@@ -121,9 +129,9 @@ where
 {
     assert_eq!(out.len(), x.len(), "one output per particle");
     out.par_iter_mut().enumerate().with_min_len(64).for_each_init(
-        || Vec::with_capacity(64),
-        |buf, (a, o)| {
-            search.neighbors(a, x, buf);
+        || (Vec::with_capacity(64), QueryCache::new()),
+        |(buf, cache), (a, o)| {
+            search.neighbors_cached(a, x, buf, cache);
             *o = f(a, buf);
         },
     );

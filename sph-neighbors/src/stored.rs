@@ -1,7 +1,7 @@
 //! [`StoredList`]: explicit per-particle neighbour lists (CSR) with a skin, reused for k steps.
 
 use crate::search::{in_subset, within};
-use crate::{CellGrid, Domain, Neighbor, NeighborError, NeighborSearch, UpdateInfo, check_positions};
+use crate::{CellGrid, Domain, Neighbor, NeighborError, NeighborSearch, QueryCache, UpdateInfo, check_positions};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
 use std::ops::Range;
@@ -164,7 +164,7 @@ impl<V: SphVector> StoredList<V> {
     fn query_grid(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>, keep: impl Fn(u32) -> bool) {
         out.clear();
         let r2 = self.radius * self.radius;
-        self.grid.for_each_candidate(p, |j, _| {
+        self.grid.for_each_candidate(p, |j| {
             if keep(j) {
                 out.extend(within(j, self.grid.min_image(p - x[j as usize]), r2));
             }
@@ -201,8 +201,8 @@ impl<V: SphVector> StoredList<V> {
         let every = !self.built;
         // only the indices are stored: test r² (no square root) and sort bare u32 indices
         self.blocks.par_iter_mut().zip(&mut self.listed).zip(&mut self.queried).enumerate().for_each_init(
-            || Vec::with_capacity(128),
-            |buf: &mut Vec<u32>, (c, ((block, listed), queried))| {
+            || (Vec::with_capacity(128), QueryCache::new()),
+            |(buf, cache): &mut (Vec<u32>, QueryCache<V>), (c, ((block, listed), queried))| {
                 *listed = every || std::mem::replace(queried.get_mut(), false);
                 block.offsets.clear();
                 block.list.clear();
@@ -216,7 +216,7 @@ impl<V: SphVector> StoredList<V> {
                 }
                 block.offsets.push(0);
                 for p in &x[c * BLOCK..((c + 1) * BLOCK).min(x.len())] {
-                    grid.indices_within(*p, outer2, buf);
+                    grid.indices_within(*p, outer2, buf, cache);
                     keys.sort_indices(buf);
                     block.list.extend_from_slice(buf);
                     block.offsets.push(block.list.len() as u32);

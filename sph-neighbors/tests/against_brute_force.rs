@@ -4,7 +4,9 @@
 use glam::{DVec2, DVec3};
 use proptest::prelude::*;
 use sph_kernels::prelude::*;
-use sph_neighbors::{BruteForce, Domain, Neighbor, NeighborError, NeighborKind, NeighborSearch, StoredList};
+use sph_neighbors::{
+    BruteForce, CellGrid, Domain, Neighbor, NeighborError, NeighborKind, NeighborSearch, QueryCache, StoredList,
+};
 
 const KINDS: [NeighborKind; 4] = [
     NeighborKind::Grid,
@@ -19,9 +21,17 @@ fn check_all<V: SphVector<Real = f64>>(x: &[V], ids: &[u64], radius: f64, domain
     let mut brute = BruteForce::new(radius, domain).unwrap();
     brute.update(x, ids).unwrap();
     let (mut want, mut got): (Vec<Neighbor<V>>, Vec<Neighbor<V>>) = (Vec::new(), Vec::new());
+    // one cache through all strategies and particles: a query in another cell or another
+    // search's must refill it
+    let mut cache = QueryCache::new();
     for kind in KINDS {
         let mut s = kind.build::<V>(radius, domain).unwrap();
         s.update(x, ids).unwrap();
+        for a in (0..x.len()).chain((0..x.len()).rev()) {
+            brute.neighbors(a, x, &mut want);
+            s.neighbors_cached(a, x, &mut got, &mut cache);
+            assert_eq!(got, want, "{} particle {a} of {}, cached", s.name(), x.len());
+        }
         for a in 0..x.len() {
             brute.neighbors(a, x, &mut want);
             s.neighbors(a, x, &mut got);
@@ -310,6 +320,7 @@ proptest! {
         let mut brute = BruteForce::new(radius, domain).unwrap();
         brute.update(&x, &ids).unwrap();
         let (mut want, mut got) = (Vec::new(), Vec::new());
+        let mut cache = QueryCache::new();
         for kind in KINDS {
             let mut s = kind.build::<Vec3>(radius as f64, domain).unwrap();
             s.update(&x, &ids).unwrap();
@@ -317,7 +328,37 @@ proptest! {
                 brute.neighbors(a, &x, &mut want);
                 s.neighbors(a, &x, &mut got);
                 prop_assert_eq!(&got, &want, "{} particle {}", s.name(), a);
+                s.neighbors_cached(a, &x, &mut got, &mut cache);
+                prop_assert_eq!(&got, &want, "{} particle {}, cached", s.name(), a);
             }
+        }
+    }
+}
+
+/// A [`QueryCache`] filled before an update is not reused after it, though the query after
+/// the update is in the same cell as the one before: the points move a little, and the
+/// grid's cached lists must follow them.
+#[test]
+fn query_cache_is_refilled_after_an_update() {
+    let lattice: Vec<DVec3> =
+        (0..512).map(|i| DVec3::new((i % 8) as f64, ((i / 8) % 8) as f64, (i / 64) as f64) * 0.1 + 0.05).collect();
+    let ids: Vec<u64> = (0..512).collect();
+    let mut grid = CellGrid::new(0.15, None).unwrap();
+    let mut brute = BruteForce::new(0.15, None).unwrap();
+    let (mut cache, mut got, mut want) = (QueryCache::new(), Vec::new(), Vec::new());
+    for step in 0..3 {
+        // a shear that changes which pairs lie within 0.15 but leaves the bounding box alone
+        let x: Vec<DVec3> =
+            lattice.iter().map(|p| *p + DVec3::new(0.0, 0.0, 0.02 * step as f64 * (p.x * 10.0 - 0.5).sin())).collect();
+        grid.update(&x, &ids).unwrap();
+        brute.update(&x, &ids).unwrap();
+        // forwards, then backwards: the first query after an update is in the cell of the
+        // last one before it, whose candidates have moved
+        let order: Vec<usize> = if step % 2 == 0 { (0..x.len()).collect() } else { (0..x.len()).rev().collect() };
+        for a in order {
+            brute.neighbors(a, &x, &mut want);
+            grid.neighbors_cached(a, &x, &mut got, &mut cache);
+            assert_eq!(got, want, "step {step} particle {a}");
         }
     }
 }
