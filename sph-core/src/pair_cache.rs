@@ -1,7 +1,7 @@
 //! [`PairCache`]: the pairs of a set of targets, each with a value computed once (such as
 //! `m_b ∇W_ab`), for the sweeps that follow at the same positions.
 
-use crate::pairs::{Neighborhood, Pair, Sources};
+use crate::pairs::{Neighborhood, Pair, QueryBuf, Sources};
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
 
@@ -116,7 +116,7 @@ impl<T: Copy + Send + Sync> PairCache<T> {
         }
         self.targets = count;
         self.blocks[..used].par_iter_mut().zip(out.par_chunks_mut(BLOCK)).enumerate().for_each_init(
-            || Vec::with_capacity(64),
+            QueryBuf::new,
             |buf, (c, (block, out))| {
                 block.offsets.clear();
                 block.pairs.clear();

@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
-use sph_neighbors::{Neighbor, NeighborSearch};
+use sph_neighbors::{Neighbor, NeighborSearch, QueryCache};
 
 /// Which neighbours a loop visits. The fluid are the indices `0..n_fluid` and the walls the
 /// rest, so a subset is an index range that the search applies to each candidate before the
@@ -145,12 +145,15 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
     /// Writes the neighbours of `a` that `sources` selects into `buf`, in id order: the
     /// fluid are the indices `0..n_fluid`, the walls the rest, and the search drops the
     /// others before testing distances.
+    /// A full list comes through the worker's [`QueryCache`]
+    /// ([`NeighborSearch::neighbors_cached`]).
     #[inline(always)]
-    fn query(&self, a: usize, sources: Sources, buf: &mut Vec<Neighbor<V>>) {
+    fn query(&self, a: usize, sources: Sources, buf: &mut QueryBuf<V>) {
+        let QueryBuf { list, cache } = buf;
         match sources {
-            Sources::All => self.search.neighbors(a, self.x, buf),
-            Sources::Fluid => self.search.neighbors_in(a, self.x, 0..self.n_fluid, buf),
-            Sources::Boundary => self.search.neighbors_in(a, self.x, self.n_fluid..self.x.len(), buf),
+            Sources::All => self.search.neighbors_cached(a, self.x, list, cache),
+            Sources::Fluid => self.search.neighbors_in(a, self.x, 0..self.n_fluid, list),
+            Sources::Boundary => self.search.neighbors_in(a, self.x, self.n_fluid..self.x.len(), list),
         }
     }
 
@@ -162,11 +165,11 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         &self,
         a: usize,
         sources: Sources,
-        buf: &mut Vec<Neighbor<V>>,
+        buf: &mut QueryBuf<V>,
         mut each: impl FnMut(&Pair<'_, V, K>),
     ) {
         self.query(a, sources, buf);
-        for n in buf.iter() {
+        for n in buf.list.iter() {
             each(&Pair { a, b: n.j as usize, r_ab: n.r_ab, r: n.r, kernel: &self.kernel });
         }
     }
@@ -248,7 +251,7 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         assert!(targets.end <= self.x.len(), "targets beyond the particles");
         let first = targets.start;
         out_t.par_iter_mut().zip(out_u.par_iter_mut()).enumerate().with_min_len(64).for_each_init(
-            || Vec::with_capacity(64),
+            QueryBuf::new,
             |buf, (k, (t, u))| {
                 let (mut acc_t, mut acc_u) = (*t, *u);
                 self.visit(first + k, sources, buf, |pair| body(&mut acc_t, &mut acc_u, pair));
@@ -317,14 +320,27 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         F: Fn(&mut A, &Pair<'_, V, K>) + Sync,
         G: Fn(A) -> T + Sync,
     {
-        out.par_iter_mut().enumerate().with_min_len(64).for_each_init(
-            || Vec::with_capacity(64),
-            |buf, (k, o)| {
-                let a = target(k);
-                let mut acc = start(a, o);
-                self.visit(a, sources, buf, |pair| body(&mut acc, pair));
-                *o = finish(acc);
-            },
-        );
+        out.par_iter_mut().enumerate().with_min_len(64).for_each_init(QueryBuf::new, |buf, (k, o)| {
+            let a = target(k);
+            let mut acc = start(a, o);
+            self.visit(a, sources, buf, |pair| body(&mut acc, pair));
+            *o = finish(acc);
+        });
+    }
+}
+
+/// A worker's scratch for its queries: the list of the particle at hand and the
+/// [`QueryCache`] kept from one particle to the next.
+pub(crate) struct QueryBuf<V: SphVector> {
+    /// The neighbours of the particle at hand.
+    pub(crate) list: Vec<Neighbor<V>>,
+    /// The candidates of the last cell queried.
+    pub(crate) cache: QueryCache<V>,
+}
+
+impl<V: SphVector> QueryBuf<V> {
+    /// Empty, with room for 64 neighbours.
+    pub(crate) fn new() -> Self {
+        Self { list: Vec::with_capacity(64), cache: QueryCache::new() }
     }
 }
