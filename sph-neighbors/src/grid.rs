@@ -14,10 +14,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// Particles are binned by a counting sort into flat arrays (no `Vec` per cell, no hashing):
 /// `cell_start[c]..cell_start[c+1]` are the slots of cell `c`, and each slot holds the
 /// particle's original index and a copy of its position, kept by axis (one array of x, one of
-/// y, one of z: structure of arrays), so a query streams contiguous memory and screens
-/// [`LANES`] candidates at once in SIMD registers. Cells are numbered with x fastest, so the three cells of a stencil row are one
-/// contiguous slot range. Rebuilt on every [`NeighborSearch::update`]; memory is O(N) plus one
-/// `u32` per cell, and the number of cells is capped at `2N + 64` (cells grow beyond the radius
+/// y, one of z: structure of arrays), so a query streams contiguous memory and screens eight
+/// candidates at once in SIMD registers. Cells are numbered with x fastest, so the three cells
+/// of a stencil row are one contiguous slot range. Rebuilt on every
+/// [`NeighborSearch::update`]; memory is O(N) plus one `u32` per cell, and the number of cells is capped at `2N + 64` (cells grow beyond the radius
 /// for very sparse or clustered sets, which stays correct; the kd-tree serves those better).
 ///
 /// ```
