@@ -145,15 +145,15 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
     /// Writes the neighbours of `a` that `sources` selects into `buf`, in id order: the
     /// fluid are the indices `0..n_fluid`, the walls the rest, and the search drops the
     /// others before testing distances.
-    /// A full list comes through the worker's [`QueryCache`]
-    /// ([`NeighborSearch::neighbors_cached`]).
+    /// The lists come through the worker's [`QueryCache`]
+    /// ([`NeighborSearch::neighbors_cached`], [`NeighborSearch::neighbors_in_cached`]).
     #[inline(always)]
     fn query(&self, a: usize, sources: Sources, buf: &mut QueryBuf<V>) {
         let QueryBuf { list, cache } = buf;
         match sources {
             Sources::All => self.search.neighbors_cached(a, self.x, list, cache),
-            Sources::Fluid => self.search.neighbors_in(a, self.x, 0..self.n_fluid, list),
-            Sources::Boundary => self.search.neighbors_in(a, self.x, self.n_fluid..self.x.len(), list),
+            Sources::Fluid => self.search.neighbors_in_cached(a, self.x, 0..self.n_fluid, list, cache),
+            Sources::Boundary => self.search.neighbors_in_cached(a, self.x, self.n_fluid..self.x.len(), list, cache),
         }
     }
 

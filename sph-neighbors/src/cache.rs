@@ -26,6 +26,8 @@ pub struct QueryCache<V: SphVector> {
     pub(crate) build: u64,
     /// The raw cell coordinates of the stencil's centre cell.
     pub(crate) key: [i64; 3],
+    /// The indices `lo..hi` the candidates were taken from (`0..u32::MAX`: all).
+    pub(crate) subset: (u32, u32),
     /// The candidates' positions by axis, each padded with `LANES` zeros past `order.len()`.
     pub(crate) xs: [Vec<V::Real>; 3],
     /// The candidates' particle indices.
@@ -34,7 +36,13 @@ pub struct QueryCache<V: SphVector> {
 
 impl<V: SphVector> Default for QueryCache<V> {
     fn default() -> Self {
-        Self { build: 0, key: [0; 3], xs: [Vec::new(), Vec::new(), Vec::new()], order: Vec::new() }
+        Self {
+            build: 0,
+            key: [0; 3],
+            subset: (0, u32::MAX),
+            xs: [Vec::new(), Vec::new(), Vec::new()],
+            order: Vec::new(),
+        }
     }
 }
 

@@ -564,11 +564,13 @@ impl<V: SphVector> CellGrid<V> {
     #[inline(always)]
     fn gather(&self, p: V, cache: &mut QueryCache<V>) {
         let key = [0, 1, 2].map(|c| self.raw_coord(p, c));
-        if cache.build == self.build && cache.key == key {
+        const ALL: (u32, u32) = (0, u32::MAX);
+        if cache.build == self.build && cache.key == key && cache.subset == ALL {
             return;
         }
         cache.build = self.build;
         cache.key = key;
+        cache.subset = ALL;
         cache.order.clear();
         for xs in &mut cache.xs {
             xs.clear();
@@ -577,6 +579,36 @@ impl<V: SphVector> CellGrid<V> {
             cache.order.extend_from_slice(&self.order[range.clone()]);
             for c in 0..V::DIM {
                 cache.xs[c].extend_from_slice(&self.xs[c][range.clone()]);
+            }
+        });
+        for xs in cache.xs.iter_mut().take(V::DIM) {
+            xs.extend_from_slice(&[V::Real::zero(); LANES]);
+        }
+    }
+
+    /// [`CellGrid::gather`] of only the candidates whose index lies in `subset` (the key
+    /// holds the subset too): for a wall particle's query of its fluid neighbours the copy
+    /// holds the fluid of its stencil, often nothing, and the screen has that little to do.
+    #[inline(always)]
+    fn gather_in(&self, p: V, cache: &mut QueryCache<V>, subset: std::ops::Range<usize>) {
+        let key = [0, 1, 2].map(|c| self.raw_coord(p, c));
+        let (lo, hi) = (subset.start.min(u32::MAX as usize) as u32, subset.end.min(u32::MAX as usize) as u32);
+        if cache.build == self.build && cache.key == key && cache.subset == (lo, hi) {
+            return;
+        }
+        cache.build = self.build;
+        cache.key = key;
+        cache.subset = (lo, hi);
+        cache.order.clear();
+        for xs in &mut cache.xs {
+            xs.clear();
+        }
+        self.for_each_run_within(p, f64::INFINITY, |range| {
+            for slot in range.filter(|&slot| (lo..hi).contains(&self.order[slot])) {
+                cache.order.push(self.order[slot]);
+                for c in 0..V::DIM {
+                    cache.xs[c].push(self.xs[c][slot]);
+                }
             }
         });
         for xs in cache.xs.iter_mut().take(V::DIM) {
@@ -619,6 +651,22 @@ impl<V: SphVector> CellGrid<V> {
     fn query_cached(&self, p: V, out: &mut Vec<Neighbor<V>>, cache: &mut QueryCache<V>) {
         let p = self.domain.map_or(p, |d| d.wrap(p));
         self.gather(p, cache);
+        let slots = cache.slots();
+        self.screen_and_record(slots, p, std::iter::once(0..slots.order.len()), out);
+    }
+
+    /// [`CellGrid::query_subset`] over the candidates in `subset` held in `cache`
+    /// ([`CellGrid::gather_in`]): the same list, bit for bit.
+    #[inline(always)]
+    fn query_subset_cached(
+        &self,
+        p: V,
+        out: &mut Vec<Neighbor<V>>,
+        subset: std::ops::Range<usize>,
+        cache: &mut QueryCache<V>,
+    ) {
+        let p = self.domain.map_or(p, |d| d.wrap(p));
+        self.gather_in(p, cache, subset);
         let slots = cache.slots();
         self.screen_and_record(slots, p, std::iter::once(0..slots.order.len()), out);
     }
@@ -755,6 +803,16 @@ impl<V: SphVector> NeighborSearch<V> for CellGrid<V> {
     }
     fn neighbors_cached(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>, cache: &mut QueryCache<V>) {
         self.query_cached(x[a], out, cache);
+    }
+    fn neighbors_in_cached(
+        &self,
+        a: usize,
+        x: &[V],
+        subset: std::ops::Range<usize>,
+        out: &mut Vec<Neighbor<V>>,
+        cache: &mut QueryCache<V>,
+    ) {
+        self.query_subset_cached(x[a], out, subset, cache);
     }
     fn neighbors_in(&self, a: usize, x: &[V], subset: std::ops::Range<usize>, out: &mut Vec<Neighbor<V>>) {
         self.query_subset(x[a], out, subset);

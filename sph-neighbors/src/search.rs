@@ -68,6 +68,20 @@ pub trait NeighborSearch<V: SphVector>: Send + Sync {
         self.neighbors(a, x, out);
         out.retain(|n| subset.contains(&(n.j as usize)));
     }
+    /// [`NeighborSearch::neighbors_in`] with a caller's [`QueryCache`], as
+    /// [`NeighborSearch::neighbors_cached`] is to [`NeighborSearch::neighbors`]: the same list,
+    /// bit for bit. The grid's cache then holds only the stencil's particles in `subset`.
+    fn neighbors_in_cached(
+        &self,
+        a: usize,
+        x: &[V],
+        subset: Range<usize>,
+        out: &mut Vec<Neighbor<V>>,
+        cache: &mut QueryCache<V>,
+    ) {
+        let _ = cache;
+        self.neighbors_in(a, x, subset, out);
+    }
     /// Writes the particles within the radius of an arbitrary point `p` (probes, other
     /// particle sets), sorted by id, into `out`; `r_ab = p − r_b`.
     fn neighbors_of_point(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>);

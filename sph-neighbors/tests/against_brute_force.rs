@@ -43,6 +43,9 @@ fn check_all<V: SphVector<Real = f64>>(x: &[V], ids: &[u64], radius: f64, domain
                 s.neighbors_in(a, x, subset.clone(), &mut got);
                 let expected: Vec<_> = want.iter().filter(|nb| subset.contains(&(nb.j as usize))).copied().collect();
                 assert_eq!(got, expected, "{} particle {a}, subset {subset:?}", s.name());
+                // the cache alternates between the subsets: each must refill it
+                s.neighbors_in_cached(a, x, subset.clone(), &mut got, &mut cache);
+                assert_eq!(got, expected, "{} particle {a}, subset {subset:?}, cached", s.name());
             }
         }
         for &p in probes {
