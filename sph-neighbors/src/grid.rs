@@ -563,27 +563,7 @@ impl<V: SphVector> CellGrid<V> {
     /// per particle.
     #[inline(always)]
     fn gather(&self, p: V, cache: &mut QueryCache<V>) {
-        let key = [0, 1, 2].map(|c| self.raw_coord(p, c));
-        const ALL: (u32, u32) = (0, u32::MAX);
-        if cache.build == self.build && cache.key == key && cache.subset == ALL {
-            return;
-        }
-        cache.build = self.build;
-        cache.key = key;
-        cache.subset = ALL;
-        cache.order.clear();
-        for xs in &mut cache.xs {
-            xs.clear();
-        }
-        self.for_each_run_within(p, f64::INFINITY, |range| {
-            cache.order.extend_from_slice(&self.order[range.clone()]);
-            for c in 0..V::DIM {
-                cache.xs[c].extend_from_slice(&self.xs[c][range.clone()]);
-            }
-        });
-        for xs in cache.xs.iter_mut().take(V::DIM) {
-            xs.extend_from_slice(&[V::Real::zero(); LANES]);
-        }
+        self.gather_in(p, cache, 0..u32::MAX as usize);
     }
 
     /// [`CellGrid::gather`] of only the candidates whose index lies in `subset` (the key
@@ -603,7 +583,15 @@ impl<V: SphVector> CellGrid<V> {
         for xs in &mut cache.xs {
             xs.clear();
         }
+        let all = (lo, hi) == (0, u32::MAX);
         self.for_each_run_within(p, f64::INFINITY, |range| {
+            if all {
+                cache.order.extend_from_slice(&self.order[range.clone()]);
+                for c in 0..V::DIM {
+                    cache.xs[c].extend_from_slice(&self.xs[c][range.clone()]);
+                }
+                return;
+            }
             for slot in range.filter(|&slot| (lo..hi).contains(&self.order[slot])) {
                 cache.order.push(self.order[slot]);
                 for c in 0..V::DIM {
