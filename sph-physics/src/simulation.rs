@@ -189,15 +189,22 @@ impl Scan {
     /// Combines two partial scans; ties go to the lower id, so the result does not depend
     /// on how rayon splits the range.
     fn merge(a: Scan, b: Scan) -> Scan {
-        let (v_max2, fastest) = match a.v_max2.total_cmp(&b.v_max2).then(b.fastest.cmp(&a.fastest)) {
-            std::cmp::Ordering::Less => (b.v_max2, b.fastest),
-            _ => (a.v_max2, a.fastest),
-        };
+        let (v_max2, fastest, a_max2) =
+            Scan::merge_motion((a.v_max2, a.fastest, a.a_max2), (b.v_max2, b.fastest, b.a_max2));
         let bad = match (a.bad, b.bad) {
             (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
             (x, y) => x.or(y),
         };
-        Scan { v_max2, fastest, a_max2: a.a_max2.max(b.a_max2), bad }
+        Scan { v_max2, fastest, a_max2, bad }
+    }
+    /// The motion part of [`Scan::merge`]: `(|v|², id, |a|²)` of the faster (ties to the
+    /// lower id) and the larger `|a|²`.
+    fn merge_motion(a: (f64, u64, f64), b: (f64, u64, f64)) -> (f64, u64, f64) {
+        let (v_max2, fastest) = match a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)) {
+            std::cmp::Ordering::Less => (b.0, b.1),
+            _ => (a.0, a.1),
+        };
+        (v_max2, fastest, a.2.max(b.2))
     }
 }
 
@@ -707,18 +714,41 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             let rho = p.rho()[i].as_f64();
             (i < n && !(band[0]..=band[1]).contains(&rho)).then_some(GuardViolation::Density { id: ids[i], rho, band })
         };
-        (0..p.len())
+        // the fluid's largest speed and acceleration, in a pass of their own (the same
+        // maxima and tie-break as Scan::merge, without carrying a violation per particle)
+        let (v_max2, fastest, a_max2) = (0..n)
             .into_par_iter()
             .with_min_len(4096)
-            .map(|i| {
-                let mut s = Scan { bad: violation(i).map(|v| (ids[i], v)), ..Scan::EMPTY };
-                if i < n {
-                    (s.v_max2, s.fastest, s.a_max2) =
-                        (p.v()[i].length_squared().as_f64(), ids[i], p.a()[i].length_squared().as_f64());
-                }
-                s
-            })
-            .reduce(|| Scan::EMPTY, Scan::merge)
+            .map(|i| (p.v()[i].length_squared().as_f64(), ids[i], p.a()[i].length_squared().as_f64()))
+            .reduce(|| (Scan::EMPTY.v_max2, Scan::EMPTY.fastest, Scan::EMPTY.a_max2), Scan::merge_motion);
+        // the guards field by field (streaming passes, no record built), and the particle
+        // by particle pass that names the bad particle of lowest id only when one is bad
+        let bad = self.any_violation(band).then(|| {
+            (0..p.len())
+                .into_par_iter()
+                .with_min_len(4096)
+                .map(|i| Scan { bad: violation(i).map(|v| (ids[i], v)), ..Scan::EMPTY })
+                .reduce(|| Scan::EMPTY, Scan::merge)
+                .bad
+        });
+        Scan { v_max2, fastest, a_max2, bad: bad.flatten() }
+    }
+
+    /// Whether any particle breaks a guard of [`Simulation::scan`]: a non-finite value in
+    /// any field, or a fluid density outside `band`. One pass per field over its array.
+    fn any_violation(&self, band: [f64; 2]) -> bool {
+        let p = &self.particles;
+        let extra = p.extra();
+        let vectors = |x: &[V]| x.par_iter().with_min_len(4096).any(|x| !x.all_finite());
+        let scalars = |x: &[V::Real]| x.par_iter().with_min_len(4096).any(|x| !x.is_finite());
+        [p.x(), p.v(), p.a()].into_iter().any(vectors)
+            || [p.m(), p.rho(), p.p()].into_iter().any(scalars)
+            || extra.scalar_columns().any(|(_, c)| scalars(c))
+            || extra.vector_columns().any(|(_, c)| vectors(c))
+            || p.rho()[..p.n_fluid()]
+                .par_iter()
+                .with_min_len(4096)
+                .any(|rho| !(band[0]..=band[1]).contains(&rho.as_f64()))
     }
 
     /// Checks the state after a step (`taken`: the step just taken) against the guards and

@@ -1,7 +1,9 @@
 //! The guards of `Simulation::step` through the library API: a NaN that a (downstream)
 //! plugin writes into the rates stops the step with an error naming the particle, the field,
 //! the value, the step and the time; `Simulation::rewind` then restores the state before the
-//! failing step bit for bit; and a particle leaving the domain is excluded, not an error.
+//! failing step bit for bit; a bad value in any field, or a density outside the band, is
+//! named by `Simulation::check_state`; and a particle leaving the domain is excluded, not an
+//! error.
 
 use glam::DVec2;
 use sph_core::Particles;
@@ -39,6 +41,15 @@ impl Plugin<DVec2, WendlandC2> for PoisonAt {
 }
 
 fn simulation(poison: Option<PoisonAt>, domain: Domain<DVec2>, v0: DVec2) -> Simulation<DVec2, WendlandC2> {
+    simulation_with(poison, domain, v0, IntegratorKind::PredictorCorrector)
+}
+
+fn simulation_with(
+    poison: Option<PoisonAt>,
+    domain: Domain<DVec2>,
+    v0: DVec2,
+    integrator: IntegratorKind,
+) -> Simulation<DVec2, WendlandC2> {
     let mut particles = lattice_2d(10, 10, DX, 1000.0, 0.05);
     particles.fields_mut().v.iter_mut().for_each(|v| *v = v0);
     let mut pipeline = Pipeline::new();
@@ -56,7 +67,7 @@ fn simulation(poison: Option<PoisonAt>, domain: Domain<DVec2>, v0: DVec2) -> Sim
         kernel: SmoothingKernel::new(WendlandC2, h),
         material: tait_water(1000.0, 20.0),
         gravity: DVec2::ZERO,
-        integrator: IntegratorKind::PredictorCorrector,
+        integrator,
         time_step: TimeStepControl::default(),
     })
     .unwrap()
@@ -99,6 +110,69 @@ fn a_nan_stops_the_step_and_rewind_restores_the_last_good_state() {
     assert_eq!(a.v(), b.v());
     assert_eq!(a.rho(), b.rho());
     assert_eq!(a.a(), b.a(), "the rates of the last evaluation come back too");
+}
+
+/// The guard pass finds a NaN in every field the store holds (the built-in ones and the
+/// optional ones the plugins and the Verlet integrator register, scalar and vector) and a
+/// fluid density outside the band, each time naming the particle (the one of lowest id when
+/// two are bad) and the field; a clean state passes.
+#[test]
+fn every_field_and_the_density_band_are_guarded() {
+    let mut sim = simulation_with(None, big_box(), DVec2::ZERO, IntegratorKind::Verlet);
+    for _ in 0..3 {
+        sim.step().unwrap();
+    }
+    sim.check_state().expect("a clean state passes");
+    let (scalars, vectors): (Vec<String>, Vec<String>) = {
+        let e = sim.particles().extra();
+        (
+            e.scalar_columns().map(|(n, _)| n.to_string()).collect(),
+            e.vector_columns().map(|(n, _)| n.to_string()).collect(),
+        )
+    };
+    assert!(!scalars.is_empty() && !vectors.is_empty(), "optional fields of both kinds: {scalars:?} {vectors:?}");
+    let fields: Vec<String> =
+        ["x", "v", "a", "m", "rho", "p"].map(String::from).into_iter().chain(scalars).chain(vectors).collect();
+    for field in &fields {
+        for ids in [vec![42u64], vec![57, 13]] {
+            let saved = sim.particles().clone();
+            let p = sim.particles_mut();
+            for &id in &ids {
+                let i = p.ids().iter().position(|&x| x == id).unwrap();
+                let nan = f64::NAN;
+                match field.as_str() {
+                    "x" => p.fields_mut().x[i].y = nan,
+                    "v" => p.fields_mut().v[i].x = nan,
+                    "a" => p.fields_mut().a[i].y = nan,
+                    "m" => p.fields_mut().m[i] = nan,
+                    "rho" => p.fields_mut().rho[i] = nan,
+                    "p" => p.fields_mut().p[i] = f64::INFINITY,
+                    name => match p.scalar_handle(name) {
+                        Ok(h) => p.scalar_mut(h)[i] = nan,
+                        Err(_) => p.vector_mut(p.vector_handle(name).unwrap())[i].x = nan,
+                    },
+                }
+            }
+            let lowest = *ids.iter().min().unwrap();
+            match sim.check_state() {
+                Err(SimError::Guard { violation: GuardViolation::NonFinite { id, field: f, .. }, .. }) => {
+                    assert_eq!((id, f.as_str()), (lowest, field.as_str()), "a bad {field} at {ids:?}")
+                }
+                other => panic!("a bad {field} at {ids:?}: {other:?}"),
+            }
+            *sim.particles_mut() = saved;
+        }
+    }
+    // a density out of the band [0.001, 2] ρ0
+    let saved = sim.particles().clone();
+    let i = sim.particles().ids().iter().position(|&x| x == 42).unwrap();
+    sim.particles_mut().fields_mut().rho[i] = 2500.0;
+    match sim.check_state() {
+        Err(SimError::Guard { violation: GuardViolation::Density { id: 42, rho, .. }, .. }) => assert_eq!(rho, 2500.0),
+        other => panic!("a density of 2.5 ρ0: {other:?}"),
+    }
+    *sim.particles_mut() = saved;
+    sim.check_state().expect("the clean state again");
 }
 
 /// A block moving at 1 m/s towards the domain's face at x = 0.6 loses its particles there,
