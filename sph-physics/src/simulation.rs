@@ -185,26 +185,23 @@ struct Scan {
 }
 
 impl Scan {
-    const EMPTY: Scan = Scan { v_max2: 0.0, fastest: 0, a_max2: 0.0, bad: None };
-    /// Combines two partial scans; ties go to the lower id, so the result does not depend
-    /// on how rayon splits the range.
-    fn merge(a: Scan, b: Scan) -> Scan {
-        let (v_max2, fastest, a_max2) =
-            Scan::merge_motion((a.v_max2, a.fastest, a.a_max2), (b.v_max2, b.fastest, b.a_max2));
-        let bad = match (a.bad, b.bad) {
-            (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
-            (x, y) => x.or(y),
-        };
-        Scan { v_max2, fastest, a_max2, bad }
-    }
-    /// The motion part of [`Scan::merge`]: `(|v|², id, |a|²)` of the faster (ties to the
-    /// lower id) and the larger `|a|²`.
+    /// No motion yet (the identity of [`Scan::merge_motion`]).
+    const STILL: (f64, u64, f64) = (0.0, 0, 0.0);
+    /// Combines two partial maxima `(|v|², id, |a|²)`: the faster (ties to the lower id, so
+    /// the result does not depend on how rayon splits the range) and the larger `|a|²`.
     fn merge_motion(a: (f64, u64, f64), b: (f64, u64, f64)) -> (f64, u64, f64) {
         let (v_max2, fastest) = match a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)) {
             std::cmp::Ordering::Less => (b.0, b.1),
             _ => (a.0, a.1),
         };
         (v_max2, fastest, a.2.max(b.2))
+    }
+    /// The bad particle of lower id of two partial scans.
+    fn lowest_bad(a: Option<(u64, GuardViolation)>, b: Option<(u64, GuardViolation)>) -> Option<(u64, GuardViolation)> {
+        match (a, b) {
+            (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
+            (x, y) => x.or(y),
+        }
     }
 }
 
@@ -714,24 +711,24 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             let rho = p.rho()[i].as_f64();
             (i < n && !(band[0]..=band[1]).contains(&rho)).then_some(GuardViolation::Density { id: ids[i], rho, band })
         };
-        // the fluid's largest speed and acceleration, in a pass of their own (the same
-        // maxima and tie-break as Scan::merge, without carrying a violation per particle)
+        // the fluid's largest speed and acceleration, in a pass of their own
         let (v_max2, fastest, a_max2) = (0..n)
             .into_par_iter()
             .with_min_len(4096)
             .map(|i| (p.v()[i].length_squared().as_f64(), ids[i], p.a()[i].length_squared().as_f64()))
-            .reduce(|| (Scan::EMPTY.v_max2, Scan::EMPTY.fastest, Scan::EMPTY.a_max2), Scan::merge_motion);
+            .reduce(|| Scan::STILL, Scan::merge_motion);
         // the guards field by field (streaming passes, no record built), and the particle
         // by particle pass that names the bad particle of lowest id only when one is bad
-        let bad = self.any_violation(band).then(|| {
+        let bad = if self.any_violation(band) {
             (0..p.len())
                 .into_par_iter()
                 .with_min_len(4096)
-                .map(|i| Scan { bad: violation(i).map(|v| (ids[i], v)), ..Scan::EMPTY })
-                .reduce(|| Scan::EMPTY, Scan::merge)
-                .bad
-        });
-        Scan { v_max2, fastest, a_max2, bad: bad.flatten() }
+                .map(|i| violation(i).map(|v| (ids[i], v)))
+                .reduce(|| None, Scan::lowest_bad)
+        } else {
+            None
+        };
+        Scan { v_max2, fastest, a_max2, bad }
     }
 
     /// Whether any particle breaks a guard of [`Simulation::scan`]: a non-finite value in
