@@ -1,5 +1,5 @@
 //! `sph bench [SCENE.ron] [--particles N] [--steps K | --sim-time T] [--threads N]
-//! [--neighbors KIND] [--format table|json]`: how fast a scene steps, and where the time and
+//! [--neighbors KIND] [--kernel K] [--h-over-dx H] [--format table|json]`: how fast a scene steps, and where the time and
 //! the memory go.
 
 use super::Format;
@@ -36,6 +36,13 @@ pub struct BenchArgs {
     /// `"StoredList(rebuild_every: 10)"`, `Auto`.
     #[arg(long)]
     pub neighbors: Option<String>,
+    /// Override the scene's kernel, in scene syntax (`WendlandC2`, `CubicSpline`, …).
+    #[arg(long, value_parser = super::validate::parse_kernel)]
+    pub kernel: Option<sph_kernels::KernelKind>,
+    /// Override the scene's h/dx (the scene's checks then apply: enough wall layers for the
+    /// kernel's support, …).
+    #[arg(long)]
+    pub h_over_dx: Option<f64>,
     /// Override the scene's `reorder_every`: sort the particles into Morton order every K
     /// steps (0: never).
     #[arg(long, value_name = "K")]
@@ -102,6 +109,8 @@ pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u6
         "dimension": scene.dimension,
         "precision": format!("{:?}", scene.precision),
         "spacing": scene.spacing,
+        "kernel": format!("{:?}", scene.kernel),
+        "h_over_dx": scene.h_over_dx,
         "threads": threads,
         "particles": r.fluid,
         "wall_particles": r.boundary,
@@ -266,6 +275,12 @@ pub fn run(args: &BenchArgs) -> u8 {
                 return 2;
             }
         }
+    }
+    if let Some(k) = args.kernel {
+        scene.kernel = k;
+    }
+    if let Some(r) = args.h_over_dx {
+        scene.h_over_dx = r;
     }
     if let Some(k) = args.reorder_every {
         scene.reorder_every = (k > 0).then_some(k);

@@ -44,7 +44,8 @@ pub struct ValidateArgs {
     pub format: Format,
 }
 
-fn parse_kernel(s: &str) -> Result<sph_kernels::KernelKind, String> {
+/// Parses a kernel given on the command line in scene syntax, or says which are valid.
+pub(crate) fn parse_kernel(s: &str) -> Result<sph_kernels::KernelKind, String> {
     ron::from_str(s).map_err(|e| format!("`{s}` is not a kernel ({e}); valid: CubicSpline, QuinticSpline, WendlandC2, WendlandC4, WendlandC6, Gaussian(...)"))
 }
 

@@ -65,3 +65,34 @@ fn bench_prints_the_documented_json() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("valid: Grid"));
 }
+
+#[test]
+fn bench_overrides_the_kernel_and_h_over_dx() {
+    let bench = |extra: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_sph"))
+            .args(["bench", "--particles", "3000", "--steps", "2", "--format", "json"])
+            .args(extra)
+            .output()
+            .unwrap();
+        (out.status.code(), out.stdout, String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let json = |stdout: &[u8]| serde_json::from_slice::<serde_json::Value>(stdout).unwrap();
+    let (code, out, err) = bench(&[]);
+    assert_eq!(code, Some(0), "{err}");
+    let scene = json(&out);
+    assert_eq!((scene["kernel"].as_str(), scene["h_over_dx"].as_f64()), (Some("WendlandC2"), Some(1.3)));
+    let (code, out, err) = bench(&["--kernel", "CubicSpline", "--h-over-dx", "1.0"]);
+    assert_eq!(code, Some(0), "{err}");
+    let knobs = json(&out);
+    assert_eq!((knobs["kernel"].as_str(), knobs["h_over_dx"].as_f64()), (Some("CubicSpline"), Some(1.0)));
+    // the same support 2h over a spacing 1.3x smaller in h: (1/1.3)^3 = 0.46 of the
+    // neighbours in the bulk, fewer near the surface
+    let ratio = knobs["mean_neighbors"].as_f64().unwrap() / scene["mean_neighbors"].as_f64().unwrap();
+    assert!((0.3..0.6).contains(&ratio), "mean neighbours at h/dx 1.0 over 1.3: {ratio}");
+    let (code, _, err) = bench(&["--h-over-dx", "0.5"]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("h_over_dx"), "{err}");
+    let (code, _, err) = bench(&["--kernel", "Wendland"]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("valid: CubicSpline"), "{err}");
+}
