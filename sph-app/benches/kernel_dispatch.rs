@@ -15,7 +15,7 @@ use sph_app::build::build_simulation;
 use sph_app::scene::Precision;
 use sph_kernels::prelude::*;
 use sph_kernels::{CubicSpline, KernelKind, WendlandC2};
-use sph_neighbors::{AUTO_STORED_LIST, NeighborKind};
+use sph_neighbors::{AUTO_STORED_LIST_ACOUSTIC, NeighborKind};
 use std::time::Duration;
 
 fn one<K: Kernel>(c: &mut Criterion, group: &str, label: &str, kind: KernelKind, kernel: K, neighbors: NeighborKind) {
@@ -30,7 +30,7 @@ fn one<K: Kernel>(c: &mut Criterion, group: &str, label: &str, kind: KernelKind,
 }
 
 fn kernel_dispatch(c: &mut Criterion) {
-    for (nb, kind) in [("grid", NeighborKind::Grid), ("stored_list", AUTO_STORED_LIST)] {
+    for (nb, kind) in [("grid", NeighborKind::Grid), ("stored_list", AUTO_STORED_LIST_ACOUSTIC)] {
         let w = KernelKind::WendlandC2;
         one(c, &format!("kernel_dispatch/wendland_c2/{nb}"), "concrete", w, WendlandC2, kind);
         one(c, &format!("kernel_dispatch/wendland_c2/{nb}"), "enum", w, w, kind);

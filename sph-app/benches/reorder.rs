@@ -19,7 +19,7 @@ use common::shipped_scene;
 use sph_app::build::build_simulation;
 use sph_app::scene::Precision;
 use sph_kernels::WendlandC2;
-use sph_neighbors::{AUTO_STORED_LIST, NeighborKind};
+use sph_neighbors::{AUTO_STORED_LIST_ACOUSTIC, NeighborKind};
 use sph_physics::Simulation;
 use std::time::Duration;
 
@@ -46,7 +46,7 @@ fn shuffle(sim: &mut Simulation<Vec3, WendlandC2>) {
 }
 
 fn bench_order(c: &mut Criterion, particles: usize) {
-    for (label, kind) in [("grid", NeighborKind::Grid), ("stored_list", AUTO_STORED_LIST)] {
+    for (label, kind) in [("grid", NeighborKind::Grid), ("stored_list", AUTO_STORED_LIST_ACOUSTIC)] {
         let s = shipped_scene("dam-break-3d", Precision::F32, particles, kind);
         let mut g = c.benchmark_group(format!("reorder/3D/f32/{particles}/{label}"));
         if particles >= 1_000_000 {

@@ -18,7 +18,7 @@ use sph_app::build::build_simulation;
 use sph_app::scene::{Precision, PressureSolverSpec, SolverChoice};
 use sph_kernels::WendlandC2;
 use sph_kernels::prelude::*;
-use sph_neighbors::{AUTO_STORED_LIST, NeighborKind};
+use sph_neighbors::{NeighborKind, StepSize};
 use std::time::Duration;
 
 fn bench_case<V: SphVector>(
@@ -28,7 +28,9 @@ fn bench_case<V: SphVector>(
     particles: usize,
     solver: SolverChoice,
 ) {
-    for (label, kind) in [("grid", NeighborKind::Grid), ("stored_list", AUTO_STORED_LIST)] {
+    // the stored list that `Auto` gives this solver
+    let steps = if solver == SolverChoice::Wcsph { StepSize::Acoustic } else { StepSize::Flow };
+    for (label, kind) in [("grid", NeighborKind::Grid), ("stored_list", steps.auto_stored_list())] {
         let mut s = shipped_scene(name, precision, particles, kind);
         // (WCSPH leaves the scene as it is)
         s.use_pressure_solver(PressureSolverSpec::of(solver));

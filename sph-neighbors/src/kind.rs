@@ -14,11 +14,41 @@ fn default_budget_mb() -> f64 {
     2048.0
 }
 
-const AUTO_SKIN: f64 = 0.2;
+/// The stored list that [`NeighborKind::Auto`] picks for a solver with [`StepSize::Flow`]
+/// steps (the implicit ones): a 20% skin, rebuilt at least every 20 updates (and sooner when
+/// a particle moves half the skin).
+pub const AUTO_STORED_LIST: NeighborKind = NeighborKind::StoredList { skin: 0.2, rebuild_every: 20 };
 
-/// The stored list that [`NeighborKind::Auto`] picks: a 20% skin, rebuilt at least every 20
-/// updates (and sooner when a particle moves half the skin).
-pub const AUTO_STORED_LIST: NeighborKind = NeighborKind::StoredList { skin: AUTO_SKIN, rebuild_every: 20 };
+/// The stored list that [`NeighborKind::Auto`] picks for a solver with [`StepSize::Acoustic`]
+/// steps (weakly compressible SPH): a 10% skin, rebuilt when a particle has moved half of it
+/// (the cap of 1000 updates only refreshes the lists of a fluid at rest). On the benchmark
+/// 3D dam break to 0.3 s it took 3–4% less wall time than [`AUTO_STORED_LIST`] and 22% less
+/// list memory (docs/performance.md, "The stored list's skin on the benchmark scene").
+pub const AUTO_STORED_LIST_ACOUSTIC: NeighborKind = NeighborKind::StoredList { skin: 0.1, rebuild_every: 1000 };
+
+/// How far a solver moves the particles in a step, which sets the skin that
+/// [`NeighborKind::Auto`] gives the stored list: a list built at `(1 + skin)·r` lasts until a
+/// particle has moved `skin·r/2`, and each loop filters `(1 + skin)^d` times the neighbours,
+/// so small steps favour a thin skin and large steps a thick one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepSize {
+    /// The acoustic CFL step of weakly compressible SPH, `Δt ∝ h / (c0 + |v|)`: a particle
+    /// moves a small fraction of `h` a step ([`AUTO_STORED_LIST_ACOUSTIC`]).
+    Acoustic,
+    /// The flow CFL step of the incompressible solvers, `Δt ∝ h / |v|`, about ten times
+    /// longer ([`AUTO_STORED_LIST`]).
+    Flow,
+}
+
+impl StepSize {
+    /// The stored list that [`NeighborKind::Auto`] picks for these steps.
+    pub fn auto_stored_list(self) -> NeighborKind {
+        match self {
+            StepSize::Acoustic => AUTO_STORED_LIST_ACOUSTIC,
+            StepSize::Flow => AUTO_STORED_LIST,
+        }
+    }
+}
 
 /// The neighbour strategy of a scene, e.g. in RON `neighbors: Grid` or
 /// `neighbors: StoredList(skin: 0.1, rebuild_every: 10)`.
@@ -50,8 +80,9 @@ pub enum NeighborKind {
     },
     /// [`BruteForce`], O(N²): tests and tiny sets only.
     BruteForce,
-    /// Chosen from the particle set by [`NeighborKind::resolve`]: [`AUTO_STORED_LIST`] when its
-    /// estimated memory fits 2048 MB, else [`NeighborKind::Grid`]. Every strategy gives the
+    /// Chosen from the particle set and the solver's steps by [`NeighborKind::resolve`]: the
+    /// stored list of [`StepSize::auto_stored_list`] when its estimated memory fits 2048 MB,
+    /// else [`NeighborKind::Grid`]. Every strategy gives the
     /// same lists in the same order, so the choice changes the speed and the memory, never
     /// the results.
     Auto,
@@ -64,8 +95,9 @@ pub enum NeighborKind {
 
 impl NeighborKind {
     /// The concrete strategy for `particles` particles of spacing `dx` in `dim` dimensions
-    /// searched at `radius`, and why: `Auto` (and `AutoWithin`) becomes the stored list when its estimated
-    /// memory fits the budget, else the grid; any other kind is returned as it is.
+    /// searched at `radius` by a solver with `steps`, and why: `Auto` (and `AutoWithin`)
+    /// becomes the stored list of [`StepSize::auto_stored_list`] when its estimated memory
+    /// fits the budget, else the grid; any other kind is returned as it is.
     ///
     /// The stored list pays whenever a step runs at least one neighbour loop: rebuilt every
     /// 10 updates it costs less than 0.4 of a grid query per step on top of its own cheap
@@ -75,14 +107,25 @@ impl NeighborKind {
     /// ball's volume: 2, π, 4π/3).
     ///
     /// ```
-    /// use sph_neighbors::{NeighborKind, AUTO_STORED_LIST};
-    /// let (k, _) = NeighborKind::Auto.resolve(30_000, 3, 0.02, 0.052);
+    /// use sph_neighbors::{NeighborKind, StepSize, AUTO_STORED_LIST, AUTO_STORED_LIST_ACOUSTIC};
+    /// let (k, _) = NeighborKind::Auto.resolve(30_000, 3, 0.02, 0.052, StepSize::Flow);
     /// assert_eq!(k, AUTO_STORED_LIST);
-    /// let (k, why) = NeighborKind::AutoWithin { memory_budget_mb: 1.0 }.resolve(30_000, 3, 0.02, 0.052);
+    /// let (k, why) = NeighborKind::Auto.resolve(30_000, 3, 0.02, 0.052, StepSize::Acoustic);
+    /// assert_eq!(k, AUTO_STORED_LIST_ACOUSTIC);
+    /// assert!(why.contains("skin 0.1"));
+    /// let budget = NeighborKind::AutoWithin { memory_budget_mb: 1.0 };
+    /// let (k, why) = budget.resolve(30_000, 3, 0.02, 0.052, StepSize::Acoustic);
     /// assert_eq!(k, NeighborKind::Grid);
     /// assert!(why.contains("budget"));
     /// ```
-    pub fn resolve(&self, particles: usize, dim: usize, dx: f64, radius: f64) -> (NeighborKind, String) {
+    pub fn resolve(
+        &self,
+        particles: usize,
+        dim: usize,
+        dx: f64,
+        radius: f64,
+        steps: StepSize,
+    ) -> (NeighborKind, String) {
         let memory_budget_mb = match *self {
             NeighborKind::Auto => default_budget_mb(),
             NeighborKind::AutoWithin { memory_budget_mb } => memory_budget_mb,
@@ -93,12 +136,17 @@ impl NeighborKind {
             2 => std::f64::consts::PI,
             _ => 4.0 / 3.0 * std::f64::consts::PI,
         };
-        let candidates = ball * ((1.0 + AUTO_SKIN) * radius / dx).powi(dim.clamp(1, 3) as i32);
+        let list = steps.auto_stored_list();
+        let NeighborKind::StoredList { skin, rebuild_every } = list else { unreachable!("a stored list") };
+        let candidates = ball * ((1.0 + skin) * radius / dx).powi(dim.clamp(1, 3) as i32);
         let mb = particles as f64 * (4.0 * candidates + 28.0) / 1e6;
         if mb <= memory_budget_mb {
             (
-                AUTO_STORED_LIST,
-                format!("stored list: ≈ {mb:.0} MB for {particles} particles fits the {memory_budget_mb} MB budget"),
+                list,
+                format!(
+                    "stored list (skin {skin}, rebuilt at least every {rebuild_every} steps, for {steps:?} steps): \
+                     ≈ {mb:.0} MB for {particles} particles fits the {memory_budget_mb} MB budget"
+                ),
             )
         } else {
             (

@@ -44,7 +44,7 @@ pub use domain::{Domain, check_positions};
 pub use error::NeighborError;
 pub use grid::CellGrid;
 pub use kdtree::KdTree;
-pub use kind::{AUTO_STORED_LIST, NeighborKind};
+pub use kind::{AUTO_STORED_LIST, AUTO_STORED_LIST_ACOUSTIC, NeighborKind, StepSize};
 pub use search::{
     Neighbor, NeighborSearch, NeighborStats, UpdateInfo, neighbor_stats, par_for_each_particle, par_map_particles,
 };
