@@ -9,7 +9,7 @@ use glam::{DVec2, DVec3, Vec2, Vec3};
 use sph_core::{ParticleInit, Particles};
 use sph_kernels::prelude::*;
 use sph_kernels::{KernelKind, SmoothingKernel};
-use sph_neighbors::{Domain, NeighborKind, StepSize};
+use sph_neighbors::{Domain, NeighborKind};
 use sph_physics::plugins::{
     AdamiWall, AkinciSurfaceTension, ArtificialViscosity, BodyForce, Buoyancy, ContinuityDensity, ContinuityWithForces,
     ContinuumSurfaceForce, DensityDiffusion, DynamicBoundary, EquationOfState, HeatConduction, LaminarViscosity,
@@ -877,7 +877,7 @@ pub fn build_simulation<V: SphVector, K: Kernel>(
         particles.fields_mut().m.iter_mut().for_each(|m| *m /= s);
     }
     let radius = smoothing.support_radius().as_f64();
-    let steps = if scene.pressure_solver.is_implicit() { StepSize::Flow } else { StepSize::Acoustic };
+    let steps = scene.pressure_solver.step_size();
     let (kind, why) = scene.neighbors.resolve(particles.len(), V::DIM, scene.spacing, radius, steps);
     if matches!(scene.neighbors, NeighborKind::Auto | NeighborKind::AutoWithin { .. }) {
         tracing::info!("neighbors: Auto chose the {why}");

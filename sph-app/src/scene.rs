@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 use sph_kernels::KernelKind;
-use sph_neighbors::NeighborKind;
+use sph_neighbors::{NeighborKind, StepSize};
 use sph_physics::plugins::{DensityDiffusion, ViscosityForm};
 use sph_physics::{DensityEstimate, EosKind, IntegratorKind, SolverTolerances, TimeStepControl};
 
@@ -267,6 +267,12 @@ impl PressureSolverSpec {
     /// Whether the pressure comes from an implicit solve.
     pub fn is_implicit(&self) -> bool {
         !matches!(self, PressureSolverSpec::Wcsph)
+    }
+    /// The size of the solver's steps, which sets the skin of the stored list that
+    /// [`NeighborKind::Auto`] picks: the acoustic CFL step for `Wcsph`, the flow CFL step
+    /// for the implicit solvers.
+    pub fn step_size(&self) -> StepSize {
+        if self.is_implicit() { StepSize::Flow } else { StepSize::Acoustic }
     }
 }
 

@@ -2,12 +2,14 @@
 //! budget and the grid beyond it, and either way the run ends in exactly the state of the
 //! grid run (every strategy gives the same lists in the same order); `sph bench --format
 //! json` prints the documented keys, rescales to the requested particle count, and refuses
-//! a bad strategy with exit code 2.
+//! a bad strategy with exit code 2; `Auto` gives the stored list the skin of the solver's
+//! steps.
 
 use sph_app::build::parse_scene;
 use sph_app::commands::scene::EXAMPLES;
 use sph_app::runner::{RunOptions, run_scene};
-use sph_neighbors::NeighborKind;
+use sph_app::scene::{PressureSolverSpec, SolverChoice};
+use sph_neighbors::{AUTO_STORED_LIST, AUTO_STORED_LIST_ACOUSTIC, NeighborKind, StepSize};
 use std::process::Command;
 
 #[test]
@@ -95,4 +97,20 @@ fn bench_overrides_the_kernel_and_h_over_dx() {
     let (code, _, err) = bench(&["--kernel", "Wendland"]);
     assert_eq!(code, Some(2));
     assert!(err.contains("valid: CubicSpline"), "{err}");
+}
+
+#[test]
+fn auto_gives_the_stored_list_the_skin_of_the_solver_steps() {
+    // WCSPH's acoustic steps move a particle little a step: a thin skin (docs/performance.md,
+    // "The stored list's skin on the benchmark scene"); the implicit solvers keep 20%
+    let mut s = parse_scene(include_str!("../../../scenes/dam_break_3d.ron"), "dam_break_3d.ron").unwrap();
+    let resolve = |s: &sph_app::scene::Scene| {
+        NeighborKind::Auto.resolve(31_250, 3, s.spacing, 2.6 * s.spacing, s.pressure_solver.step_size()).0
+    };
+    assert_eq!(resolve(&s), AUTO_STORED_LIST_ACOUSTIC);
+    for solver in [SolverChoice::Dfsph, SolverChoice::Iisph] {
+        s.use_pressure_solver(PressureSolverSpec::of(solver));
+        assert_eq!(s.pressure_solver.step_size(), StepSize::Flow);
+        assert_eq!(resolve(&s), AUTO_STORED_LIST, "{solver:?}");
+    }
 }
