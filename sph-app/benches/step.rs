@@ -18,7 +18,7 @@ use sph_app::build::build_simulation;
 use sph_app::scene::{Precision, PressureSolverSpec, SolverChoice};
 use sph_kernels::WendlandC2;
 use sph_kernels::prelude::*;
-use sph_neighbors::{NeighborKind, StepSize};
+use sph_neighbors::NeighborKind;
 use std::time::Duration;
 
 fn bench_case<V: SphVector>(
@@ -29,8 +29,8 @@ fn bench_case<V: SphVector>(
     solver: SolverChoice,
 ) {
     // the stored list that `Auto` gives this solver
-    let steps = if solver == SolverChoice::Wcsph { StepSize::Acoustic } else { StepSize::Flow };
-    for (label, kind) in [("grid", NeighborKind::Grid), ("stored_list", steps.auto_stored_list())] {
+    let stored = PressureSolverSpec::of(solver).step_size().auto_stored_list();
+    for (label, kind) in [("grid", NeighborKind::Grid), ("stored_list", stored)] {
         let mut s = shipped_scene(name, precision, particles, kind);
         // (WCSPH leaves the scene as it is)
         s.use_pressure_solver(PressureSolverSpec::of(solver));

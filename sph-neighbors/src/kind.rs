@@ -17,14 +17,14 @@ fn default_budget_mb() -> f64 {
 /// The stored list that [`NeighborKind::Auto`] picks for a solver with [`StepSize::Flow`]
 /// steps (the implicit ones): a 20% skin, rebuilt at least every 20 updates (and sooner when
 /// a particle moves half the skin).
-pub const AUTO_STORED_LIST: NeighborKind = NeighborKind::StoredList { skin: 0.2, rebuild_every: 20 };
+pub const AUTO_STORED_LIST: NeighborKind = StepSize::Flow.auto_stored_list();
 
 /// The stored list that [`NeighborKind::Auto`] picks for a solver with [`StepSize::Acoustic`]
 /// steps (weakly compressible SPH): a 10% skin, rebuilt when a particle has moved half of it
 /// (the cap of 1000 updates only refreshes the lists of a fluid at rest). On the benchmark
 /// 3D dam break to 0.3 s it took 3–4% less wall time than [`AUTO_STORED_LIST`] and 22% less
 /// list memory (docs/performance.md, "The stored list's skin on the benchmark scene").
-pub const AUTO_STORED_LIST_ACOUSTIC: NeighborKind = NeighborKind::StoredList { skin: 0.1, rebuild_every: 1000 };
+pub const AUTO_STORED_LIST_ACOUSTIC: NeighborKind = StepSize::Acoustic.auto_stored_list();
 
 /// How far a solver moves the particles in a step, which sets the skin that
 /// [`NeighborKind::Auto`] gives the stored list: a list built at `(1 + skin)·r` lasts until a
@@ -41,12 +41,18 @@ pub enum StepSize {
 }
 
 impl StepSize {
-    /// The stored list that [`NeighborKind::Auto`] picks for these steps.
-    pub fn auto_stored_list(self) -> NeighborKind {
+    /// The skin and rebuild interval of the stored list that [`NeighborKind::Auto`] picks
+    /// for these steps.
+    const fn skin_and_rebuild_every(self) -> (f64, usize) {
         match self {
-            StepSize::Acoustic => AUTO_STORED_LIST_ACOUSTIC,
-            StepSize::Flow => AUTO_STORED_LIST,
+            StepSize::Acoustic => (0.1, 1000),
+            StepSize::Flow => (0.2, 20),
         }
+    }
+    /// The stored list that [`NeighborKind::Auto`] picks for these steps.
+    pub const fn auto_stored_list(self) -> NeighborKind {
+        let (skin, rebuild_every) = self.skin_and_rebuild_every();
+        NeighborKind::StoredList { skin, rebuild_every }
     }
 }
 
@@ -136,13 +142,12 @@ impl NeighborKind {
             2 => std::f64::consts::PI,
             _ => 4.0 / 3.0 * std::f64::consts::PI,
         };
-        let list = steps.auto_stored_list();
-        let NeighborKind::StoredList { skin, rebuild_every } = list else { unreachable!("a stored list") };
+        let (skin, rebuild_every) = steps.skin_and_rebuild_every();
         let candidates = ball * ((1.0 + skin) * radius / dx).powi(dim.clamp(1, 3) as i32);
         let mb = particles as f64 * (4.0 * candidates + 28.0) / 1e6;
         if mb <= memory_budget_mb {
             (
-                list,
+                steps.auto_stored_list(),
                 format!(
                     "stored list (skin {skin}, rebuilt at least every {rebuild_every} steps, for {steps:?} steps): \
                      ≈ {mb:.0} MB for {particles} particles fits the {memory_budget_mb} MB budget"

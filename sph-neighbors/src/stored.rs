@@ -236,9 +236,9 @@ impl<V: SphVector> StoredList<V> {
 /// (cleared first); `image` maps a displacement to its minimum image. Branch-free: every
 /// entry is written at the next free slot, and the slot advances only when the entry is
 /// within the radius, so the distance test costs no mispredicted branch (about 40% of a list
-/// with a 20% skin (`Auto` for the implicit solvers) is outside the radius, 1 − 1/1.2³, in no predictable pattern;
-/// 25% with a 10% skin, `Auto` for WCSPH and the bench). Measured on 100 000
-/// random 3D points (criterion, `neighbors/3D/100000/stored_list/query_all`, the two
+/// with a 20% skin, `Auto`'s for the implicit solvers, is outside the radius, 1 − 1/1.2³, in
+/// no predictable pattern; 25% with a 10% skin, `Auto`'s for WCSPH and the bench's). Measured
+/// on 100 000 random 3D points (criterion, `neighbors/3D/100000/stored_list/query_all`, the two
 /// versions interleaved three times): 38–41 ms against 77–91 ms with the branch on one
 /// thread, 19–31 against 36–52 ms on two (docs/performance.md).
 #[inline(always)]

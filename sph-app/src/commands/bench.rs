@@ -1,6 +1,6 @@
 //! `sph bench [SCENE.ron] [--particles N] [--steps K | --sim-time T] [--threads N]
-//! [--neighbors KIND] [--kernel K] [--h-over-dx H] [--format table|json]`: how fast a scene steps, and where the time and
-//! the memory go.
+//! [--neighbors KIND] [--kernel K] [--h-over-dx H] [--format table|json]`: how fast a scene
+//! steps, and where the time and the memory go.
 
 use super::Format;
 use crate::build::{check_scene, load_scene, parse_scene, particles_of};
