@@ -261,6 +261,40 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         );
     }
 
+    /// Like [`Neighborhood::accumulate_pairs2`], handing the body each target's whole
+    /// neighbour list at once: `body(&mut out_t[k], &mut out_u[k], a, list)` with the
+    /// neighbours of `a = targets.start + k` that `sources` selects, in id order. For a body
+    /// that evaluates its pairs several at a time (in SIMD lanes) and adds their shares to
+    /// the accumulators in list order, so that the sums are the same numbers as a body that
+    /// takes the pairs one by one. Each worker makes one `scratch()` (the body's own
+    /// buffers, such as its lane arrays) and hands it to every body call it runs.
+    pub fn accumulate_lists2<T, U, S, I, F>(
+        &self,
+        targets: std::ops::Range<usize>,
+        sources: Sources,
+        out_t: &mut [T],
+        out_u: &mut [U],
+        scratch: I,
+        body: F,
+    ) where
+        T: Send,
+        U: Send,
+        I: Fn() -> S + Sync + Send,
+        F: Fn(&mut T, &mut U, usize, &[Neighbor<V>], &mut S) + Sync,
+    {
+        assert_eq!(out_t.len(), targets.len(), "one output per target particle");
+        assert_eq!(out_u.len(), targets.len(), "one output per target particle");
+        assert!(targets.end <= self.x.len(), "targets beyond the particles");
+        let first = targets.start;
+        out_t.par_iter_mut().zip(out_u.par_iter_mut()).enumerate().with_min_len(64).for_each_init(
+            || (QueryBuf::new(), scratch()),
+            |(buf, scratch), (k, (t, u))| {
+                self.query(first + k, sources, buf);
+                body(t, u, first + k, &buf.list, scratch);
+            },
+        );
+    }
+
     /// Like [`Neighborhood::reduce_pairs`] over a list of targets instead of a range:
     /// `out[k] = finish(acc)` for the target `a = targets[k]`. For sweeps that only some
     /// particles need (a sweep repeated over the same targets at fixed positions is cheaper
