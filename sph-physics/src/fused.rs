@@ -77,6 +77,53 @@ pub fn fill_p_over_rho2<R: Real>(needed: bool, p: &[R], rho: &[R], out: &mut Vec
     out.par_iter_mut().zip(p).zip(rho).with_min_len(4096).for_each(|((o, p), rho)| *o = *p / (*rho * *rho));
 }
 
+/// What a pair term's lane form reads of one particle of the pair, gathered once per pair
+/// from the sweep's fields ([`SweepFields`]): the loop that evaluates many pairs at once
+/// then reads no array by index, which is what lets the compiler vectorise it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PairFields<V: SphVector> {
+    /// `m`.
+    pub m: V::Real,
+    /// `ρ`.
+    pub rho: V::Real,
+    /// `p/ρ²` ([`SweepFields::p_over_rho2`]; 0 when the sweep does not fill it).
+    pub p_over_rho2: V::Real,
+    /// `v`, the particle's own velocity.
+    pub v: V,
+    /// The velocity the particle presents to viscosity: `v` for a fluid particle,
+    /// [`SweepFields::wall_v`] for a wall one.
+    pub v_visc: V,
+}
+
+impl<V: SphVector> PairFields<V> {
+    /// Particle `i`'s fields in the sweep `s`.
+    #[inline(always)]
+    pub fn gather(s: &SweepFields<'_, V>, i: usize) -> Self {
+        Self {
+            m: s.m[i],
+            rho: s.rho[i],
+            p_over_rho2: s.p_over_rho2.get(i).copied().unwrap_or(V::Real::zero()),
+            v: s.v[i],
+            v_visc: if i < s.n_fluid { s.v[i] } else { s.wall_v[i] },
+        }
+    }
+}
+
+/// The geometry of one pair as a lane form reads it: `r_ab = r_a − r_b`, `r = |r_ab|`,
+/// `∇_a W_ab` and `1/(r² + η²)` ([`sph_core::inv_r2_eta2`], from `r·r` as
+/// [`sph_core::Pair::inv_r2_eta2`] takes it).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PairGeometry<V: SphVector> {
+    /// `r_ab`.
+    pub r_ab: V,
+    /// `|r_ab|`.
+    pub r: V::Real,
+    /// `∇_a W_ab`.
+    pub grad_w: V,
+    /// `1/(r² + (0.1 h)²)`.
+    pub inv_r2_eta2: V::Real,
+}
+
 /// A pairwise term of `dv_a/dt` that can share a neighbour sweep with other terms: the sum
 /// over neighbours `b` of `term(a, b)`. Tuples of terms are terms, so `(A, B)` evaluates both
 /// in one sweep with static dispatch (the pair body is monomorphised, as in PySPH's groups).
@@ -106,6 +153,21 @@ pub trait AccelerationTerm<V: SphVector, K: Kernel>: Send + Sync {
         let _ = (s, a, b, r_ab, m_grad_w);
         unreachable!("{} has no gradient form", self.name())
     }
+    /// Whether [`AccelerationTerm::lane_term`] gives the term (false by default): a term
+    /// that reads only the pair's [`PairFields`] and [`PairGeometry`] and the sweep's
+    /// constants, which a fused sweep then evaluates many pairs at a time.
+    fn has_lane_form(&self) -> bool {
+        false
+    }
+    /// The contribution of `b` to `dv_a/dt` from the gathered fields of `a` and `b` and the
+    /// pair's geometry: the same arithmetic as [`AccelerationTerm::term`], so the same
+    /// number bit for bit. Called only where [`AccelerationTerm::has_lane_form`] holds; it
+    /// must not branch (a select is fine) or index the sweep's arrays, or the loop over the
+    /// lanes stays scalar.
+    fn lane_term(&self, s: &SweepFields<'_, V>, fa: &PairFields<V>, fb: &PairFields<V>, g: &PairGeometry<V>) -> V {
+        let _ = (s, fa, fb, g);
+        unreachable!("{} has no lane form", self.name())
+    }
 }
 
 impl<V: SphVector, K: Kernel, A: AccelerationTerm<V, K>, B: AccelerationTerm<V, K>> AccelerationTerm<V, K> for (A, B) {
@@ -125,6 +187,13 @@ impl<V: SphVector, K: Kernel, A: AccelerationTerm<V, K>, B: AccelerationTerm<V, 
     #[inline(always)]
     fn gradient_term(&self, s: &SweepFields<'_, V>, a: usize, b: usize, r_ab: V, m_grad_w: V) -> V {
         self.0.gradient_term(s, a, b, r_ab, m_grad_w) + self.1.gradient_term(s, a, b, r_ab, m_grad_w)
+    }
+    fn has_lane_form(&self) -> bool {
+        self.0.has_lane_form() && self.1.has_lane_form()
+    }
+    #[inline(always)]
+    fn lane_term(&self, s: &SweepFields<'_, V>, fa: &PairFields<V>, fb: &PairFields<V>, g: &PairGeometry<V>) -> V {
+        self.0.lane_term(s, fa, fb, g) + self.1.lane_term(s, fa, fb, g)
     }
 }
 

@@ -34,7 +34,7 @@ mod simulation;
 pub mod solvers;
 
 pub use context::StepContext;
-pub use fused::{AccelerationTerm, Sweep, SweepFields, fill_p_over_rho2};
+pub use fused::{AccelerationTerm, PairFields, PairGeometry, Sweep, SweepFields, fill_p_over_rho2};
 pub use guards::{Excluded, ExclusionReason, GuardViolation, Guards};
 pub use integrator::{IntegratorKind, TimeStepControl, VERLET_EULER_EVERY, VERLET_RHO_BASE, VERLET_V_BASE};
 pub use material::{EosKind, Material};

@@ -1,3 +1,4 @@
+use crate::fused::{PairFields, PairGeometry};
 use crate::{AccelerationTerm, SweepFields};
 use sph_core::Pair;
 use sph_kernels::prelude::*;
@@ -47,6 +48,15 @@ impl<V: SphVector, K: Kernel> AccelerationTerm<V, K> for ArtificialViscosity {
         let vr = Self::v_dot_r(s, a, b, r_ab).min(V::Real::zero());
         m_grad_w * -self.pi(s, a, b, vr, sph_core::inv_r2_eta2(r_ab.length_squared(), s.h))
     }
+    fn has_lane_form(&self) -> bool {
+        true
+    }
+    /// As [`AccelerationTerm::term`], from the gathered fields.
+    #[inline(always)]
+    fn lane_term(&self, s: &SweepFields<'_, V>, fa: &PairFields<V>, fb: &PairFields<V>, g: &PairGeometry<V>) -> V {
+        let vr = (fa.v - fb.v_visc).dot(g.r_ab).min(V::Real::zero());
+        g.grad_w * (-fb.m * self.pi_of(s, fa.rho, fb.rho, vr, g.inv_r2_eta2))
+    }
 }
 
 impl ArtificialViscosity {
@@ -59,8 +69,19 @@ impl ArtificialViscosity {
     /// `Π_ab` from `vr = v_ab·r_ab ≤ 0` and `inv_d = 1/(|r_ab|² + η²)` ([`sph_core::inv_r2_eta2`]).
     #[inline(always)]
     fn pi<V: SphVector>(&self, s: &SweepFields<'_, V>, a: usize, b: usize, vr: V::Real, inv_d: V::Real) -> V::Real {
+        self.pi_of(s, s.rho[a], s.rho[b], vr, inv_d)
+    }
+    /// `Π_ab` from the two densities.
+    #[inline(always)]
+    fn pi_of<V: SphVector>(
+        &self,
+        s: &SweepFields<'_, V>,
+        rho_a: V::Real,
+        rho_b: V::Real,
+        vr: V::Real,
+        inv_d: V::Real,
+    ) -> V::Real {
         let mu = s.h * vr * inv_d;
-        (-V::Real::of(self.alpha) * s.c0 * mu + V::Real::of(self.beta) * mu * mu)
-            / (V::Real::of(0.5) * (s.rho[a] + s.rho[b]))
+        (-V::Real::of(self.alpha) * s.c0 * mu + V::Real::of(self.beta) * mu * mu) / (V::Real::of(0.5) * (rho_a + rho_b))
     }
 }

@@ -8,6 +8,10 @@ use sph_core::operators::{self, Selection};
 use sph_core::{FieldError, Neighborhood, Pair, Particles, ScalarField, Sources, VectorField};
 use sph_kernels::prelude::*;
 
+mod lanes;
+use lanes::DiffusionLanes;
+use lanes::{FourtakasLanes, LaneScratch, LaneSweep, MolteniColagrossiLanes, NoLaneForm};
+
 /// Density diffusion added to the continuity equation (δ-SPH), as a scene names it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -112,15 +116,17 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for ContinuityDensity<V> {
         /// The continuity equation in a sweep of its own.
         struct Alone;
         impl<V: SphVector, K: Kernel> ContinuityDriver<V, K> for Alone {
-            fn drive<const DIFFUSE: bool, P>(
+            fn drive<const DIFFUSE: bool, P, Q>(
                 self,
                 nh: &Neighborhood<'_, V, K>,
                 c: &ContinuitySweep<'_, V>,
                 drho: &mut [V::Real],
                 _with: &[V],
                 psi: P,
+                _psi_lane: Q,
             ) where
-                P: Fn(V::Real, &Pair<'_, V, K>, V, V::Real) -> V::Real + Sync,
+                P: Fn(V::Real, usize, usize, V, V, V::Real) -> V::Real + Sync,
+                Q: DiffusionLanes<V>,
             {
                 nh.accumulate_pairs(0..c.targets, Sources::All, drho, |acc, p| c.add::<K, DIFFUSE, P>(acc, p, &psi));
             }
@@ -179,20 +185,38 @@ impl<V: SphVector> ContinuityDensity<V> {
         }
         let volume = &self.volume;
         let c = ContinuitySweep { n, targets, m, v, rho, volume, coef };
+        // each variant's share `psi(ρ_b − ρ_a, a, b, r_ab, ∇W, w)` and its lane form
+        // ([`DiffusionLanes`])
         match self.diffusion {
-            DensityDiffusion::None => driver.drive::<false, _>(&nh, &c, drho, with, |_, _, _, _| V::Real::zero()),
-            DensityDiffusion::MolteniColagrossi { .. } => {
-                driver.drive::<true, _>(&nh, &c, drho, with, |d_rho, _, _, w| d_rho * w)
+            DensityDiffusion::None => {
+                let zero = |_, _, _, _, _, _| V::Real::zero();
+                driver.drive::<false, _, _>(&nh, &c, drho, with, zero, NoLaneForm)
             }
-            DensityDiffusion::Antuono { .. } => driver.drive::<true, _>(&nh, &c, drho, with, |d_rho, p, grad_w, w| {
-                let first_order = (grad_rho[p.a] + grad_rho[p.b]).dot(grad_w) * volume[p.b];
-                d_rho * w - first_order
-            }),
+            DensityDiffusion::MolteniColagrossi { .. } => driver.drive::<true, _, _>(
+                &nh,
+                &c,
+                drho,
+                with,
+                |d_rho, _, _, _, _, w| d_rho * w,
+                MolteniColagrossiLanes,
+            ),
+            DensityDiffusion::Antuono { .. } => {
+                let psi = |d_rho: V::Real, a: usize, b: usize, _, grad_w: V, w| {
+                    let first_order = (grad_rho[a] + grad_rho[b]).dot(grad_w) * volume[b];
+                    d_rho * w - first_order
+                };
+                driver.drive::<true, _, _>(&nh, &c, drho, with, psi, NoLaneForm)
+            }
             // hydrostatic density difference ρ^H_b − ρ^H_a for the depth difference
             // ĝ·(r_b − r_a), consistent with the equation of state
-            DensityDiffusion::Fourtakas { .. } => driver.drive::<true, _>(&nh, &c, drho, with, |d_rho, p, _, w| {
-                (d_rho - hydrostatic.difference(g.dot(-p.r_ab))) * w
-            }),
+            DensityDiffusion::Fourtakas { .. } => driver.drive::<true, _, _>(
+                &nh,
+                &c,
+                drho,
+                with,
+                |d_rho, _, _, r_ab: V, _, w| (d_rho - hydrostatic.difference(g.dot(-r_ab))) * w,
+                FourtakasLanes { hydrostatic, g },
+            ),
         }
     }
 }
@@ -208,16 +232,20 @@ struct Inputs<'a, V: SphVector> {
 /// What runs the continuity sweep: alone, or with a force term in the same loop.
 trait ContinuityDriver<V: SphVector, K: Kernel> {
     /// Sweeps the fluid targets with the continuity body `c.add::<K, DIFFUSE, P>` (and
-    /// whatever else the driver adds per pair), `psi` being the diffusion variant's share.
-    fn drive<const DIFFUSE: bool, P>(
+    /// whatever else the driver adds per pair), `psi` being the diffusion variant's share
+    /// and `psi_lane` its lane form ([`DiffusionLanes`], [`lane_shares`]).
+    #[allow(clippy::too_many_arguments)]
+    fn drive<const DIFFUSE: bool, P, Q>(
         self,
         nh: &Neighborhood<'_, V, K>,
         c: &ContinuitySweep<'_, V>,
         drho: &mut [V::Real],
         with: &[V],
         psi: P,
+        psi_lane: Q,
     ) where
-        P: Fn(V::Real, &Pair<'_, V, K>, V, V::Real) -> V::Real + Sync;
+        P: Fn(V::Real, usize, usize, V, V, V::Real) -> V::Real + Sync,
+        Q: DiffusionLanes<V>;
 }
 
 /// What the continuity sweep reads.
@@ -234,14 +262,14 @@ struct ContinuitySweep<'a, V: SphVector> {
 
 impl<V: SphVector> ContinuitySweep<'_, V> {
     /// Adds neighbour `p.b`'s share to `dρ_a/dt`: the continuity term over every neighbour,
-    /// the diffusion over fluid ones. `psi(ρ_b − ρ_a, pair, ∇W, V_b 2 r_ba·∇W / (r² + η²))`
+    /// the diffusion over fluid ones. `psi(ρ_b − ρ_a, a, b, r_ab, ∇W, V_b 2 r_ba·∇W / (r² + η²))`
     /// is the diffusion variant's share of the pair, monomorphised so that the pair loop has
     /// no branch on the variant; without diffusion (`DIFFUSE = false`) the body is the
     /// continuity term alone.
     #[inline(always)]
     fn add<K: Kernel, const DIFFUSE: bool, P>(&self, acc: &mut V::Real, p: &Pair<'_, V, K>, psi: &P)
     where
-        P: Fn(V::Real, &Pair<'_, V, K>, V, V::Real) -> V::Real,
+        P: Fn(V::Real, usize, usize, V, V, V::Real) -> V::Real,
     {
         let Self { n, m, v, rho, volume, coef, .. } = *self;
         let grad_w = p.grad_w();
@@ -250,7 +278,7 @@ impl<V: SphVector> ContinuitySweep<'_, V> {
             return;
         }
         let w = V::Real::of(2.0) * (-p.r_ab).dot(grad_w) * p.inv_r2_eta2() * volume[p.b];
-        *acc += coef * psi(rho[p.b] - rho[p.a], p, grad_w, w);
+        *acc += coef * psi(rho[p.b] - rho[p.a], p.a, p.b, p.r_ab, grad_w, w);
     }
 }
 
@@ -309,18 +337,34 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Contin
             s: SweepFields<'s, V>,
         }
         impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> ContinuityDriver<V, K> for WithForces<'_, V, T> {
-            fn drive<const DIFFUSE: bool, P>(
+            fn drive<const DIFFUSE: bool, P, Q>(
                 self,
                 nh: &Neighborhood<'_, V, K>,
                 c: &ContinuitySweep<'_, V>,
                 drho: &mut [V::Real],
                 with: &[V],
                 psi: P,
+                psi_lane: Q,
             ) where
-                P: Fn(V::Real, &Pair<'_, V, K>, V, V::Real) -> V::Real + Sync,
+                P: Fn(V::Real, usize, usize, V, V, V::Real) -> V::Real + Sync,
+                Q: DiffusionLanes<V>,
             {
                 let s = SweepFields { wall_v: if with.is_empty() { self.s.v } else { with }, ..self.s };
                 let term = self.term;
+                if term.has_lane_form() {
+                    let kernel = nh.kernel();
+                    let lanes = LaneSweep { c, s: &s, kernel, psi: &psi, psi_lane };
+                    let scratch = LaneScratch::<V::Real>::boxed;
+                    nh.accumulate_lists2(
+                        0..c.targets,
+                        Sources::All,
+                        self.a,
+                        drho,
+                        scratch,
+                        |acc_a, acc_rho, a, list, buf| lanes.add::<DIFFUSE, T>(term, a, list, acc_a, acc_rho, buf),
+                    );
+                    return;
+                }
                 nh.accumulate_pairs2(0..c.targets, Sources::All, self.a, drho, |acc_a, acc_rho, pair| {
                     *acc_a += term.term(&s, pair);
                     c.add::<K, DIFFUSE, P>(acc_rho, pair, &psi);
@@ -354,8 +398,10 @@ pub struct HydrostaticDensity<R: Real> {
     /// `ρ0 / B` (Tait) or `1 / c0²` (linear).
     scale: R,
     inv_gamma: R,
-    /// `C(1/γ, k)` for k = 1..8; `None` for the linear equation of state.
-    binomial: Option<[R; 8]>,
+    /// `C(1/γ, k)` for k = 1..8 (zeros for the linear equation of state).
+    binomial: [R; 8],
+    /// Tait (else linear).
+    tait: bool,
 }
 
 impl<R: Real> HydrostaticDensity<R> {
@@ -374,14 +420,16 @@ impl<R: Real> HydrostaticDensity<R> {
                     rho0: R::of(mat.rho0),
                     scale: R::of(mat.rho0 / mat.tait_b()),
                     inv_gamma: R::of(inv_gamma),
-                    binomial: Some(c.map(R::of)),
+                    binomial: c.map(R::of),
+                    tait: true,
                 }
             }
             crate::EosKind::Linear => Self {
                 rho0: R::of(mat.rho0),
                 scale: R::of(1.0 / (mat.c0 * mat.c0)),
                 inv_gamma: R::of(inv_gamma),
-                binomial: None,
+                binomial: [R::zero(); 8],
+                tait: false,
             },
         }
     }
@@ -389,21 +437,30 @@ impl<R: Real> HydrostaticDensity<R> {
     /// `ρ^H_ba` for `gz = g·(r_b − r_a)` (m²/s²).
     #[inline(always)]
     pub fn difference(&self, gz: R) -> R {
-        let x = self.scale * gz;
-        match self.binomial {
-            None => self.rho0 * x,
-            Some(c) if x.abs() <= R::of(0.01) => {
-                // f32 stops at x⁴: the x⁵ term is below 2e-9 of the sum (a sixtieth of the
-                // f32 epsilon) and the Horner chain is half as long
-                let tail = if R::epsilon() > R::of(1e-10) {
-                    c[3]
-                } else {
-                    c[3] + x * (c[4] + x * (c[5] + x * (c[6] + x * c[7])))
-                };
-                self.rho0 * x * (c[0] + x * (c[1] + x * (c[2] + x * tail)))
+        match self.difference_by_series(gz) {
+            (rho_h, true) => rho_h,
+            (_, false) => {
+                let x = self.scale * gz;
+                self.rho0 * ((R::one() + x).max(R::of(1e-6)).powf(self.inv_gamma) - R::one())
             }
-            Some(_) => self.rho0 * ((R::one() + x).max(R::of(1e-6)).powf(self.inv_gamma) - R::one()),
         }
+    }
+
+    /// The branch-free part of [`HydrostaticDensity::difference`], for a loop the compiler
+    /// vectorises: `(ρ^H_ba, true)` where the series (Tait, `|x| ≤ 0.01`) or the linear law
+    /// gives it, else `(unspecified, false)` (then `difference` takes `powf`).
+    #[inline(always)]
+    pub fn difference_by_series(&self, gz: R) -> (R, bool) {
+        let x = self.scale * gz;
+        let linear = self.rho0 * x;
+        let c = &self.binomial;
+        // f32 stops at x⁴: the x⁵ term is below 2e-9 of the sum (a sixtieth of the f32
+        // epsilon) and the Horner chain is half as long
+        let tail =
+            if R::epsilon() > R::of(1e-10) { c[3] } else { c[3] + x * (c[4] + x * (c[5] + x * (c[6] + x * c[7]))) };
+        let series = self.rho0 * x * (c[0] + x * (c[1] + x * (c[2] + x * tail)));
+        let tait = self.tait;
+        (if tait { series } else { linear }, !tait || x.abs() <= R::of(0.01))
     }
 }
 

@@ -1,3 +1,4 @@
+use crate::fused::{PairFields, PairGeometry};
 use crate::{AccelerationTerm, SweepFields};
 use sph_core::Pair;
 use sph_kernels::prelude::*;
@@ -26,5 +27,12 @@ impl<V: SphVector, K: Kernel> AccelerationTerm<V, K> for PressureForce {
     }
     fn reads_p_over_rho2(&self) -> bool {
         true
+    }
+    fn has_lane_form(&self) -> bool {
+        true
+    }
+    #[inline(always)]
+    fn lane_term(&self, _: &SweepFields<'_, V>, fa: &PairFields<V>, fb: &PairFields<V>, g: &PairGeometry<V>) -> V {
+        g.grad_w * (-fb.m * (fa.p_over_rho2 + fb.p_over_rho2))
     }
 }

@@ -1,0 +1,269 @@
+//! The fused continuity-and-force sweep of [`super::ContinuityWithForces`] evaluated many
+//! pairs at a time in SIMD lanes, for force terms with a lane form
+//! ([`AccelerationTerm::lane_term`]), and the diffusion variants' lane forms.
+
+use super::{ContinuitySweep, HydrostaticDensity};
+use crate::fused::{AccelerationTerm, PairFields, PairGeometry, SweepFields};
+use sph_core::inv_r2_eta2;
+use sph_kernels::SmoothingKernel;
+use sph_kernels::prelude::*;
+use sph_neighbors::Neighbor;
+
+/// The lane form of a diffusion variant's share `ψ(ρ_b − ρ_a, r_ab, w)` for
+/// [`lane_shares`]: `(ψ, true)`, or `(unspecified, false)` where the value is not final
+/// (then the sweep takes the variant's scalar share). A `Copy` value handed to the lane loop
+/// by value, not a closure over references: the compiler vectorised the loop only so.
+pub(super) trait DiffusionLanes<V: SphVector>: Copy + Sync {
+    /// The share and whether it is final.
+    fn share(self, d_rho: V::Real, r_ab: V, w: V::Real) -> (V::Real, bool);
+}
+
+/// No lane form (no diffusion, or Antuono's, which reads the neighbour's density gradient):
+/// every share is left to the scalar path.
+#[derive(Clone, Copy)]
+pub(super) struct NoLaneForm;
+
+impl<V: SphVector> DiffusionLanes<V> for NoLaneForm {
+    #[inline(always)]
+    fn share(self, _: V::Real, _: V, _: V::Real) -> (V::Real, bool) {
+        (V::Real::zero(), false)
+    }
+}
+
+/// Molteni & Colagrossi's share, `(ρ_b − ρ_a) w`.
+#[derive(Clone, Copy)]
+pub(super) struct MolteniColagrossiLanes;
+
+impl<V: SphVector> DiffusionLanes<V> for MolteniColagrossiLanes {
+    #[inline(always)]
+    fn share(self, d_rho: V::Real, _: V, w: V::Real) -> (V::Real, bool) {
+        (d_rho * w, true)
+    }
+}
+
+/// Fourtakas' share, `(ρ_b − ρ_a − ρ^H_ba) w`, final where the hydrostatic difference comes
+/// from its series ([`HydrostaticDensity::difference_by_series`]).
+#[derive(Clone, Copy)]
+pub(super) struct FourtakasLanes<V: SphVector> {
+    pub(super) hydrostatic: HydrostaticDensity<V::Real>,
+    /// Gravity.
+    pub(super) g: V,
+}
+
+impl<V: SphVector> DiffusionLanes<V> for FourtakasLanes<V> {
+    #[inline(always)]
+    fn share(self, d_rho: V::Real, r_ab: V, w: V::Real) -> (V::Real, bool) {
+        let (rho_h, exact) = self.hydrostatic.difference_by_series(self.g.dot(-r_ab));
+        ((d_rho - rho_h) * w, exact)
+    }
+}
+
+/// The fused continuity-and-force body of [`super::ContinuityWithForces`] evaluated many pairs at
+/// a time, for a force term with a lane form ([`AccelerationTerm::lane_term`]):
+/// each batch of a target's list is gathered into arrays by lane (one loop with the indexed
+/// loads), evaluated in a loop without branches or indexed loads (which the compiler
+/// vectorises: the kernel gradient, `1/(r² + η²)`, the force term, the continuity term and
+/// the diffusion's share of all lanes at once), and added to the target's accumulators lane
+/// by lane in list order. Each lane does the scalar body's arithmetic in its order, and the
+/// sums are taken in the same order, so the result is the scalar sweep's bit for bit
+/// (checked by the `fused_continuity` tests against the separate sweeps).
+pub(super) struct LaneSweep<'s, V: SphVector, K: Kernel, P, Q> {
+    pub(super) c: &'s ContinuitySweep<'s, V>,
+    pub(super) s: &'s SweepFields<'s, V>,
+    pub(super) kernel: &'s SmoothingKernel<V, K>,
+    pub(super) psi: &'s P,
+    pub(super) psi_lane: Q,
+}
+
+/// The lanes a [`LaneSweep`] gathers and evaluates at a time.
+const BATCH: usize = 128;
+
+/// A worker's lane arrays for [`LaneSweep::add`]: a batch of one target's neighbours by lane
+/// (what the pair body reads of each) and each lane's shares.
+pub(super) struct LaneScratch<R> {
+    m: [R; BATCH],
+    rho: [R; BATCH],
+    p_over_rho2: [R; BATCH],
+    volume: [R; BATCH],
+    r: [R; BATCH],
+    v: [[R; BATCH]; 3],
+    v_visc: [[R; BATCH]; 3],
+    r_ab: [[R; BATCH]; 3],
+    force: [[R; BATCH]; 3],
+    cont: [R; BATCH],
+    diff: [R; BATCH],
+    exact: [bool; BATCH],
+}
+
+impl<R: Real> LaneScratch<R> {
+    /// Zeroed, on the heap (≈ 8 kB in f32).
+    pub(super) fn boxed() -> Box<Self> {
+        let z = [R::zero(); BATCH];
+        Box::new(Self {
+            m: z,
+            rho: z,
+            p_over_rho2: z,
+            volume: z,
+            r: z,
+            v: [z; 3],
+            v_visc: [z; 3],
+            r_ab: [z; 3],
+            force: [z; 3],
+            cont: z,
+            diff: z,
+            exact: [false; BATCH],
+        })
+    }
+}
+
+impl<V: SphVector, K: Kernel, P, Q> LaneSweep<'_, V, K, P, Q>
+where
+    P: Fn(V::Real, usize, usize, V, V, V::Real) -> V::Real,
+    Q: DiffusionLanes<V>,
+{
+    /// Adds the shares of the neighbours `list` of target `a` to `acc_a` (the force term)
+    /// and `acc_rho` (the continuity equation with the diffusion over fluid neighbours), in
+    /// batches of up to [`BATCH`] neighbours held in `scratch`.
+    #[inline(always)]
+    pub(super) fn add<const DIFFUSE: bool, T: AccelerationTerm<V, K>>(
+        &self,
+        term: &T,
+        a: usize,
+        list: &[Neighbor<V>],
+        acc_a: &mut V,
+        acc_rho: &mut V::Real,
+        scratch: &mut LaneScratch<V::Real>,
+    ) {
+        let Self { c, s, kernel, psi, psi_lane } = *self;
+        let zero = V::Real::zero();
+        let h = kernel.h();
+        let fa = PairFields::gather(s, a);
+        for batch in list.chunks(BATCH) {
+            let n = batch.len();
+            let LaneScratch { m, rho, p_over_rho2, volume, r, v, v_visc, r_ab, force, cont, diff, exact } = scratch;
+            // 1. the gather (the indexed loads)
+            for (l, nb) in batch.iter().enumerate() {
+                let b = nb.j as usize;
+                let f = PairFields::gather(s, b);
+                (m[l], rho[l], p_over_rho2[l], r[l]) = (f.m, f.rho, f.p_over_rho2, nb.r);
+                volume[l] = if DIFFUSE && b < c.n { c.volume[b] } else { zero };
+                for k in 0..V::DIM {
+                    v[k][l] = f.v.component(k);
+                    v_visc[k][l] = f.v_visc.component(k);
+                    r_ab[k][l] = nb.r_ab.component(k);
+                }
+            }
+            // 2. every lane's shares: no branch, no indexed load (vectorised)
+            let [f0, f1, f2] = force;
+            lane_shares::<V, K, T, Q, DIFFUSE>(
+                kernel,
+                term,
+                s,
+                psi_lane,
+                c.coef,
+                &fa,
+                LaneInputs {
+                    m: &m[..n],
+                    rho: &rho[..n],
+                    p_over_rho2: &p_over_rho2[..n],
+                    volume: &volume[..n],
+                    r: &r[..n],
+                    v,
+                    v_visc,
+                    r_ab,
+                },
+                [&mut f0[..n], &mut f1[..n], &mut f2[..n]],
+                &mut cont[..n],
+                &mut diff[..n],
+                &mut exact[..n],
+            );
+            // 3. the sums, in list order
+            for (l, nb) in batch.iter().enumerate() {
+                *acc_a += V::from_fn(|k| force[k][l]);
+                *acc_rho += cont[l];
+                let b = nb.j as usize;
+                if DIFFUSE && b < c.n && b != a {
+                    *acc_rho += if exact[l] {
+                        diff[l]
+                    } else {
+                        // the lane form's value is not final here: the scalar body's share
+                        let grad_w = kernel.grad_w(nb.r_ab, nb.r);
+                        let w = V::Real::of(2.0) * (-nb.r_ab).dot(grad_w) * inv_r2_eta2(nb.r * nb.r, h) * c.volume[b];
+                        c.coef * psi(c.rho[b] - c.rho[a], a, b, nb.r_ab, grad_w, w)
+                    };
+                }
+            }
+        }
+    }
+}
+
+/// The lanes' inputs of [`lane_shares`]: the batch's fields by lane (each slice of the
+/// batch's length; the by-axis arrays of [`LaneScratch`]'s length).
+pub(super) struct LaneInputs<'a, R> {
+    m: &'a [R],
+    rho: &'a [R],
+    p_over_rho2: &'a [R],
+    volume: &'a [R],
+    r: &'a [R],
+    v: &'a [[R; BATCH]; 3],
+    v_visc: &'a [[R; BATCH]; 3],
+    r_ab: &'a [[R; BATCH]; 3],
+}
+
+/// Step 2 of [`LaneSweep::add`]: each lane's force (by axis), continuity and diffusion
+/// shares, and whether the diffusion's is final. A function of its own, so that each output
+/// is a `&mut` argument of its own, which the compiler knows no other pointer reaches: the
+/// loop then vectorises without checks that the outputs overlap the inputs.
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn lane_shares<V, K, T, Q, const DIFFUSE: bool>(
+    kernel: &SmoothingKernel<V, K>,
+    term: &T,
+    s: &SweepFields<'_, V>,
+    psi_lane: Q,
+    coef: V::Real,
+    fa: &PairFields<V>,
+    inputs: LaneInputs<'_, V::Real>,
+    force: [&mut [V::Real]; 3],
+    cont: &mut [V::Real],
+    diff: &mut [V::Real],
+    exact: &mut [bool],
+) where
+    V: SphVector,
+    K: Kernel,
+    T: AccelerationTerm<V, K>,
+    Q: DiffusionLanes<V>,
+{
+    let LaneInputs { m, rho, p_over_rho2, volume, r, v, v_visc, r_ab } = inputs;
+    let n = m.len();
+    let h = kernel.h();
+    let (rho, p_over_rho2, volume, r) = (&rho[..n], &p_over_rho2[..n], &volume[..n], &r[..n]);
+    let (cont, diff, exact) = (&mut cont[..n], &mut diff[..n], &mut exact[..n]);
+    let v: [&[V::Real]; 3] = std::array::from_fn(|k| &v[k][..n]);
+    let v_visc: [&[V::Real]; 3] = std::array::from_fn(|k| &v_visc[k][..n]);
+    let r_ab: [&[V::Real]; 3] = std::array::from_fn(|k| &r_ab[k][..n]);
+    let [f0, f1, f2] = force;
+    let mut force: [&mut [V::Real]; 3] = [&mut f0[..n], &mut f1[..n], &mut f2[..n]];
+    for l in 0..n {
+        let fb = PairFields {
+            m: m[l],
+            rho: rho[l],
+            p_over_rho2: p_over_rho2[l],
+            v: V::from_fn(|k| v[k][l]),
+            v_visc: V::from_fn(|k| v_visc[k][l]),
+        };
+        let rv = V::from_fn(|k| r_ab[k][l]);
+        let grad_w = kernel.grad_w(rv, r[l]);
+        let g = PairGeometry { r_ab: rv, r: r[l], grad_w, inv_r2_eta2: inv_r2_eta2(r[l] * r[l], h) };
+        let f = term.lane_term(s, fa, &fb, &g);
+        for (k, force) in force.iter_mut().enumerate().take(V::DIM) {
+            force[l] = f.component(k);
+        }
+        cont[l] = fb.m * (fa.v - fb.v).dot(grad_w);
+        if DIFFUSE {
+            let w = V::Real::of(2.0) * (-rv).dot(grad_w) * g.inv_r2_eta2 * volume[l];
+            let (d, ok) = psi_lane.share(fb.rho - fa.rho, rv, w);
+            (diff[l], exact[l]) = (coef * d, ok);
+        }
+    }
+}
