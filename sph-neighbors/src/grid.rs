@@ -535,11 +535,19 @@ impl<V: SphVector> CellGrid<V> {
     /// (4π/81 ≈ 16% of the 27 cells in 3D, ≈ 20% of the 20.6 left after the far ones are
     /// skipped), in no predictable pattern, so a branch on the test mispredicts often.
     ///
-    /// The candidates come from `cache` ([`CellGrid::gather`]), refilled when `p` lies in
-    /// another cell than the last query's.
+    /// Only the indices in `subset` are kept. The candidates come from `cache`
+    /// ([`CellGrid::gather_in`]), refilled when `p` lies in another cell than the last
+    /// query's or the subset differs.
     #[inline(always)]
-    pub(crate) fn indices_within(&self, p: V, r2: V::Real, out: &mut Vec<u32>, cache: &mut QueryCache<V>) {
-        self.gather(p, cache);
+    pub(crate) fn indices_within(
+        &self,
+        p: V,
+        r2: V::Real,
+        subset: std::ops::Range<usize>,
+        out: &mut Vec<u32>,
+        cache: &mut QueryCache<V>,
+    ) {
+        self.gather_in(p, cache, subset);
         let slots = cache.slots();
         let pc = Self::components(p);
         out.clear();

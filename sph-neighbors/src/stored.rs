@@ -5,7 +5,7 @@ use crate::{CellGrid, Domain, Neighbor, NeighborError, NeighborSearch, QueryCach
 use rayon::prelude::*;
 use sph_kernels::prelude::*;
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// Particles per CSR block (the unit in which lists are built on demand).
 const BLOCK: usize = 512;
@@ -31,11 +31,15 @@ struct CsrBlock {
 ///
 /// Lists are kept only where they are used: the first build makes every block's lists, and
 /// each later rebuild only those of the blocks queried since the build before (a query marks
-/// its block). A particle of a block without lists is answered from the build's cell grid,
-/// with the same result (the candidates within the enlarged radius at the build, tested at
-/// the current positions and sorted by id), and its block gets lists at the next rebuild.
+/// its block), holding only the candidates whose index lies in the hull of the index ranges
+/// those queries asked for ([`Listed`]). A particle of a block without lists, or queried
+/// for indices its block's lists do not hold, is answered from the build's cell grid, with
+/// the same result (the candidates within the enlarged radius at the build, tested at the
+/// current positions and sorted by id), and its block gets such lists at the next rebuild.
 /// So wall particles that no loop visits as targets (an implicit solver's walls, reached
-/// through the fluid's lists only) cost neither rebuild time nor memory.
+/// through the fluid's lists only) cost neither rebuild time nor memory, and walls that are
+/// asked only for their fluid neighbours (the Adami walls' sweep, `neighbors_in`) keep lists
+/// of fluid candidates only.
 ///
 /// [`NeighborSearch::update`] rebuilds it when `rebuild_every` updates have passed since the
 /// last build, or earlier, as soon as any particle has moved more than `skin·r/2` from where
@@ -65,10 +69,10 @@ pub struct StoredList<V: SphVector> {
     rebuild_every: usize,
     grid: CellGrid<V>,
     blocks: Vec<CsrBlock>,
-    /// Whether block `c` holds lists for the current build.
-    listed: Vec<bool>,
-    /// Whether block `c` was queried since the last build.
-    queried: Vec<AtomicBool>,
+    /// The indices block `c`'s lists hold in the current build.
+    listed: Vec<Listed>,
+    /// The hull of the index ranges block `c` was queried for since the last build.
+    queried: Vec<Queried>,
     x_built: Vec<V>,
     updates_since_build: usize,
     built: bool,
@@ -113,13 +117,20 @@ impl<V: SphVector> StoredList<V> {
 
     /// Stored pairs (the total length of the CSR index arrays of the blocks with lists).
     pub fn stored_pairs(&self) -> usize {
-        self.blocks.iter().zip(&self.listed).filter(|(_, l)| **l).map(|(b, _)| b.list.len()).sum()
+        self.blocks.iter().zip(&self.listed).filter(|(_, l)| !l.is_empty()).map(|(b, _)| b.list.len()).sum()
     }
 
     /// The particles with stored lists in the current build (whole blocks of 512).
     pub fn listed_particles(&self) -> usize {
         let len = self.x_built.len();
-        self.listed.iter().enumerate().filter(|(_, l)| **l).map(|(c, _)| BLOCK.min(len - c * BLOCK)).sum()
+        self.listed.iter().enumerate().filter(|(_, l)| !l.is_empty()).map(|(c, _)| BLOCK.min(len - c * BLOCK)).sum()
+    }
+
+    /// The particles whose stored lists hold every candidate (not only those of a subset of
+    /// the indices) in the current build (whole blocks of 512).
+    pub fn fully_listed_particles(&self) -> usize {
+        let len = self.x_built.len();
+        self.listed.iter().enumerate().filter(|(_, l)| l.is_all()).map(|(c, _)| BLOCK.min(len - c * BLOCK)).sum()
     }
 
     /// The candidates of `a` within the radius now (only those whose index is in `subset`,
@@ -130,11 +141,12 @@ impl<V: SphVector> StoredList<V> {
         let r2 = self.radius * self.radius;
         let p = x[a];
         let c = a / BLOCK;
-        let queried = &self.queried[c];
-        if !queried.load(Ordering::Relaxed) {
-            queried.store(true, Ordering::Relaxed);
+        let asked = Listed::of(subset.clone());
+        if asked.is_empty() {
+            return; // an empty subset has no neighbours
         }
-        if !self.listed[c] {
+        self.queried[c].widen(asked);
+        if !self.listed[c].holds(asked) {
             self.query_grid(p, x, out, in_subset(subset.unwrap_or(0..usize::MAX)));
             return;
         }
@@ -196,18 +208,18 @@ impl<V: SphVector> StoredList<V> {
         let keys = grid.keys();
         let blocks = x.len().div_ceil(BLOCK);
         self.blocks.resize_with(blocks, CsrBlock::default);
-        self.listed.resize(blocks, false);
-        self.queried.resize_with(blocks, || AtomicBool::new(false));
+        self.listed.resize(blocks, Listed::NONE);
+        self.queried.resize_with(blocks, Queried::default);
         let every = !self.built;
         // only the indices are stored: test r² (no square root) and sort bare u32 indices
         self.blocks.par_iter_mut().zip(&mut self.listed).zip(&mut self.queried).enumerate().for_each_init(
             || (Vec::with_capacity(128), QueryCache::new()),
             |(buf, cache): &mut (Vec<u32>, QueryCache<V>), (c, ((block, listed), queried))| {
-                *listed = every || std::mem::replace(queried.get_mut(), false);
+                *listed = if every { Listed::ALL } else { queried.take() };
                 block.offsets.clear();
                 block.list.clear();
                 block.bounds.clear();
-                if !*listed {
+                if listed.is_empty() {
                     // unused since the last build: give the memory back
                     block.offsets.shrink_to_fit();
                     block.list.shrink_to_fit();
@@ -216,11 +228,16 @@ impl<V: SphVector> StoredList<V> {
                 }
                 block.offsets.push(0);
                 for p in &x[c * BLOCK..((c + 1) * BLOCK).min(x.len())] {
-                    grid.indices_within(*p, outer2, buf, cache);
+                    grid.indices_within(*p, outer2, listed.range(), buf, cache);
                     keys.sort_indices(buf);
                     block.list.extend_from_slice(buf);
                     block.offsets.push(block.list.len() as u32);
                     block.bounds.push(buf.iter().fold((u32::MAX, 0), |(lo, hi), &j| (lo.min(j), hi.max(j))));
+                }
+                // lists narrowed to a subset (a wall block after the first build) give back
+                // what they no longer need; a list within a factor 2 of its capacity keeps it
+                if block.list.capacity() > 2 * block.list.len() {
+                    block.list.shrink_to_fit();
                 }
             },
         );
@@ -229,6 +246,83 @@ impl<V: SphVector> StoredList<V> {
         self.updates_since_build = 0;
         self.built = true;
         self.rebuilds += 1;
+    }
+}
+
+/// The indices `lo..hi` a block's lists hold (`lo ≥ hi`: none; `0..u32::MAX`: all): the hull
+/// of the index ranges its particles were queried for since the build before, so a wall block
+/// asked only for its fluid neighbours (`neighbors_in(a, x, 0..n_fluid)`) lists only fluid
+/// candidates. A list restricted to `lo..hi` is the full list with the other indices left out,
+/// in the same order, so a query for a range within it gives the same neighbours.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Listed {
+    lo: u32,
+    hi: u32,
+}
+
+impl Listed {
+    /// No lists.
+    const NONE: Self = Self { lo: u32::MAX, hi: 0 };
+    /// Every candidate.
+    const ALL: Self = Self { lo: 0, hi: u32::MAX };
+
+    /// The indices a query for `subset` (`None`: all) asks for.
+    #[inline(always)]
+    fn of(subset: Option<Range<usize>>) -> Self {
+        subset.map_or(Self::ALL, |s| Self {
+            lo: s.start.min(u32::MAX as usize) as u32,
+            hi: s.end.min(u32::MAX as usize) as u32,
+        })
+    }
+    fn is_empty(self) -> bool {
+        self.lo >= self.hi
+    }
+    fn is_all(self) -> bool {
+        self == Self::ALL
+    }
+    /// Whether these lists hold every index of `asked` (not empty).
+    #[inline(always)]
+    fn holds(self, asked: Self) -> bool {
+        !self.is_empty() && self.lo <= asked.lo && asked.hi <= self.hi
+    }
+    /// As an index range.
+    fn range(self) -> Range<usize> {
+        if self.is_empty() { 0..0 } else { self.lo as usize..self.hi as usize }
+    }
+}
+
+/// The hull of the index ranges a block was queried for since the last build, widened by
+/// each query from any thread: a minimum and a maximum, so the result does not depend on the
+/// order of the queries.
+#[derive(Debug)]
+struct Queried {
+    lo: AtomicU32,
+    hi: AtomicU32,
+}
+
+impl Default for Queried {
+    fn default() -> Self {
+        Self { lo: AtomicU32::new(Listed::NONE.lo), hi: AtomicU32::new(Listed::NONE.hi) }
+    }
+}
+
+impl Queried {
+    /// Widens the hull to hold `asked`; reads first, so the many queries that widen nothing
+    /// write nothing (no cache line bounced between the workers).
+    #[inline(always)]
+    fn widen(&self, asked: Listed) {
+        if self.lo.load(Ordering::Relaxed) > asked.lo {
+            self.lo.fetch_min(asked.lo, Ordering::Relaxed);
+        }
+        if self.hi.load(Ordering::Relaxed) < asked.hi {
+            self.hi.fetch_max(asked.hi, Ordering::Relaxed);
+        }
+    }
+    /// The hull, reset to none.
+    fn take(&mut self) -> Listed {
+        let lo = std::mem::replace(self.lo.get_mut(), Listed::NONE.lo);
+        let hi = std::mem::replace(self.hi.get_mut(), Listed::NONE.hi);
+        Listed { lo, hi }
     }
 }
 
@@ -297,8 +391,8 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
                 .map(|b| (b.offsets.capacity() + b.list.capacity() + 2 * b.bounds.capacity()) * 4)
                 .sum::<usize>()
             + self.blocks.capacity() * std::mem::size_of::<CsrBlock>()
-            + self.listed.capacity()
-            + self.queried.capacity()
+            + self.listed.capacity() * std::mem::size_of::<Listed>()
+            + self.queried.capacity() * std::mem::size_of::<Queried>()
             + self.x_built.capacity() * std::mem::size_of::<V>()
     }
     fn domain(&self) -> Option<Domain<V>> {

@@ -262,6 +262,63 @@ fn stored_list_keeps_lists_only_where_queried_and_answers_the_rest_alike() {
     assert_eq!(list.stored_pairs(), fresh.stored_pairs());
 }
 
+/// A block queried only for a subset of the indices (walls asking for their fluid
+/// neighbours) keeps lists of that subset's candidates alone after the next rebuild; every
+/// answer still equals the brute-force list, a full query of such a block included (answered
+/// from the grid), and once it is queried in full its lists are whole again.
+#[test]
+fn stored_list_keeps_only_the_queried_subset_of_a_block() {
+    let n = 2000; // 4 blocks: 3 of 512 and one of 464; "fluid" 0..1024, "walls" the rest
+    let fluid = 0..1024;
+    let x0: Vec<DVec3> =
+        (0..n).map(|i| DVec3::new((i % 16) as f64, ((i / 16) % 16) as f64, (i / 256) as f64) * 0.1).collect();
+    let ids: Vec<u64> = (0..n as u64).map(|i| i * 7 % n as u64).collect(); // ids not in index order
+    let mut list = StoredList::new(0.25, 0.3, 2, None).unwrap();
+    let mut brute = BruteForce::new(0.25, None).unwrap();
+    let (mut want, mut got) = (Vec::new(), Vec::new());
+    let moved = |step: usize| -> Vec<DVec3> {
+        x0.iter().enumerate().map(|(a, p)| *p + DVec3::splat(((a * 31 + step * 17) % 13) as f64 * 1e-3)).collect()
+    };
+    let mut x = x0.clone();
+    assert!(list.update(&x, &ids).unwrap().rebuilt);
+    let whole = list.stored_pairs();
+    let query = |list: &StoredList<DVec3>, x: &[DVec3], a: usize, got: &mut Vec<Neighbor<DVec3>>| {
+        if fluid.contains(&a) { list.neighbors(a, x, got) } else { list.neighbors_in(a, x, fluid.clone(), got) }
+    };
+    for a in 0..n {
+        query(&list, &x, a, &mut got);
+    }
+    x = moved(1);
+    assert!(!list.update(&x, &ids).unwrap().rebuilt);
+    x = moved(2);
+    assert!(list.update(&x, &ids).unwrap().rebuilt);
+    assert_eq!((list.listed_particles(), list.fully_listed_particles()), (n, 1024));
+    assert!(list.stored_pairs() < whole, "{} of {whole}", list.stored_pairs());
+    brute.update(&x, &ids).unwrap();
+    for a in 0..n {
+        brute.neighbors(a, &x, &mut want);
+        list.neighbors(a, &x, &mut got);
+        assert_eq!(got, want, "particle {a}, full");
+        for subset in [fluid.clone(), 100..600, 1500..n] {
+            list.neighbors_in(a, &x, subset.clone(), &mut got);
+            let mut want = want.clone();
+            want.retain(|nb| subset.contains(&(nb.j as usize)));
+            assert_eq!(got, want, "particle {a}, subset {subset:?}");
+        }
+        list.neighbors_in(a, &x, 0..0, &mut got);
+        assert!(got.is_empty());
+    }
+    // queried in full above, every block has whole lists after the next rebuild
+    x = moved(3);
+    assert!(!list.update(&x, &ids).unwrap().rebuilt);
+    x = moved(4);
+    assert!(list.update(&x, &ids).unwrap().rebuilt);
+    assert_eq!(list.fully_listed_particles(), n);
+    let mut fresh = StoredList::new(0.25, 0.3, 2, None).unwrap();
+    fresh.update(&x, &ids).unwrap();
+    assert_eq!(list.stored_pairs(), fresh.stored_pairs());
+}
+
 #[test]
 fn bad_positions_give_clear_errors() {
     for kind in KINDS.into_iter().chain([NeighborKind::BruteForce]) {
