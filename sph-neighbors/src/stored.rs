@@ -32,7 +32,7 @@ struct CsrBlock {
 /// Lists are kept only where they are used: the first build makes every block's lists, and
 /// each later rebuild only those of the blocks queried since the build before (a query marks
 /// its block), holding only the candidates whose index lies in the hull of the index ranges
-/// those queries asked for ([`Listed`]). A particle of a block without lists, or queried
+/// those queries asked for. A particle of a block without lists, or queried
 /// for indices its block's lists do not hold, is answered from the build's cell grid, with
 /// the same result (the candidates within the enlarged radius at the build, tested at the
 /// current positions and sorted by id), and its block gets such lists at the next rebuild.
