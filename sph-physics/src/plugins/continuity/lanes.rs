@@ -4,6 +4,7 @@
 
 use super::{ContinuitySweep, HydrostaticDensity};
 use crate::fused::{AccelerationTerm, PairFields, PairGeometry, SweepFields};
+use multiversion::multiversion;
 use sph_core::inv_r2_eta2;
 use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
@@ -214,7 +215,13 @@ pub(super) struct LaneInputs<'a, R> {
 /// shares, and whether the diffusion's is final. A function of its own, so that each output
 /// is a `&mut` argument of its own, which the compiler knows no other pointer reaches: the
 /// loop then vectorises without checks that the outputs overlap the inputs.
-#[inline(never)]
+///
+/// Compiled twice ([`multiversion`]): for the baseline x86-64 (SSE, four f32 lanes an
+/// instruction) and for AVX2 (eight), the one to call chosen by the CPU at run time. Both do
+/// the same IEEE-754 operations, each correctly rounded in either instruction set (Rust never
+/// contracts `a·b + c` into a fused multiply-add), so the results are the same bits on every
+/// CPU.
+#[multiversion(targets("x86_64+avx2"))]
 #[allow(clippy::too_many_arguments)]
 fn lane_shares<V, K, T, Q, const DIFFUSE: bool>(
     kernel: &SmoothingKernel<V, K>,
