@@ -170,8 +170,14 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
     ) {
         self.query(a, sources, buf);
         for n in buf.list.iter() {
-            each(&Pair { a, b: n.j as usize, r_ab: n.r_ab, r: n.r, kernel: &self.kernel });
+            each(&self.pair(a, n));
         }
+    }
+
+    /// The pair of target `a` and its neighbour record `n`.
+    #[inline(always)]
+    fn pair(&self, a: usize, n: &Neighbor<V>) -> Pair<'_, V, K> {
+        Pair { a, b: n.j as usize, r_ab: n.r_ab, r: n.r, kernel: &self.kernel }
     }
 
     /// For every target particle `a` in `targets`, in parallel: `acc = init(a)`, then
@@ -246,15 +252,17 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         U: Send + Copy,
         F: Fn(&mut T, &mut U, &Pair<'_, V, K>) + Sync,
     {
-        assert_eq!(out_t.len(), targets.len(), "one output per target particle");
-        assert_eq!(out_u.len(), targets.len(), "one output per target particle");
-        assert!(targets.end <= self.x.len(), "targets beyond the particles");
-        let first = targets.start;
-        out_t.par_iter_mut().zip(out_u.par_iter_mut()).enumerate().with_min_len(64).for_each_init(
-            QueryBuf::new,
-            |buf, (k, (t, u))| {
+        self.accumulate_lists2(
+            targets,
+            sources,
+            out_t,
+            out_u,
+            || (),
+            |t, u, a, list, _| {
                 let (mut acc_t, mut acc_u) = (*t, *u);
-                self.visit(first + k, sources, buf, |pair| body(&mut acc_t, &mut acc_u, pair));
+                for n in list {
+                    body(&mut acc_t, &mut acc_u, &self.pair(a, n));
+                }
                 *t = acc_t;
                 *u = acc_u;
             },

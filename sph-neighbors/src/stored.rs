@@ -122,15 +122,19 @@ impl<V: SphVector> StoredList<V> {
 
     /// The particles with stored lists in the current build (whole blocks of 512).
     pub fn listed_particles(&self) -> usize {
-        let len = self.x_built.len();
-        self.listed.iter().enumerate().filter(|(_, l)| !l.is_empty()).map(|(c, _)| BLOCK.min(len - c * BLOCK)).sum()
+        self.particles_of_blocks(|l| !l.is_empty())
     }
 
     /// The particles whose stored lists hold every candidate (not only those of a subset of
     /// the indices) in the current build (whole blocks of 512).
     pub fn fully_listed_particles(&self) -> usize {
+        self.particles_of_blocks(Listed::is_all)
+    }
+
+    /// The particles of the blocks whose lists pass `keep`.
+    fn particles_of_blocks(&self, keep: impl Fn(Listed) -> bool) -> usize {
         let len = self.x_built.len();
-        self.listed.iter().enumerate().filter(|(_, l)| l.is_all()).map(|(c, _)| BLOCK.min(len - c * BLOCK)).sum()
+        self.listed.iter().enumerate().filter(|(_, l)| keep(**l)).map(|(c, _)| BLOCK.min(len - c * BLOCK)).sum()
     }
 
     /// The candidates of `a` within the radius now (only those whose index is in `subset`,

@@ -203,24 +203,32 @@ fn stored_list_reuses_when_nothing_moves_and_rebuilds_every_k() {
     assert!(list.update(&x2, &ids2).unwrap().rebuilt);
 }
 
+/// 2000 points of a 16 × 16 lattice of spacing 0.1 (4 blocks of the stored list: 3 of 512
+/// and one of 464), with ids not in index order.
+fn block_lattice() -> (Vec<DVec3>, Vec<u64>) {
+    let n = 2000;
+    let x0 = (0..n).map(|i| DVec3::new((i % 16) as f64, ((i / 16) % 16) as f64, (i / 256) as f64) * 0.1).collect();
+    let ids = (0..n as u64).map(|i| i * 7 % n as u64).collect();
+    (x0, ids)
+}
+
+/// `x0` moved by up to 0.012 along the diagonal, differently for each point and `step`.
+fn jiggled(x0: &[DVec3], step: usize) -> Vec<DVec3> {
+    x0.iter().enumerate().map(|(a, p)| *p + DVec3::splat(((a * 31 + step * 17) % 13) as f64 * 1e-3)).collect()
+}
+
 /// Lists are rebuilt only for the blocks (512 particles) queried since the last build; the
 /// others are answered from the cell grid, and every answer equals the brute-force list at
 /// the current positions, listed or not, while the particles move.
 #[test]
 fn stored_list_keeps_lists_only_where_queried_and_answers_the_rest_alike() {
-    let n = 2000; // 4 blocks: 3 of 512 and one of 464
-    let x0: Vec<DVec3> =
-        (0..n).map(|i| DVec3::new((i % 16) as f64, ((i / 16) % 16) as f64, (i / 256) as f64) * 0.1).collect();
-    let ids: Vec<u64> = (0..n as u64).map(|i| i * 7 % n as u64).collect(); // ids not in index order
+    let (x0, ids) = block_lattice();
+    let n = x0.len();
     let mut list = StoredList::new(0.25, 0.3, 3, None).unwrap();
     let mut brute = BruteForce::new(0.25, None).unwrap();
     let (mut want, mut got) = (Vec::new(), Vec::new());
     let mut x = x0.clone();
-    let moved = |x: &mut Vec<DVec3>, step: usize| {
-        for (a, p) in x.iter_mut().enumerate() {
-            *p = x0[a] + DVec3::splat(((a * 31 + step * 17) % 13) as f64 * 1e-3);
-        }
-    };
+    let moved = |x: &mut Vec<DVec3>, step: usize| *x = jiggled(&x0, step);
     // the first build lists every block
     assert!(list.update(&x, &ids).unwrap().rebuilt);
     assert_eq!(list.listed_particles(), n);
@@ -268,17 +276,12 @@ fn stored_list_keeps_lists_only_where_queried_and_answers_the_rest_alike() {
 /// from the grid), and once it is queried in full its lists are whole again.
 #[test]
 fn stored_list_keeps_only_the_queried_subset_of_a_block() {
-    let n = 2000; // 4 blocks: 3 of 512 and one of 464; "fluid" 0..1024, "walls" the rest
-    let fluid = 0..1024;
-    let x0: Vec<DVec3> =
-        (0..n).map(|i| DVec3::new((i % 16) as f64, ((i / 16) % 16) as f64, (i / 256) as f64) * 0.1).collect();
-    let ids: Vec<u64> = (0..n as u64).map(|i| i * 7 % n as u64).collect(); // ids not in index order
+    let (x0, ids) = block_lattice();
+    let (n, fluid) = (x0.len(), 0..1024); // "fluid" 0..1024, "walls" the rest
     let mut list = StoredList::new(0.25, 0.3, 2, None).unwrap();
     let mut brute = BruteForce::new(0.25, None).unwrap();
     let (mut want, mut got) = (Vec::new(), Vec::new());
-    let moved = |step: usize| -> Vec<DVec3> {
-        x0.iter().enumerate().map(|(a, p)| *p + DVec3::splat(((a * 31 + step * 17) % 13) as f64 * 1e-3)).collect()
-    };
+    let moved = |step: usize| jiggled(&x0, step);
     let mut x = x0.clone();
     assert!(list.update(&x, &ids).unwrap().rebuilt);
     let whole = list.stored_pairs();

@@ -37,7 +37,7 @@ impl<V: SphVector, K: Kernel> AccelerationTerm<V, K> for ArtificialViscosity {
     #[inline(always)]
     fn term(&self, s: &SweepFields<'_, V>, p: &Pair<'_, V, K>) -> V {
         let vr = Self::v_dot_r(s, p.a, p.b, p.r_ab).min(V::Real::zero());
-        p.grad_w() * (-s.m[p.b] * self.pi(s, p.a, p.b, vr, p.inv_r2_eta2()))
+        p.grad_w() * (-s.m[p.b] * self.pi(s, s.rho[p.a], s.rho[p.b], vr, p.inv_r2_eta2()))
     }
     fn has_gradient_form(&self) -> bool {
         true
@@ -46,7 +46,7 @@ impl<V: SphVector, K: Kernel> AccelerationTerm<V, K> for ArtificialViscosity {
     #[inline(always)]
     fn gradient_term(&self, s: &SweepFields<'_, V>, a: usize, b: usize, r_ab: V, m_grad_w: V) -> V {
         let vr = Self::v_dot_r(s, a, b, r_ab).min(V::Real::zero());
-        m_grad_w * -self.pi(s, a, b, vr, sph_core::inv_r2_eta2(r_ab.length_squared(), s.h))
+        m_grad_w * -self.pi(s, s.rho[a], s.rho[b], vr, sph_core::inv_r2_eta2(r_ab.length_squared(), s.h))
     }
     fn has_lane_form(&self) -> bool {
         true
@@ -55,7 +55,7 @@ impl<V: SphVector, K: Kernel> AccelerationTerm<V, K> for ArtificialViscosity {
     #[inline(always)]
     fn lane_term(&self, s: &SweepFields<'_, V>, fa: &PairFields<V>, fb: &PairFields<V>, g: &PairGeometry<V>) -> V {
         let vr = (fa.v - fb.v_visc).dot(g.r_ab).min(V::Real::zero());
-        g.grad_w * (-fb.m * self.pi_of(s, fa.rho, fb.rho, vr, g.inv_r2_eta2))
+        g.grad_w * (-fb.m * self.pi(s, fa.rho, fb.rho, vr, g.inv_r2_eta2))
     }
 }
 
@@ -66,14 +66,10 @@ impl ArtificialViscosity {
         let vb = if b < s.n_fluid { s.v[b] } else { s.wall_v[b] };
         (s.v[a] - vb).dot(r_ab)
     }
-    /// `Π_ab` from `vr = v_ab·r_ab ≤ 0` and `inv_d = 1/(|r_ab|² + η²)` ([`sph_core::inv_r2_eta2`]).
+    /// `Π_ab` from the densities `ρ_a`, `ρ_b`, `vr = v_ab·r_ab ≤ 0` and `inv_d = 1/(|r_ab|² + η²)`
+    /// ([`sph_core::inv_r2_eta2`]).
     #[inline(always)]
-    fn pi<V: SphVector>(&self, s: &SweepFields<'_, V>, a: usize, b: usize, vr: V::Real, inv_d: V::Real) -> V::Real {
-        self.pi_of(s, s.rho[a], s.rho[b], vr, inv_d)
-    }
-    /// `Π_ab` from the two densities.
-    #[inline(always)]
-    fn pi_of<V: SphVector>(
+    fn pi<V: SphVector>(
         &self,
         s: &SweepFields<'_, V>,
         rho_a: V::Real,

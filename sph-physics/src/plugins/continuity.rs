@@ -260,6 +260,14 @@ struct ContinuitySweep<'a, V: SphVector> {
     coef: V::Real,
 }
 
+/// The weight of a diffusion share, `w = 2 V_b r_ba·∇_a W_ab / (r² + η²)` (`inv_r2_eta2` is
+/// `1/(r² + η²)`): the one expression the scalar body and the lanes both take, so that they
+/// give the same bits.
+#[inline(always)]
+fn diffusion_weight<V: SphVector>(r_ab: V, grad_w: V, inv_r2_eta2: V::Real, volume_b: V::Real) -> V::Real {
+    V::Real::of(2.0) * (-r_ab).dot(grad_w) * inv_r2_eta2 * volume_b
+}
+
 impl<V: SphVector> ContinuitySweep<'_, V> {
     /// Adds neighbour `p.b`'s share to `dρ_a/dt`: the continuity term over every neighbour,
     /// the diffusion over fluid ones. `psi(ρ_b − ρ_a, a, b, r_ab, ∇W, V_b 2 r_ba·∇W / (r² + η²))`
@@ -277,7 +285,7 @@ impl<V: SphVector> ContinuitySweep<'_, V> {
         if !DIFFUSE || p.b >= n || p.b == p.a {
             return;
         }
-        let w = V::Real::of(2.0) * (-p.r_ab).dot(grad_w) * p.inv_r2_eta2() * volume[p.b];
+        let w = diffusion_weight(p.r_ab, grad_w, p.inv_r2_eta2(), volume[p.b]);
         *acc += coef * psi(rho[p.b] - rho[p.a], p.a, p.b, p.r_ab, grad_w, w);
     }
 }
@@ -351,7 +359,9 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Contin
             {
                 let s = SweepFields { wall_v: if with.is_empty() { self.s.v } else { with }, ..self.s };
                 let term = self.term;
-                if term.has_lane_form() {
+                // the lanes where the force terms and the diffusion (if any) have lane forms;
+                // Antuono's diffusion keeps the scalar body, which evaluates ∇W once a pair
+                if term.has_lane_form() && (!DIFFUSE || Q::HAS_LANE_FORM) {
                     let kernel = nh.kernel();
                     let lanes = LaneSweep { c, s: &s, kernel, psi: &psi, psi_lane };
                     let scratch = LaneScratch::<V::Real>::boxed;

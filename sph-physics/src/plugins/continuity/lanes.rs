@@ -2,7 +2,7 @@
 //! pairs at a time in SIMD lanes, for force terms with a lane form
 //! ([`AccelerationTerm::lane_term`]), and the diffusion variants' lane forms.
 
-use super::{ContinuitySweep, HydrostaticDensity};
+use super::{ContinuitySweep, HydrostaticDensity, diffusion_weight};
 use crate::fused::{AccelerationTerm, PairFields, PairGeometry, SweepFields};
 use multiversion::multiversion;
 use sph_core::inv_r2_eta2;
@@ -15,16 +15,19 @@ use sph_neighbors::Neighbor;
 /// (then the sweep takes the variant's scalar share). A `Copy` value handed to the lane loop
 /// by value, not a closure over references: the compiler vectorised the loop only so.
 pub(super) trait DiffusionLanes<V: SphVector>: Copy + Sync {
+    /// Whether the variant has a lane form (else the fused sweep keeps the scalar body).
+    const HAS_LANE_FORM: bool = true;
     /// The share and whether it is final.
     fn share(self, d_rho: V::Real, r_ab: V, w: V::Real) -> (V::Real, bool);
 }
 
-/// No lane form (no diffusion, or Antuono's, which reads the neighbour's density gradient):
-/// every share is left to the scalar path.
+/// No lane form: no diffusion (the lanes then evaluate none), or Antuono's, which reads the
+/// neighbour's density gradient (the fused sweep then keeps its scalar body).
 #[derive(Clone, Copy)]
 pub(super) struct NoLaneForm;
 
 impl<V: SphVector> DiffusionLanes<V> for NoLaneForm {
+    const HAS_LANE_FORM: bool = false;
     #[inline(always)]
     fn share(self, _: V::Real, _: V, _: V::Real) -> (V::Real, bool) {
         (V::Real::zero(), false)
@@ -189,7 +192,7 @@ where
                     } else {
                         // the lane form's value is not final here: the scalar body's share
                         let grad_w = kernel.grad_w(nb.r_ab, nb.r);
-                        let w = V::Real::of(2.0) * (-nb.r_ab).dot(grad_w) * inv_r2_eta2(nb.r * nb.r, h) * c.volume[b];
+                        let w = diffusion_weight(nb.r_ab, grad_w, inv_r2_eta2(nb.r * nb.r, h), c.volume[b]);
                         c.coef * psi(c.rho[b] - c.rho[a], a, b, nb.r_ab, grad_w, w)
                     };
                 }
@@ -268,7 +271,7 @@ fn lane_shares<V, K, T, Q, const DIFFUSE: bool>(
         }
         cont[l] = fb.m * (fa.v - fb.v).dot(grad_w);
         if DIFFUSE {
-            let w = V::Real::of(2.0) * (-rv).dot(grad_w) * g.inv_r2_eta2 * volume[l];
+            let w = diffusion_weight(rv, grad_w, g.inv_r2_eta2, volume[l]);
             let (d, ok) = psi_lane.share(fb.rho - fa.rho, rv, w);
             (diff[l], exact[l]) = (coef * d, ok);
         }
