@@ -53,5 +53,5 @@ pub use exact_sum::ExactSum;
 pub use fields::{FieldError, FieldSet, ScalarField, VectorField};
 pub use ordering::{morton_code, morton_permutation};
 pub use pair_cache::PairCache;
-pub use pairs::{Neighborhood, Pair, Sources, inv_r2_eta2};
+pub use pairs::{NeighborList, Neighborhood, Pair, Sources, inv_r2_eta2};
 pub use particles::{BOUNDARY_ID_BIT, FieldsMut, ParticleInit, Particles, StoreError, is_boundary_id};

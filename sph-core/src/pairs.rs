@@ -80,6 +80,25 @@ pub fn inv_r2_eta2<R: Real>(r2: R, h: R) -> R {
     R::one() / (r2 + R::of(0.01) * h * h)
 }
 
+/// A target's neighbours as [`Neighborhood::accumulate_candidates2`] hands them to a body.
+#[derive(Clone, Copy, Debug)]
+pub enum NeighborList<'b, V: SphVector> {
+    /// The neighbours' records (`j`, `r_ab`, `|r_ab|`), in id order.
+    Within(&'b [Neighbor<V>]),
+    /// The search's stored candidates of the target at `x_a`, in id order
+    /// ([`NeighborSearch::candidates`]): its neighbours are the `b` of `ids` with
+    /// `d = x_a − x_b`, `d.length_squared() < r2`, and then `r_ab = d`, `|r_ab| = √(d·d)`,
+    /// the same numbers as in their records.
+    Candidates {
+        /// The target's position.
+        x_a: V,
+        /// The candidates' indices, in id order.
+        ids: &'b [u32],
+        /// The search radius squared.
+        r2: V::Real,
+    },
+}
+
 /// What a pairwise loop needs: the neighbour search (already updated for the positions
 /// `x`), the positions, the kernel bound to `h`, and the number of fluid particles.
 ///
@@ -299,6 +318,47 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
             |(buf, scratch), (k, (t, u))| {
                 self.query(first + k, sources, buf);
                 body(t, u, first + k, &buf.list, scratch);
+            },
+        );
+    }
+
+    /// Like [`Neighborhood::accumulate_lists2`] over all of each target's neighbours
+    /// ([`Sources::All`]), handing the body the search's stored candidates of a target
+    /// where it keeps them ([`NeighborSearch::candidates`]: the stored list), so that a body
+    /// which evaluates its pairs in SIMD lanes tests the distances in its own gather instead
+    /// of having the search copy the neighbours' records first; elsewhere the neighbours'
+    /// records, as `accumulate_lists2` gives them. Either way the neighbours, their order and
+    /// their `r_ab`, `|r_ab|` are the same numbers ([`NeighborList`]).
+    pub fn accumulate_candidates2<T, U, S, I, F>(
+        &self,
+        targets: std::ops::Range<usize>,
+        out_t: &mut [T],
+        out_u: &mut [U],
+        scratch: I,
+        body: F,
+    ) where
+        T: Send,
+        U: Send,
+        I: Fn() -> S + Sync + Send,
+        F: Fn(&mut T, &mut U, usize, NeighborList<'_, V>, &mut S) + Sync,
+    {
+        assert_eq!(out_t.len(), targets.len(), "one output per target particle");
+        assert_eq!(out_u.len(), targets.len(), "one output per target particle");
+        assert!(targets.end <= self.x.len(), "targets beyond the particles");
+        let first = targets.start;
+        let radius = self.search.radius();
+        let r2 = radius * radius;
+        out_t.par_iter_mut().zip(out_u.par_iter_mut()).enumerate().with_min_len(64).for_each_init(
+            || (QueryBuf::new(), scratch()),
+            |(buf, scratch), (k, (t, u))| {
+                let a = first + k;
+                match self.search.candidates(a) {
+                    Some(ids) => body(t, u, a, NeighborList::Candidates { x_a: self.x[a], ids, r2 }, scratch),
+                    None => {
+                        self.query(a, Sources::All, buf);
+                        body(t, u, a, NeighborList::Within(&buf.list), scratch);
+                    }
+                }
             },
         );
     }

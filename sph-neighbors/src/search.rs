@@ -82,6 +82,19 @@ pub trait NeighborSearch<V: SphVector>: Send + Sync {
         let _ = cache;
         self.neighbors_in(a, x, subset, out);
     }
+    /// The stored candidates of particle `a`, for a caller that tests the distances itself
+    /// (the lanes of a sweep that evaluates many pairs at a time): `Some(list)` where the
+    /// strategy keeps a list for `a` that holds every neighbour of `a`, sorted by id, so that
+    /// the list [`NeighborSearch::neighbors`] writes is exactly the `b` of `list`, in its
+    /// order, with `d = x[a] − x[b]` and `d.length_squared() < radius²` (`r_ab = d`,
+    /// `r = √(d·d)`, as the records give them). `None` where no such list is kept (the
+    /// default: the grid, the kd-tree; a periodic domain, whose minimum image the caller
+    /// would have to apply); the caller then queries `neighbors`. It counts as a query of
+    /// all of `a`'s neighbours (the stored list keeps `a`'s block listed whole).
+    fn candidates(&self, a: usize) -> Option<&[u32]> {
+        let _ = a;
+        None
+    }
     /// Writes the particles within the radius of an arbitrary point `p` (probes, other
     /// particle sets), sorted by id, into `out`; `r_ab = p − r_b`.
     fn neighbors_of_point(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>);

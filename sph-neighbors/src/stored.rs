@@ -383,6 +383,23 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
     fn neighbors_in(&self, a: usize, x: &[V], subset: Range<usize>, out: &mut Vec<Neighbor<V>>) {
         self.copy_list(a, x, out, Some(subset));
     }
+    /// The stored list of `a` (the candidates within `(1 + skin)·r` at the build, in id
+    /// order) where `a`'s block is listed whole and the domain has no periodic axis: the
+    /// query [`StoredList::neighbors`] filters, and the same numbers (`copy_list`).
+    fn candidates(&self, a: usize) -> Option<&[u32]> {
+        if self.grid.any_periodic() {
+            return None;
+        }
+        let c = a / BLOCK;
+        let asked = Listed::of(None);
+        self.queried[c].widen(asked);
+        if !self.listed[c].holds(asked) {
+            return None;
+        }
+        let block = &self.blocks[c];
+        let k = a % BLOCK;
+        Some(&block.list[block.offsets[k] as usize..block.offsets[k + 1] as usize])
+    }
     fn neighbors_of_point(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>) {
         let p = self.grid.domain().map_or(p, |d| d.wrap(p));
         self.query_grid(p, x, out, |_| true);

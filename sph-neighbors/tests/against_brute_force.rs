@@ -322,6 +322,53 @@ fn stored_list_keeps_only_the_queried_subset_of_a_block() {
     assert_eq!(list.stored_pairs(), fresh.stored_pairs());
 }
 
+/// The stored list's candidates filtered by distance, `(x_a − x_b)·(x_a − x_b) < r²`, are
+/// the brute-force list (same particles, order and displacements) while the particles move
+/// between rebuilds; a block listed only for a subset offers none (the caller queries
+/// instead), nor do the grid and a periodic stored list.
+#[test]
+fn stored_candidates_filtered_by_distance_are_the_neighbours() {
+    let (x0, ids) = block_lattice();
+    let (n, fluid) = (x0.len(), 0..1024);
+    let radius = 0.25;
+    let mut list = StoredList::new(radius, 0.3, 4, None).unwrap();
+    let mut brute = BruteForce::new(radius, None).unwrap();
+    let mut want = Vec::new();
+    let filtered = |x: &[DVec3], a: usize, ids: &[u32]| -> Vec<Neighbor<DVec3>> {
+        let kept = ids.iter().map(|&j| (j, x[a] - x[j as usize])).filter(|(_, d)| d.length_squared() < radius * radius);
+        kept.map(|(j, d)| Neighbor { j, r_ab: d, r: d.length_squared().sqrt() }).collect()
+    };
+    let mut offered = 0;
+    for step in 0..8 {
+        let x = jiggled(&x0, step);
+        list.update(&x, &ids).unwrap();
+        brute.update(&x, &ids).unwrap();
+        for a in 0..n {
+            // the walls ask for their fluid neighbours only, so after the first rebuild their
+            // blocks hold fluid candidates alone and offer no candidates
+            if !fluid.contains(&a) {
+                let mut got = Vec::new();
+                list.neighbors_in(a, &x, fluid.clone(), &mut got);
+                continue;
+            }
+            let ids = list.candidates(a).expect("a fluid block is listed whole");
+            brute.neighbors(a, &x, &mut want);
+            assert_eq!(filtered(&x, a, ids), want, "step {step} particle {a}");
+            offered += 1;
+        }
+    }
+    assert_eq!(offered, 8 * 1024);
+    assert_eq!(list.rebuilds(), 2);
+    assert!((1024..n).all(|a| list.candidates(a).is_none()), "a block listed for the fluid alone offers none");
+    let mut grid = CellGrid::new(radius, None).unwrap();
+    grid.update(&x0, &ids).unwrap();
+    assert!(grid.candidates(0).is_none());
+    let domain = Domain::new(DVec3::splat(-0.05), DVec3::splat(1.55), [true, false, false]).unwrap();
+    let mut periodic = StoredList::new(radius, 0.3, 4, Some(domain)).unwrap();
+    periodic.update(&x0, &ids).unwrap();
+    assert!(periodic.candidates(0).is_none(), "no minimum image in the candidates");
+}
+
 #[test]
 fn bad_positions_give_clear_errors() {
     for kind in KINDS.into_iter().chain([NeighborKind::BruteForce]) {

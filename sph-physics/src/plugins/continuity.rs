@@ -10,7 +10,7 @@ use sph_kernels::prelude::*;
 
 mod lanes;
 use lanes::DiffusionLanes;
-use lanes::{FourtakasLanes, LaneScratch, LaneSweep, MolteniColagrossiLanes, NoLaneForm};
+use lanes::{FourtakasLanes, LaneRecord, LaneScratch, LaneSweep, MolteniColagrossiLanes, NoLaneForm, fill_records};
 
 /// Density diffusion added to the continuity equation (δ-SPH), as a scene names it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -308,13 +308,16 @@ pub struct ContinuityWithForces<V: SphVector, T> {
     wall_v: Option<VectorField>,
     /// `p/ρ²` per particle when the term reads it (kept for its allocation).
     p_over_rho2: Vec<V::Real>,
+    /// Every particle's record for the lanes (kept for its allocation; empty unless the
+    /// sweep runs in lanes).
+    records: Vec<LaneRecord<V::Real>>,
 }
 
 impl<V: SphVector, T> ContinuityWithForces<V, T> {
     /// The continuity equation `continuity` and the force `term` in one sweep, named `name`
     /// in timings.
     pub fn new(continuity: ContinuityDensity<V>, term: T, name: &'static str) -> Self {
-        Self { continuity, term, name, wall_v: None, p_over_rho2: Vec::new() }
+        Self { continuity, term, name, wall_v: None, p_over_rho2: Vec::new(), records: Vec::new() }
     }
 }
 
@@ -343,6 +346,7 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Contin
             term: &'s T,
             a: &'s mut [V],
             s: SweepFields<'s, V>,
+            records: &'s mut Vec<LaneRecord<V::Real>>,
         }
         impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> ContinuityDriver<V, K> for WithForces<'_, V, T> {
             fn drive<const DIFFUSE: bool, P, Q>(
@@ -363,16 +367,12 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Contin
                 // Antuono's diffusion keeps the scalar body, which evaluates ∇W once a pair
                 if term.has_lane_form() && (!DIFFUSE || Q::HAS_LANE_FORM) {
                     let kernel = nh.kernel();
-                    let lanes = LaneSweep { c, s: &s, kernel, psi: &psi, psi_lane };
+                    fill_records::<V, DIFFUSE>(self.records, nh.x(), &s, c);
+                    let lanes = LaneSweep { c, s: &s, records: self.records, kernel, psi: &psi, psi_lane };
                     let scratch = LaneScratch::<V::Real>::boxed;
-                    nh.accumulate_lists2(
-                        0..c.targets,
-                        Sources::All,
-                        self.a,
-                        drho,
-                        scratch,
-                        |acc_a, acc_rho, a, list, buf| lanes.add::<DIFFUSE, T>(term, a, list, acc_a, acc_rho, buf),
-                    );
+                    nh.accumulate_candidates2(0..c.targets, self.a, drho, scratch, |acc_a, acc_rho, a, list, buf| {
+                        lanes.add::<DIFFUSE, T>(term, a, list, acc_a, acc_rho, buf)
+                    });
                     return;
                 }
                 nh.accumulate_pairs2(0..c.targets, Sources::All, self.a, drho, |acc_a, acc_rho, pair| {
@@ -388,7 +388,7 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Contin
         fill_p_over_rho2(self.term.reads_p_over_rho2(), p, rho, &mut self.p_over_rho2);
         let s = SweepFields::new(ctx, m, rho, p, &self.p_over_rho2, v, v, n);
         let targets = self.continuity.targets(ctx, n);
-        let driver = WithForces { term: &self.term, a: &mut a[..targets], s };
+        let driver = WithForces { term: &self.term, a: &mut a[..targets], s, records: &mut self.records };
         self.continuity.sweep(ctx, n, Inputs { x, v, m, rho }, extra, self.wall_v, driver);
     }
 }

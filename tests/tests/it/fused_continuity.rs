@@ -2,7 +2,9 @@
 //! (`ContinuityWithForces`) gives the same state, bit for bit, as its own sweep at the density
 //! stage: a small dam break (a jittered water column, Adami walls, gravity, Tait), every
 //! diffusion variant, 40 predictor-corrector steps; and a 3D column in f32 (Fourtakas, 40
-//! Verlet steps), the benchmark's precision, where the fused sweep's lanes are vectorised.
+//! Verlet steps), the benchmark's precision, where the fused sweep's lanes are vectorised,
+//! over the cell grid (the lanes read the neighbours' records) and over the stored list (the
+//! lanes test its candidates' distances themselves).
 
 use glam::{DVec2, Vec3};
 use sph_core::{ParticleInit, Particles};
@@ -103,8 +105,8 @@ fn the_fused_continuity_sweep_is_bit_identical_to_its_own_sweep() {
 
 /// A jittered 8 × 4 × 10 column of spacing 0.02 m in f32 in the corner of a 0.4 × 0.08 ×
 /// 0.3 m tank of 3 wall layers (closed top): the fused sweep's lanes in the benchmark's
-/// precision and dimension, where the compiler vectorises them.
-fn simulation_3d(fused: bool) -> Simulation<Vec3, WendlandC2> {
+/// precision and dimension, where the compiler vectorises them; neighbours from `search`.
+fn simulation_3d(fused: bool, search: NeighborKind) -> Simulation<Vec3, WendlandC2> {
     let dx = DX as f32;
     let mut p = Particles::<Vec3>::new();
     let mut rnd = uniform(0x2545_f491_4f6c_dd1d);
@@ -136,7 +138,7 @@ fn simulation_3d(fused: bool) -> Simulation<Vec3, WendlandC2> {
     let domain = Domain::new(Vec3::splat(-0.1), Vec3::new(0.5, 0.2, 0.4), [false; 3]).unwrap();
     Simulation::new(SimulationSetup {
         particles: p,
-        search: NeighborKind::Grid.build::<Vec3>(2.0 * h as f64, Some(domain)).unwrap(),
+        search: search.build::<Vec3>(2.0 * h as f64, Some(domain)).unwrap(),
         pipeline,
         kernel: SmoothingKernel::new(WendlandC2, h),
         material: tait_water(1000.0, 15.0),
@@ -149,17 +151,22 @@ fn simulation_3d(fused: bool) -> Simulation<Vec3, WendlandC2> {
 
 #[test]
 fn the_fused_sweep_in_f32_3d_is_bit_identical_to_the_separate_sweeps() {
-    let (mut apart, mut fused) = (simulation_3d(false), simulation_3d(true));
-    for _ in 0..40 {
-        apart.step().unwrap();
-        fused.step().unwrap();
+    // the stored list (rebuilt every 10 steps, so most steps walk candidates that moved)
+    // hands the lanes its candidates, the grid the neighbours' records
+    let stored = NeighborKind::StoredList { skin: 0.1, rebuild_every: 10 };
+    for search in [NeighborKind::Grid, stored] {
+        let (mut apart, mut fused) = (simulation_3d(false, NeighborKind::Grid), simulation_3d(true, search));
+        for _ in 0..40 {
+            apart.step().unwrap();
+            fused.step().unwrap();
+        }
+        let (a, b) = (apart.particles(), fused.particles());
+        let moved = a.v().iter().map(|v| v.length()).fold(0.0, f32::max);
+        assert!(moved > 1e-3, "the column barely moved ({moved:e} m/s): a weak test");
+        let bits = |s: &[Vec3]| s.iter().flat_map(|v| v.to_array().map(f32::to_bits)).collect::<Vec<_>>();
+        assert_eq!(bits(a.x()), bits(b.x()), "{search:?}: positions differ");
+        assert_eq!(bits(a.v()), bits(b.v()), "{search:?}: velocities differ");
+        let rho = |s: &[f32]| s.iter().map(|r| r.to_bits()).collect::<Vec<_>>();
+        assert_eq!(rho(a.rho()), rho(b.rho()), "{search:?}: densities differ");
     }
-    let (a, b) = (apart.particles(), fused.particles());
-    let moved = a.v().iter().map(|v| v.length()).fold(0.0, f32::max);
-    assert!(moved > 1e-3, "the column barely moved ({moved:e} m/s): a weak test");
-    let bits = |s: &[Vec3]| s.iter().flat_map(|v| v.to_array().map(f32::to_bits)).collect::<Vec<_>>();
-    assert_eq!(bits(a.x()), bits(b.x()), "positions differ");
-    assert_eq!(bits(a.v()), bits(b.v()), "velocities differ");
-    let rho = |s: &[f32]| s.iter().map(|r| r.to_bits()).collect::<Vec<_>>();
-    assert_eq!(rho(a.rho()), rho(b.rho()), "densities differ");
 }

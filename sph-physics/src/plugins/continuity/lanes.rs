@@ -5,10 +5,10 @@
 use super::{ContinuitySweep, HydrostaticDensity, diffusion_weight};
 use crate::fused::{AccelerationTerm, PairFields, PairGeometry, SweepFields};
 use multiversion::multiversion;
-use sph_core::inv_r2_eta2;
+use rayon::prelude::*;
+use sph_core::{NeighborList, inv_r2_eta2};
 use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
-use sph_neighbors::Neighbor;
 
 /// The lane form of a diffusion variant's share `ψ(ρ_b − ρ_a, r_ab, w)` for
 /// [`lane_shares`]: `(ψ, true)`, or `(unspecified, false)` where the value is not final
@@ -62,18 +62,73 @@ impl<V: SphVector> DiffusionLanes<V> for FourtakasLanes<V> {
     }
 }
 
+/// One particle's fields as the lanes read them, in one record (64 bytes in f32, one cache
+/// line): its position, `m`, `ρ`, `p/ρ²`, the diffusion's volume `V_b = m/ρ` (0 for a wall,
+/// or without diffusion), `v` and the velocity it presents to viscosity
+/// ([`PairFields::gather`]). Written once per sweep for every particle
+/// ([`fill_records`]), so that the gather of a neighbour loads one record instead of seven
+/// arrays.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub(super) struct LaneRecord<R> {
+    x: [R; 3],
+    m: R,
+    rho: R,
+    p_over_rho2: R,
+    volume: R,
+    v: [R; 3],
+    v_visc: [R; 3],
+}
+
+/// Writes every particle's [`LaneRecord`] for a sweep over positions `x` with the fields `s`
+/// and the continuity sweep `c` (whose volumes the diffusion reads, `DIFFUSE`).
+pub(super) fn fill_records<V: SphVector, const DIFFUSE: bool>(
+    records: &mut Vec<LaneRecord<V::Real>>,
+    x: &[V],
+    s: &SweepFields<'_, V>,
+    c: &ContinuitySweep<'_, V>,
+) {
+    let zero = V::Real::zero();
+    let blank = LaneRecord {
+        x: [zero; 3],
+        m: zero,
+        rho: zero,
+        p_over_rho2: zero,
+        volume: zero,
+        v: [zero; 3],
+        v_visc: [zero; 3],
+    };
+    records.resize(x.len(), blank);
+    let by_axis = |u: V| std::array::from_fn(|k| if k < V::DIM { u.component(k) } else { zero });
+    records.par_iter_mut().zip(x).enumerate().with_min_len(4096).for_each(|(i, (rec, &xi))| {
+        let f = PairFields::gather(s, i);
+        *rec = LaneRecord {
+            x: by_axis(xi),
+            m: f.m,
+            rho: f.rho,
+            p_over_rho2: f.p_over_rho2,
+            volume: if DIFFUSE && i < c.n { c.volume[i] } else { zero },
+            v: by_axis(f.v),
+            v_visc: by_axis(f.v_visc),
+        };
+    });
+}
+
 /// The fused continuity-and-force body of [`super::ContinuityWithForces`] evaluated many pairs at
 /// a time, for a force term with a lane form ([`AccelerationTerm::lane_term`]):
 /// each batch of a target's list is gathered into arrays by lane (one loop with the indexed
-/// loads), evaluated in a loop without branches or indexed loads (which the compiler
-/// vectorises: the kernel gradient, `1/(r² + η²)`, the force term, the continuity term and
-/// the diffusion's share of all lanes at once), and added to the target's accumulators lane
-/// by lane in list order. Each lane does the scalar body's arithmetic in its order, and the
-/// sums are taken in the same order, so the result is the scalar sweep's bit for bit
-/// (checked by the `fused_continuity` tests against the separate sweeps).
+/// loads, each a neighbour's [`LaneRecord`]; over a stored list's candidates the same loop
+/// tests the distances and keeps the neighbours within the radius), evaluated in a loop
+/// without branches or indexed loads (which the compiler vectorises: the kernel gradient,
+/// `1/(r² + η²)`, the force term, the continuity term and the diffusion's share of all lanes
+/// at once), and added to the target's accumulators lane by lane in list order. Each lane
+/// does the scalar body's arithmetic in its order, and the sums are taken in the same order,
+/// so the result is the scalar sweep's bit for bit (checked by the `fused_continuity` tests
+/// against the separate sweeps).
 pub(super) struct LaneSweep<'s, V: SphVector, K: Kernel, P, Q> {
     pub(super) c: &'s ContinuitySweep<'s, V>,
     pub(super) s: &'s SweepFields<'s, V>,
+    pub(super) records: &'s [LaneRecord<V::Real>],
     pub(super) kernel: &'s SmoothingKernel<V, K>,
     pub(super) psi: &'s P,
     pub(super) psi_lane: Q,
@@ -85,6 +140,7 @@ const BATCH: usize = 128;
 /// A worker's lane arrays for [`LaneSweep::add`]: a batch of one target's neighbours by lane
 /// (what the pair body reads of each) and each lane's shares.
 pub(super) struct LaneScratch<R> {
+    j: [u32; BATCH],
     m: [R; BATCH],
     rho: [R; BATCH],
     p_over_rho2: [R; BATCH],
@@ -100,10 +156,11 @@ pub(super) struct LaneScratch<R> {
 }
 
 impl<R: Real> LaneScratch<R> {
-    /// Zeroed, on the heap (≈ 8 kB in f32).
+    /// Zeroed, on the heap (≈ 9 kB in f32).
     pub(super) fn boxed() -> Box<Self> {
         let z = [R::zero(); BATCH];
         Box::new(Self {
+            j: [0; BATCH],
             m: z,
             rho: z,
             p_over_rho2: z,
@@ -117,6 +174,18 @@ impl<R: Real> LaneScratch<R> {
             diff: z,
             exact: [false; BATCH],
         })
+    }
+
+    /// Lane `l` holds neighbour `j` (its record `rec`) at `r_ab`, `|r_ab| = r`.
+    #[inline(always)]
+    fn put<V: SphVector<Real = R>>(&mut self, l: usize, j: u32, rec: &LaneRecord<R>, r_ab: V, r: R) {
+        (self.j[l], self.m[l], self.rho[l], self.p_over_rho2[l]) = (j, rec.m, rec.rho, rec.p_over_rho2);
+        (self.volume[l], self.r[l]) = (rec.volume, r);
+        for k in 0..V::DIM {
+            self.v[k][l] = rec.v[k];
+            self.v_visc[k][l] = rec.v_visc[k];
+            self.r_ab[k][l] = r_ab.component(k);
+        }
     }
 }
 
@@ -133,69 +202,97 @@ where
         &self,
         term: &T,
         a: usize,
-        list: &[Neighbor<V>],
+        list: NeighborList<'_, V>,
         acc_a: &mut V,
         acc_rho: &mut V::Real,
         scratch: &mut LaneScratch<V::Real>,
     ) {
-        let Self { c, s, kernel, psi, psi_lane } = *self;
-        let zero = V::Real::zero();
-        let h = kernel.h();
-        let fa = PairFields::gather(s, a);
-        for batch in list.chunks(BATCH) {
-            let n = batch.len();
-            let LaneScratch { m, rho, p_over_rho2, volume, r, v, v_visc, r_ab, force, cont, diff, exact } = scratch;
-            // 1. the gather (the indexed loads)
-            for (l, nb) in batch.iter().enumerate() {
-                let b = nb.j as usize;
-                let f = PairFields::gather(s, b);
-                (m[l], rho[l], p_over_rho2[l], r[l]) = (f.m, f.rho, f.p_over_rho2, nb.r);
-                volume[l] = if DIFFUSE && b < c.n { c.volume[b] } else { zero };
-                for k in 0..V::DIM {
-                    v[k][l] = f.v.component(k);
-                    v_visc[k][l] = f.v_visc.component(k);
-                    r_ab[k][l] = nb.r_ab.component(k);
+        let fa = PairFields::gather(self.s, a);
+        let records = self.records;
+        match list {
+            NeighborList::Within(list) => {
+                for batch in list.chunks(BATCH) {
+                    // 1. the gather (the indexed loads)
+                    for (l, nb) in batch.iter().enumerate() {
+                        scratch.put(l, nb.j, &records[nb.j as usize], nb.r_ab, nb.r);
+                    }
+                    self.evaluate::<DIFFUSE, T>(term, a, &fa, batch.len(), acc_a, acc_rho, scratch);
                 }
             }
-            // 2. every lane's shares: no branch, no indexed load (vectorised)
-            let [f0, f1, f2] = force;
-            lane_shares::<V, K, T, Q, DIFFUSE>(
-                kernel,
-                term,
-                s,
-                psi_lane,
-                c.coef,
-                &fa,
-                LaneInputs {
-                    m: &m[..n],
-                    rho: &rho[..n],
-                    p_over_rho2: &p_over_rho2[..n],
-                    volume: &volume[..n],
-                    r: &r[..n],
-                    v,
-                    v_visc,
-                    r_ab,
-                },
-                [&mut f0[..n], &mut f1[..n], &mut f2[..n]],
-                &mut cont[..n],
-                &mut diff[..n],
-                &mut exact[..n],
-            );
-            // 3. the sums, in list order
-            for (l, nb) in batch.iter().enumerate() {
-                *acc_a += V::from_fn(|k| force[k][l]);
-                *acc_rho += cont[l];
-                let b = nb.j as usize;
-                if DIFFUSE && b < c.n && b != a {
-                    *acc_rho += if exact[l] {
-                        diff[l]
-                    } else {
-                        // the lane form's value is not final here: the scalar body's share
-                        let grad_w = kernel.grad_w(nb.r_ab, nb.r);
-                        let w = diffusion_weight(nb.r_ab, grad_w, inv_r2_eta2(nb.r * nb.r, h), c.volume[b]);
-                        c.coef * psi(c.rho[b] - c.rho[a], a, b, nb.r_ab, grad_w, w)
-                    };
+            NeighborList::Candidates { x_a, ids, r2 } => {
+                for batch in ids.chunks(BATCH) {
+                    // 1. the gather, keeping the candidates within the radius (each lane is
+                    // written, and the next one overwrites it unless it is kept: no branch)
+                    let mut n = 0;
+                    for &j in batch {
+                        let rec = &records[j as usize];
+                        let r_ab = x_a - V::from_fn(|k| rec.x[k]);
+                        let r2_ab = r_ab.length_squared();
+                        scratch.put(n, j, rec, r_ab, r2_ab.sqrt());
+                        n += usize::from(r2_ab < r2);
+                    }
+                    self.evaluate::<DIFFUSE, T>(term, a, &fa, n, acc_a, acc_rho, scratch);
                 }
+            }
+        }
+    }
+
+    /// Steps 2 and 3 of [`LaneSweep::add`] for the first `n` lanes of `scratch`: every
+    /// lane's shares, then their sums in list order.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate<const DIFFUSE: bool, T: AccelerationTerm<V, K>>(
+        &self,
+        term: &T,
+        a: usize,
+        fa: &PairFields<V>,
+        n: usize,
+        acc_a: &mut V,
+        acc_rho: &mut V::Real,
+        scratch: &mut LaneScratch<V::Real>,
+    ) {
+        let Self { c, s, kernel, psi, psi_lane, .. } = *self;
+        let h = kernel.h();
+        let LaneScratch { j, m, rho, p_over_rho2, volume, r, v, v_visc, r_ab, force, cont, diff, exact } = scratch;
+        // 2. every lane's shares: no branch, no indexed load (vectorised)
+        let [f0, f1, f2] = force;
+        lane_shares::<V, K, T, Q, DIFFUSE>(
+            kernel,
+            term,
+            s,
+            psi_lane,
+            c.coef,
+            fa,
+            LaneInputs {
+                m: &m[..n],
+                rho: &rho[..n],
+                p_over_rho2: &p_over_rho2[..n],
+                volume: &volume[..n],
+                r: &r[..n],
+                v,
+                v_visc,
+                r_ab,
+            },
+            [&mut f0[..n], &mut f1[..n], &mut f2[..n]],
+            &mut cont[..n],
+            &mut diff[..n],
+            &mut exact[..n],
+        );
+        // 3. the sums, in list order
+        for l in 0..n {
+            *acc_a += V::from_fn(|k| force[k][l]);
+            *acc_rho += cont[l];
+            let b = j[l] as usize;
+            if DIFFUSE && b < c.n && b != a {
+                *acc_rho += if exact[l] {
+                    diff[l]
+                } else {
+                    // the lane form's value is not final here: the scalar body's share
+                    let rv = V::from_fn(|k| r_ab[k][l]);
+                    let grad_w = kernel.grad_w(rv, r[l]);
+                    let w = diffusion_weight(rv, grad_w, inv_r2_eta2(r[l] * r[l], h), c.volume[b]);
+                    c.coef * psi(c.rho[b] - c.rho[a], a, b, rv, grad_w, w)
+                };
             }
         }
     }
