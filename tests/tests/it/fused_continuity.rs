@@ -55,13 +55,18 @@ fn pipeline<V: SphVector>(diffusion: DensityDiffusion, alpha: f64, fused: bool) 
     pipeline
 }
 
-fn simulation(diffusion: DensityDiffusion, c0: f64, fused: bool) -> Simulation<DVec2, WendlandC2> {
+fn simulation(
+    diffusion: DensityDiffusion,
+    c0: f64,
+    fused: bool,
+    search: NeighborKind,
+) -> Simulation<DVec2, WendlandC2> {
     let pipeline = pipeline(diffusion, 0.1, fused);
     let h = 1.3 * DX;
     let domain = Domain::new(DVec2::splat(-0.2), DVec2::new(1.2, 1.0), [false; 3]).unwrap();
     Simulation::new(SimulationSetup {
         particles: particles(),
-        search: NeighborKind::Grid.build::<DVec2>(2.0 * h, Some(domain)).unwrap(),
+        search: search.build::<DVec2>(2.0 * h, Some(domain)).unwrap(),
         pipeline,
         kernel: SmoothingKernel::new(WendlandC2, h),
         material: tait_water(1000.0, c0),
@@ -84,7 +89,10 @@ fn the_fused_continuity_sweep_is_bit_identical_to_its_own_sweep() {
         (DensityDiffusion::Fourtakas { delta: 0.1 }, 12.0),
         (DensityDiffusion::Antuono { delta: 0.1 }, 20.0),
     ] {
-        let (mut apart, mut fused) = (simulation(diffusion, c0, false), simulation(diffusion, c0, true));
+        // the fused sweep over the stored list: its lanes test the candidates themselves
+        let stored = NeighborKind::StoredList { skin: 0.1, rebuild_every: 10 };
+        let (mut apart, mut fused) =
+            (simulation(diffusion, c0, false, NeighborKind::Grid), simulation(diffusion, c0, true, stored));
         assert!(fused.plugin_names().contains(&"fused") && !apart.plugin_names().contains(&"fused"));
         for _ in 0..40 {
             apart.step().unwrap();

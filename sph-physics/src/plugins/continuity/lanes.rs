@@ -63,22 +63,21 @@ impl<V: SphVector> DiffusionLanes<V> for FourtakasLanes<V> {
 }
 
 /// One particle's fields as the lanes read them, in one record (64 bytes in f32, one cache
-/// line): its position, `m`, `ρ`, `p/ρ²`, the diffusion's volume `V_b = m/ρ` (0 for a wall,
-/// or without diffusion), `v` and the velocity it presents to viscosity
-/// ([`PairFields::gather`]). Written once per sweep for every particle
-/// ([`fill_records`]), so that the gather of a neighbour loads one record instead of seven
-/// arrays.
+/// line), from index `AT_X` its position, from `AT_SCALARS` `m`, `ρ`, `p/ρ²` and the
+/// diffusion's volume `V_b = m/ρ` (0 for a wall, or without diffusion) side by side, from
+/// `AT_V` its `v` and from `AT_V_VISC` the velocity it presents to viscosity
+/// ([`PairFields::gather`]); 2D records leave the third axis 0. Written once per sweep for
+/// every particle ([`fill_records`]), so that the gather of a neighbour loads one record
+/// instead of seven arrays and copies each group of four with one wide store.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
-pub(super) struct LaneRecord<R> {
-    x: [R; 3],
-    m: R,
-    rho: R,
-    p_over_rho2: R,
-    volume: R,
-    v: [R; 3],
-    v_visc: [R; 3],
-}
+pub(super) struct LaneRecord<R>([R; 16]);
+
+/// Where a [`LaneRecord`] holds the position, the four scalars, `v` and the viscous velocity.
+const AT_X: usize = 0;
+const AT_SCALARS: usize = 3;
+const AT_V: usize = 7;
+const AT_V_VISC: usize = 10;
 
 /// Writes every particle's [`LaneRecord`] for a sweep over positions `x` with the fields `s`
 /// and the continuity sweep `c` (whose volumes the diffusion reads, `DIFFUSE`).
@@ -89,28 +88,16 @@ pub(super) fn fill_records<V: SphVector, const DIFFUSE: bool>(
     c: &ContinuitySweep<'_, V>,
 ) {
     let zero = V::Real::zero();
-    let blank = LaneRecord {
-        x: [zero; 3],
-        m: zero,
-        rho: zero,
-        p_over_rho2: zero,
-        volume: zero,
-        v: [zero; 3],
-        v_visc: [zero; 3],
-    };
-    records.resize(x.len(), blank);
-    let by_axis = |u: V| std::array::from_fn(|k| if k < V::DIM { u.component(k) } else { zero });
+    records.resize(x.len(), LaneRecord([zero; 16]));
     records.par_iter_mut().zip(x).enumerate().with_min_len(4096).for_each(|(i, (rec, &xi))| {
         let f = PairFields::gather(s, i);
-        *rec = LaneRecord {
-            x: by_axis(xi),
-            m: f.m,
-            rho: f.rho,
-            p_over_rho2: f.p_over_rho2,
-            volume: if DIFFUSE && i < c.n { c.volume[i] } else { zero },
-            v: by_axis(f.v),
-            v_visc: by_axis(f.v_visc),
-        };
+        let volume = if DIFFUSE && i < c.n { c.volume[i] } else { zero };
+        let mut r = [zero; 16];
+        for k in 0..V::DIM {
+            (r[AT_X + k], r[AT_V + k], r[AT_V_VISC + k]) = (xi.component(k), f.v.component(k), f.v_visc.component(k));
+        }
+        r[AT_SCALARS..AT_SCALARS + 4].copy_from_slice(&[f.m, f.rho, f.p_over_rho2, volume]);
+        *rec = LaneRecord(r);
     });
 }
 
@@ -138,16 +125,17 @@ pub(super) struct LaneSweep<'s, V: SphVector, K: Kernel, P, Q> {
 const BATCH: usize = 128;
 
 /// A worker's lane arrays for [`LaneSweep::add`]: a batch of one target's neighbours by lane
-/// (what the pair body reads of each) and each lane's shares.
+/// (what the pair body reads of each) and each lane's shares. A lane's four scalars, its `v`
+/// and its viscous velocity are each a group of four side by side (the velocities padded by
+/// one), copied from the record with one wide store each; the lane loop reads them with
+/// stride 4, which the compiler vectorises with shuffles.
 pub(super) struct LaneScratch<R> {
     j: [u32; BATCH],
-    m: [R; BATCH],
-    rho: [R; BATCH],
-    p_over_rho2: [R; BATCH],
-    volume: [R; BATCH],
+    /// `m`, `ρ`, `p/ρ²`, `V_b`.
+    scalars: [[R; 4]; BATCH],
+    v: [[R; 4]; BATCH],
+    v_visc: [[R; 4]; BATCH],
     r: [R; BATCH],
-    v: [[R; BATCH]; 3],
-    v_visc: [[R; BATCH]; 3],
     r_ab: [[R; BATCH]; 3],
     force: [[R; BATCH]; 3],
     cont: [R; BATCH],
@@ -156,18 +144,16 @@ pub(super) struct LaneScratch<R> {
 }
 
 impl<R: Real> LaneScratch<R> {
-    /// Zeroed, on the heap (≈ 9 kB in f32).
+    /// Zeroed, on the heap (≈ 11 kB in f32).
     pub(super) fn boxed() -> Box<Self> {
         let z = [R::zero(); BATCH];
+        let z4 = [[R::zero(); 4]; BATCH];
         Box::new(Self {
             j: [0; BATCH],
-            m: z,
-            rho: z,
-            p_over_rho2: z,
-            volume: z,
+            scalars: z4,
+            v: z4,
+            v_visc: z4,
             r: z,
-            v: [z; 3],
-            v_visc: [z; 3],
             r_ab: [z; 3],
             force: [z; 3],
             cont: z,
@@ -179,11 +165,13 @@ impl<R: Real> LaneScratch<R> {
     /// Lane `l` holds neighbour `j` (its record `rec`) at `r_ab`, `|r_ab| = r`.
     #[inline(always)]
     fn put<V: SphVector<Real = R>>(&mut self, l: usize, j: u32, rec: &LaneRecord<R>, r_ab: V, r: R) {
-        (self.j[l], self.m[l], self.rho[l], self.p_over_rho2[l]) = (j, rec.m, rec.rho, rec.p_over_rho2);
-        (self.volume[l], self.r[l]) = (rec.volume, r);
+        let f = &rec.0;
+        (self.j[l], self.r[l]) = (j, r);
+        self.scalars[l].copy_from_slice(&f[AT_SCALARS..AT_SCALARS + 4]);
+        // `v` and, fourth, unread, the viscous velocity's first component
+        self.v[l].copy_from_slice(&f[AT_V..AT_V + 4]);
+        self.v_visc[l].copy_from_slice(&f[AT_V_VISC..AT_V_VISC + 4]);
         for k in 0..V::DIM {
-            self.v[k][l] = rec.v[k];
-            self.v_visc[k][l] = rec.v_visc[k];
             self.r_ab[k][l] = r_ab.component(k);
         }
     }
@@ -226,7 +214,7 @@ where
                     let mut n = 0;
                     for &j in batch {
                         let rec = &records[j as usize];
-                        let r_ab = x_a - V::from_fn(|k| rec.x[k]);
+                        let r_ab = x_a - V::from_fn(|k| rec.0[AT_X + k]);
                         let r2_ab = r_ab.length_squared();
                         scratch.put(n, j, rec, r_ab, r2_ab.sqrt());
                         n += usize::from(r2_ab < r2);
@@ -253,7 +241,7 @@ where
     ) {
         let Self { c, s, kernel, psi, psi_lane, .. } = *self;
         let h = kernel.h();
-        let LaneScratch { j, m, rho, p_over_rho2, volume, r, v, v_visc, r_ab, force, cont, diff, exact } = scratch;
+        let LaneScratch { j, scalars, v, v_visc, r, r_ab, force, cont, diff, exact } = scratch;
         // 2. every lane's shares: no branch, no indexed load (vectorised)
         let [f0, f1, f2] = force;
         lane_shares::<V, K, T, Q, DIFFUSE>(
@@ -263,16 +251,7 @@ where
             psi_lane,
             c.coef,
             fa,
-            LaneInputs {
-                m: &m[..n],
-                rho: &rho[..n],
-                p_over_rho2: &p_over_rho2[..n],
-                volume: &volume[..n],
-                r: &r[..n],
-                v,
-                v_visc,
-                r_ab,
-            },
+            LaneInputs { scalars: &scalars[..n], v: &v[..n], v_visc: &v_visc[..n], r: &r[..n], r_ab },
             [&mut f0[..n], &mut f1[..n], &mut f2[..n]],
             &mut cont[..n],
             &mut diff[..n],
@@ -301,13 +280,11 @@ where
 /// The lanes' inputs of [`lane_shares`]: the batch's fields by lane (each slice of the
 /// batch's length; the by-axis arrays of [`LaneScratch`]'s length).
 pub(super) struct LaneInputs<'a, R> {
-    m: &'a [R],
-    rho: &'a [R],
-    p_over_rho2: &'a [R],
-    volume: &'a [R],
+    /// `m`, `ρ`, `p/ρ²`, `V_b`.
+    scalars: &'a [[R; 4]],
+    v: &'a [[R; 4]],
+    v_visc: &'a [[R; 4]],
     r: &'a [R],
-    v: &'a [[R; BATCH]; 3],
-    v_visc: &'a [[R; BATCH]; 3],
     r_ab: &'a [[R; BATCH]; 3],
 }
 
@@ -316,12 +293,13 @@ pub(super) struct LaneInputs<'a, R> {
 /// is a `&mut` argument of its own, which the compiler knows no other pointer reaches: the
 /// loop then vectorises without checks that the outputs overlap the inputs.
 ///
-/// Compiled twice ([`multiversion`]): for the baseline x86-64 (SSE, four f32 lanes an
-/// instruction) and for AVX2 (eight), the one to call chosen by the CPU at run time. Both do
-/// the same IEEE-754 operations, each correctly rounded in either instruction set (Rust never
-/// contracts `a·b + c` into a fused multiply-add), so the results are the same bits on every
-/// CPU.
-#[multiversion(targets("x86_64+avx2"))]
+/// Compiled three times ([`multiversion`]): for the baseline x86-64 (SSE, four f32 lanes an
+/// instruction), for AVX2 (eight) and for AVX-512 (sixteen, and 32 vector registers where
+/// AVX2 has 16, so fewer of the loop's values spill to the stack), the one to call chosen by
+/// the CPU at run time. All do the same IEEE-754 operations, each correctly rounded in any
+/// instruction set (Rust never contracts `a·b + c` into a fused multiply-add, though the
+/// AVX-512 target has FMA), so the results are the same bits on every CPU.
+#[multiversion(targets("x86_64+avx2+avx512f+avx512vl", "x86_64+avx2"))]
 #[allow(clippy::too_many_arguments)]
 fn lane_shares<V, K, T, Q, const DIFFUSE: bool>(
     kernel: &SmoothingKernel<V, K>,
@@ -341,24 +319,17 @@ fn lane_shares<V, K, T, Q, const DIFFUSE: bool>(
     T: AccelerationTerm<V, K>,
     Q: DiffusionLanes<V>,
 {
-    let LaneInputs { m, rho, p_over_rho2, volume, r, v, v_visc, r_ab } = inputs;
-    let n = m.len();
+    let LaneInputs { scalars, v, v_visc, r, r_ab } = inputs;
+    let n = scalars.len();
     let h = kernel.h();
-    let (rho, p_over_rho2, volume, r) = (&rho[..n], &p_over_rho2[..n], &volume[..n], &r[..n]);
+    let (v, v_visc, r) = (&v[..n], &v_visc[..n], &r[..n]);
     let (cont, diff, exact) = (&mut cont[..n], &mut diff[..n], &mut exact[..n]);
-    let v: [&[V::Real]; 3] = std::array::from_fn(|k| &v[k][..n]);
-    let v_visc: [&[V::Real]; 3] = std::array::from_fn(|k| &v_visc[k][..n]);
     let r_ab: [&[V::Real]; 3] = std::array::from_fn(|k| &r_ab[k][..n]);
     let [f0, f1, f2] = force;
     let mut force: [&mut [V::Real]; 3] = [&mut f0[..n], &mut f1[..n], &mut f2[..n]];
     for l in 0..n {
-        let fb = PairFields {
-            m: m[l],
-            rho: rho[l],
-            p_over_rho2: p_over_rho2[l],
-            v: V::from_fn(|k| v[k][l]),
-            v_visc: V::from_fn(|k| v_visc[k][l]),
-        };
+        let [m, rho, p_over_rho2, volume] = scalars[l];
+        let fb = PairFields { m, rho, p_over_rho2, v: V::from_fn(|k| v[l][k]), v_visc: V::from_fn(|k| v_visc[l][k]) };
         let rv = V::from_fn(|k| r_ab[k][l]);
         let grad_w = kernel.grad_w(rv, r[l]);
         let g = PairGeometry { r_ab: rv, r: r[l], grad_w, inv_r2_eta2: inv_r2_eta2(r[l] * r[l], h) };
@@ -368,7 +339,7 @@ fn lane_shares<V, K, T, Q, const DIFFUSE: bool>(
         }
         cont[l] = fb.m * (fa.v - fb.v).dot(grad_w);
         if DIFFUSE {
-            let w = diffusion_weight(rv, grad_w, g.inv_r2_eta2, volume[l]);
+            let w = diffusion_weight(rv, grad_w, g.inv_r2_eta2, volume);
             let (d, ok) = psi_lane.share(fb.rho - fa.rho, rv, w);
             (diff[l], exact[l]) = (coef * d, ok);
         }
