@@ -1,4 +1,5 @@
 use crate::{Access, FieldUse, Plugin, Stage, StepContext};
+use rayon::prelude::*;
 use sph_core::{FieldError, Particles, Sources, VectorField};
 use sph_kernels::prelude::*;
 
@@ -81,21 +82,22 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for AdamiWall<V> {
         );
         let mat = ctx.material;
         let pb = V::Real::of(mat.background_pressure);
+        // the density at the background pressure once, not once per wall far from the fluid
+        let rho_pb = mat.density(pb);
         let two = V::Real::of(2.0);
         let wall_v = f.extra.vector_mut(self.wall_v.expect("init registers the wall velocity"));
-        for (k, &(sw, spw, srw, svw)) in self.sums.iter().enumerate() {
-            let w = n + k;
-            if sw > V::Real::zero() {
-                // walls push, never pull
-                let pw = ((spw + g.dot(srw)) / sw).max(pb);
-                f.p[w] = pw;
-                f.rho[w] = mat.density(pw);
-                wall_v[w] = v[w] * two - svw / sw;
-            } else {
-                f.p[w] = pb;
-                f.rho[w] = mat.density(pb);
-                wall_v[w] = v[w];
-            }
-        }
+        let end = n + self.sums.len();
+        let walls = f.p[n..end].par_iter_mut().zip(&mut f.rho[n..end]).zip(&mut wall_v[n..end]).zip(&v[n..end]);
+        walls.zip(&self.sums).with_min_len(4096).for_each(
+            |((((p_w, rho_w), v_visc_w), &v_w), &(sw, spw, srw, svw))| {
+                if sw > V::Real::zero() {
+                    // walls push, never pull
+                    let pw = ((spw + g.dot(srw)) / sw).max(pb);
+                    (*p_w, *rho_w, *v_visc_w) = (pw, mat.density(pw), v_w * two - svw / sw);
+                } else {
+                    (*p_w, *rho_w, *v_visc_w) = (pb, rho_pb, v_w);
+                }
+            },
+        );
     }
 }
