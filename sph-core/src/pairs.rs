@@ -309,16 +309,35 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         I: Fn() -> S + Sync + Send,
         F: Fn(&mut T, &mut U, usize, &[Neighbor<V>], &mut S) + Sync,
     {
+        self.drive2(targets, out_t, out_u, scratch, |t, u, a, buf, scratch| {
+            self.query(a, sources, buf);
+            body(t, u, a, &buf.list, scratch);
+        });
+    }
+
+    /// The driver of the two-output sweeps: `each(&mut out_t[k], &mut out_u[k], a, buf,
+    /// scratch)` for every target `a = targets.start + k`, in parallel, each worker with a
+    /// query buffer and one `scratch()` of its own.
+    fn drive2<T, U, S, I, F>(
+        &self,
+        targets: std::ops::Range<usize>,
+        out_t: &mut [T],
+        out_u: &mut [U],
+        scratch: I,
+        each: F,
+    ) where
+        T: Send,
+        U: Send,
+        I: Fn() -> S + Sync + Send,
+        F: Fn(&mut T, &mut U, usize, &mut QueryBuf<V>, &mut S) + Sync,
+    {
         assert_eq!(out_t.len(), targets.len(), "one output per target particle");
         assert_eq!(out_u.len(), targets.len(), "one output per target particle");
         assert!(targets.end <= self.x.len(), "targets beyond the particles");
         let first = targets.start;
         out_t.par_iter_mut().zip(out_u.par_iter_mut()).enumerate().with_min_len(64).for_each_init(
             || (QueryBuf::new(), scratch()),
-            |(buf, scratch), (k, (t, u))| {
-                self.query(first + k, sources, buf);
-                body(t, u, first + k, &buf.list, scratch);
-            },
+            |(buf, scratch), (k, (t, u))| each(t, u, first + k, buf, scratch),
         );
     }
 
@@ -342,25 +361,15 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         I: Fn() -> S + Sync + Send,
         F: Fn(&mut T, &mut U, usize, NeighborList<'_, V>, &mut S) + Sync,
     {
-        assert_eq!(out_t.len(), targets.len(), "one output per target particle");
-        assert_eq!(out_u.len(), targets.len(), "one output per target particle");
-        assert!(targets.end <= self.x.len(), "targets beyond the particles");
-        let first = targets.start;
         let radius = self.search.radius();
         let r2 = radius * radius;
-        out_t.par_iter_mut().zip(out_u.par_iter_mut()).enumerate().with_min_len(64).for_each_init(
-            || (QueryBuf::new(), scratch()),
-            |(buf, scratch), (k, (t, u))| {
-                let a = first + k;
-                match self.search.candidates(a) {
-                    Some(ids) => body(t, u, a, NeighborList::Candidates { x_a: self.x[a], ids, r2 }, scratch),
-                    None => {
-                        self.query(a, Sources::All, buf);
-                        body(t, u, a, NeighborList::Within(&buf.list), scratch);
-                    }
-                }
-            },
-        );
+        self.drive2(targets, out_t, out_u, scratch, |t, u, a, buf, scratch| match self.search.candidates(a) {
+            Some(ids) => body(t, u, a, NeighborList::Candidates { x_a: self.x[a], ids, r2 }, scratch),
+            None => {
+                self.query(a, Sources::All, buf);
+                body(t, u, a, NeighborList::Within(&buf.list), scratch);
+            }
+        });
     }
 
     /// Like [`Neighborhood::reduce_pairs`] over a list of targets instead of a range:
