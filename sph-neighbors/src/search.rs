@@ -88,7 +88,7 @@ pub trait NeighborSearch<V: SphVector>: Send + Sync {
     /// the list [`NeighborSearch::neighbors`] writes is exactly the `b` of `list`, in its
     /// order, with `d = x[a] − x[b]` and `d.length_squared() < radius²` (`r_ab = d`,
     /// `r = √(d·d)`, as the records give them). `None` where no such list is kept (the
-    /// default: the grid, the kd-tree; a periodic domain, whose minimum image the caller
+    /// default: the grid, the kd-tree, brute force; a periodic domain, whose minimum image the caller
     /// would have to apply); the caller then queries `neighbors`. It counts as a query of
     /// all of `a`'s neighbours (the stored list keeps `a`'s block listed whole).
     fn candidates(&self, a: usize) -> Option<&[u32]> {

@@ -2,9 +2,9 @@
 //! (`ContinuityWithForces`) gives the same state, bit for bit, as its own sweep at the density
 //! stage: a small dam break (a jittered water column, Adami walls, gravity, Tait), every
 //! diffusion variant, 40 predictor-corrector steps; and a 3D column in f32 (Fourtakas, 40
-//! Verlet steps), the benchmark's precision, where the fused sweep's lanes are vectorised,
-//! over the cell grid (the lanes read the neighbours' records) and over the stored list (the
-//! lanes test its candidates' distances themselves).
+//! Verlet steps), the benchmark's precision, where the fused sweep's lanes are vectorised.
+//! Both run the fused sweep over the cell grid (the lanes read the neighbours' records) and
+//! over the stored list (the lanes test its candidates' distances themselves).
 
 use glam::{DVec2, Vec3};
 use sph_core::{ParticleInit, Particles};
@@ -89,25 +89,28 @@ fn the_fused_continuity_sweep_is_bit_identical_to_its_own_sweep() {
         (DensityDiffusion::Fourtakas { delta: 0.1 }, 12.0),
         (DensityDiffusion::Antuono { delta: 0.1 }, 20.0),
     ] {
-        // the fused sweep over the stored list: its lanes test the candidates themselves
+        // the fused sweep over the grid (its lanes read the neighbours' records) and over the
+        // stored list (they test its candidates themselves)
         let stored = NeighborKind::StoredList { skin: 0.1, rebuild_every: 10 };
-        let (mut apart, mut fused) =
-            (simulation(diffusion, c0, false, NeighborKind::Grid), simulation(diffusion, c0, true, stored));
-        assert!(fused.plugin_names().contains(&"fused") && !apart.plugin_names().contains(&"fused"));
-        for _ in 0..40 {
-            apart.step().unwrap();
-            fused.step().unwrap();
+        for search in [NeighborKind::Grid, stored] {
+            let (mut apart, mut fused) =
+                (simulation(diffusion, c0, false, NeighborKind::Grid), simulation(diffusion, c0, true, search));
+            assert!(fused.plugin_names().contains(&"fused") && !apart.plugin_names().contains(&"fused"));
+            for _ in 0..40 {
+                apart.step().unwrap();
+                fused.step().unwrap();
+            }
+            let (a, b) = (apart.particles(), fused.particles());
+            let moved = a.v().iter().map(|v| v.length()).fold(0.0, f64::max);
+            assert!(moved > 1e-3, "{diffusion:?}: the column barely moved ({moved:e} m/s): a weak test");
+            let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let bits2 = |s: &[DVec2]| s.iter().flat_map(|v| [v.x.to_bits(), v.y.to_bits()]).collect::<Vec<_>>();
+            assert_eq!(a.ids(), b.ids(), "{diffusion:?}, {search:?}");
+            assert_eq!(bits2(a.x()), bits2(b.x()), "{diffusion:?}, {search:?}: positions differ");
+            assert_eq!(bits2(a.v()), bits2(b.v()), "{diffusion:?}, {search:?}: velocities differ");
+            assert_eq!(bits(a.rho()), bits(b.rho()), "{diffusion:?}, {search:?}: densities differ");
+            assert_eq!((apart.time(), apart.steps()), (fused.time(), fused.steps()));
         }
-        let (a, b) = (apart.particles(), fused.particles());
-        let moved = a.v().iter().map(|v| v.length()).fold(0.0, f64::max);
-        assert!(moved > 1e-3, "{diffusion:?}: the column barely moved ({moved:e} m/s): a weak test");
-        let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        let bits2 = |s: &[DVec2]| s.iter().flat_map(|v| [v.x.to_bits(), v.y.to_bits()]).collect::<Vec<_>>();
-        assert_eq!(a.ids(), b.ids(), "{diffusion:?}");
-        assert_eq!(bits2(a.x()), bits2(b.x()), "{diffusion:?}: positions differ");
-        assert_eq!(bits2(a.v()), bits2(b.v()), "{diffusion:?}: velocities differ");
-        assert_eq!(bits(a.rho()), bits(b.rho()), "{diffusion:?}: densities differ");
-        assert_eq!((apart.time(), apart.steps()), (fused.time(), fused.steps()));
     }
 }
 

@@ -66,9 +66,10 @@ impl<V: SphVector> DiffusionLanes<V> for FourtakasLanes<V> {
 /// line), from index `AT_X` its position, from `AT_SCALARS` `m`, `ρ`, `p/ρ²` and the
 /// diffusion's volume `V_b = m/ρ` (0 for a wall, or without diffusion) side by side, from
 /// `AT_V` its `v` and from `AT_V_VISC` the velocity it presents to viscosity
-/// ([`PairFields::gather`]); 2D records leave the third axis 0. Written once per sweep for
-/// every particle ([`fill_records`]), so that the gather of a neighbour loads one record
-/// instead of seven arrays and copies each group of four with one wide store.
+/// ([`PairFields::gather`]), each vector given three components (those beyond the
+/// dimension 0). Written once per sweep for every particle ([`fill_records`]), so that the
+/// gather of a neighbour loads one record instead of six field arrays and copies each group
+/// of four with one wide store.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub(super) struct LaneRecord<R>([R; 16]);
@@ -126,9 +127,9 @@ const BATCH: usize = 128;
 
 /// A worker's lane arrays for [`LaneSweep::add`]: a batch of one target's neighbours by lane
 /// (what the pair body reads of each) and each lane's shares. A lane's four scalars, its `v`
-/// and its viscous velocity are each a group of four side by side (the velocities padded by
-/// one), copied from the record with one wide store each; the lane loop reads them with
-/// stride 4, which the compiler vectorises with shuffles.
+/// and its viscous velocity are each a group of four side by side (a velocity's three
+/// components and one unread), copied from the record with one wide store each; the lane
+/// loop reads them with stride 4, which the compiler vectorises with shuffles.
 pub(super) struct LaneScratch<R> {
     j: [u32; BATCH],
     /// `m`, `ρ`, `p/ρ²`, `V_b`.
@@ -168,7 +169,7 @@ impl<R: Real> LaneScratch<R> {
         let f = &rec.0;
         (self.j[l], self.r[l]) = (j, r);
         self.scalars[l].copy_from_slice(&f[AT_SCALARS..AT_SCALARS + 4]);
-        // `v` and, fourth, unread, the viscous velocity's first component
+        // `v`'s three components and, unread, the viscous velocity's first
         self.v[l].copy_from_slice(&f[AT_V..AT_V + 4]);
         self.v_visc[l].copy_from_slice(&f[AT_V_VISC..AT_V_VISC + 4]);
         for k in 0..V::DIM {
