@@ -417,7 +417,35 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         assert_eq!(out.len(), targets.len(), "one output per target particle");
         assert!(targets.end <= self.x.len(), "targets beyond the particles");
         let first = targets.start;
-        self.drive(|k| first + k, sources, out, start, body, finish);
+        let Some(subset) = self.subset(sources) else {
+            self.drive(|k| first + k, sources, out, start, body, finish);
+            return;
+        };
+        // targets in runs of SKIP_RUN: a run the search knows to have no neighbour in the
+        // sources (walls far from the fluid, asked for their fluid neighbours) takes no
+        // query, each target's accumulator going from `start` to `finish` with no pair, as
+        // the query's empty list would give
+        out.par_chunks_mut(SKIP_RUN).enumerate().for_each_init(QueryBuf::new, |buf, (c, run)| {
+            let a0 = first + c * SKIP_RUN;
+            let visit = self.search.may_have_neighbors_in(a0..a0 + run.len(), subset.clone());
+            for (k, o) in run.iter_mut().enumerate() {
+                let a = a0 + k;
+                let mut acc = start(a, o);
+                if visit {
+                    self.visit(a, sources, buf, |pair| body(&mut acc, pair));
+                }
+                *o = finish(acc);
+            }
+        });
+    }
+
+    /// The index range a subset of the sources selects (`None` for all of them).
+    fn subset(&self, sources: Sources) -> Option<std::ops::Range<usize>> {
+        match sources {
+            Sources::All => None,
+            Sources::Fluid => Some(0..self.n_fluid),
+            Sources::Boundary => Some(self.n_fluid..self.x.len()),
+        }
     }
 
     /// The one parallel driver: for each output `k`, in parallel, the target `a = target(k)`,
@@ -439,6 +467,10 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         });
     }
 }
+
+/// The targets a sweep over a subset of the sources asks the search about at once
+/// ([`NeighborSearch::may_have_neighbors_in`]) before querying them one by one.
+const SKIP_RUN: usize = 64;
 
 /// A worker's scratch for its queries: the list of the particle at hand and the
 /// [`QueryCache`] kept from one particle to the next.

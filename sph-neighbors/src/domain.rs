@@ -141,11 +141,13 @@ pub fn check_positions<V: SphVector>(x: &[V], ids: &[u64], domain: Option<&Domai
     if x.len() > u32::MAX as usize {
         return Err(NeighborError::TooManyParticles(x.len()));
     }
-    let bad = x
-        .par_iter()
-        .enumerate()
-        .with_min_len(4096)
-        .find_first(|(_, p)| !p.all_finite() || domain.is_some_and(|d| !d.contains(**p)));
+    let is_bad = |p: &V| !p.all_finite() | domain.is_some_and(|d| !d.contains(*p));
+    // the common case, all good, tested without an early exit ([`crate::par_any`]); the
+    // first bad point is looked for only when there is one
+    if !crate::par_any(x.len(), |i| is_bad(&x[i])) {
+        return Ok(());
+    }
+    let bad = x.par_iter().enumerate().with_min_len(4096).find_first(|(_, p)| is_bad(p));
     match bad {
         None => Ok(()),
         Some((index, p)) if !p.all_finite() => {

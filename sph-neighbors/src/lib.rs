@@ -46,6 +46,7 @@ pub use grid::CellGrid;
 pub use kdtree::KdTree;
 pub use kind::{AUTO_STORED_LIST, AUTO_STORED_LIST_ACOUSTIC, NeighborKind, StepSize};
 pub use search::{
-    Neighbor, NeighborSearch, NeighborStats, UpdateInfo, neighbor_stats, par_for_each_particle, par_map_particles,
+    Neighbor, NeighborSearch, NeighborStats, UpdateInfo, neighbor_stats, par_any, par_for_each_particle,
+    par_map_particles,
 };
 pub use stored::StoredList;

@@ -82,6 +82,16 @@ pub trait NeighborSearch<V: SphVector>: Send + Sync {
         let _ = cache;
         self.neighbors_in(a, x, subset, out);
     }
+    /// Whether some particle of `targets` may have a neighbour whose index lies in `subset`:
+    /// `false` only where the strategy knows that none has one, so that a loop over `targets`
+    /// asking [`NeighborSearch::neighbors_in`] for that `subset` may skip them all (each would
+    /// get an empty list). The default, `true`, knows nothing; the stored list answers from
+    /// the smallest and largest index of each list (a wall far from the fluid, asked for its
+    /// fluid neighbours, has none), and counts the call as a query of `targets` for `subset`.
+    fn may_have_neighbors_in(&self, targets: Range<usize>, subset: Range<usize>) -> bool {
+        let _ = (targets, subset);
+        true
+    }
     /// The stored candidates of particle `a`, for a caller that tests the distances itself
     /// (the lanes of a sweep that evaluates many pairs at a time): `Some(list)` where the
     /// strategy keeps a list for `a` that holds every neighbour of `a`, sorted by id, so that
@@ -145,6 +155,26 @@ where
     );
 }
 
+/// Whether `bad(i)` holds for some `i` in `0..n`, tested in parallel over chunks of 4 096
+/// indices, each chunk without an early exit (`acc | bad(i)`: a plain loop, which the
+/// compiler can vectorise). For the per-step checks over every particle (finite positions,
+/// displacement since the last build, the guards), where the answer is almost always
+/// `false`: rayon's `any` (or `find_first`) over the particles checks its shared stop state at
+/// every element, which made the test of finite positions alone 1.3% of a WCSPH run's
+/// time, and the neighbour phase a third longer (docs/performance.md).
+///
+/// ```
+/// let x = [1.0f32, 2.0, f32::NAN, 4.0];
+/// assert!(sph_neighbors::par_any(x.len(), |i| !x[i].is_finite()));
+/// assert!(!sph_neighbors::par_any(2, |i| !x[i].is_finite()));
+/// ```
+pub fn par_any(n: usize, bad: impl Fn(usize) -> bool + Sync) -> bool {
+    const CHUNK: usize = 4096;
+    (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .any(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).fold(false, |acc, i| acc | bad(i)))
+}
+
 /// Like [`par_for_each_particle`], writing one value per particle into `out` (gather:
 /// `out[a] = f(a, neighbours of a)`).
 pub fn par_map_particles<V, S, T, F>(search: &S, x: &[V], out: &mut [T], f: F)
@@ -191,7 +221,7 @@ impl OrderKeys {
     pub(crate) fn set(&mut self, ids: &[u64]) {
         self.ids.clear();
         self.ids.extend_from_slice(ids);
-        self.ascending = ids.par_windows(2).with_min_len(4096).all(|w| w[0] < w[1]);
+        self.ascending = !par_any(ids.len().saturating_sub(1), |i| ids[i] >= ids[i + 1]);
     }
     /// The keys.
     pub(crate) fn ids(&self) -> &[u64] {

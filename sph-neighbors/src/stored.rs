@@ -198,11 +198,8 @@ impl<V: SphVector> StoredList<V> {
         // half the skin, less a margin for rounding in the distance tests
         let limit = V::Real::of(0.5 * self.skin * self.radius.as_f64() * (1.0 - 1e-5));
         let limit2 = limit * limit;
-        let grid = &self.grid;
-        x.par_iter()
-            .zip(self.x_built.par_iter())
-            .with_min_len(4096)
-            .any(|(&p, &q)| grid.min_image(p - q).length_squared() > limit2)
+        let (grid, x_built) = (&self.grid, &self.x_built);
+        crate::par_any(x.len(), |i| grid.min_image(x[i] - x_built[i]).length_squared() > limit2)
     }
 
     fn rebuild(&mut self, x: &[V], ids: &[u64]) {
@@ -399,6 +396,33 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
         let block = &self.blocks[c];
         let k = a % BLOCK;
         Some(&block.list[block.offsets[k] as usize..block.offsets[k + 1] as usize])
+    }
+    /// `false` where every particle of `targets` lies in a block listed for `subset` and no
+    /// list holds an index in `subset` (the test of `copy_list` that makes such a query
+    /// walk nothing); each block is marked queried for `subset`, as the queries would mark it.
+    fn may_have_neighbors_in(&self, targets: Range<usize>, subset: Range<usize>) -> bool {
+        let asked = Listed::of(Some(subset.clone()));
+        if asked.is_empty() || targets.is_empty() {
+            return false;
+        }
+        if targets.end > self.x_built.len() {
+            return true; // not built for these particles: nothing known
+        }
+        let mut a = targets.start;
+        while a < targets.end {
+            let c = a / BLOCK;
+            let end = targets.end.min((c + 1) * BLOCK);
+            self.queried[c].widen(asked);
+            if !self.listed[c].holds(asked) {
+                return true;
+            }
+            let bounds = &self.blocks[c].bounds[a % BLOCK..a % BLOCK + (end - a)];
+            if bounds.iter().any(|&(lo, hi)| (lo as usize) < subset.end && hi as usize >= subset.start) {
+                return true;
+            }
+            a = end;
+        }
+        false
     }
     fn neighbors_of_point(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>) {
         let p = self.grid.domain().map_or(p, |d| d.wrap(p));

@@ -322,6 +322,49 @@ fn stored_list_keeps_only_the_queried_subset_of_a_block() {
     assert_eq!(list.stored_pairs(), fresh.stored_pairs());
 }
 
+/// `may_have_neighbors_in` says `false` only for runs of targets none of which has a
+/// neighbour in the subset (checked against brute force while the particles move), says it
+/// for the walls far from the "fluid" once their lists were narrowed to it, and counts as a
+/// query: walls asked only through it keep fluid lists at the next rebuild, so the answer
+/// stays `false` rather than "not listed".
+#[test]
+fn stored_list_knows_runs_without_neighbours_in_a_subset() {
+    let (x0, ids) = block_lattice();
+    let (n, fluid) = (x0.len(), 0..1024); // planes z ≤ 0.3; the walls' top plane, 1792.., is 0.4 above
+    let mut list = StoredList::new(0.25, 0.3, 2, None).unwrap();
+    let mut brute = BruteForce::new(0.25, None).unwrap();
+    let mut want = Vec::new();
+    let mut x = x0.clone();
+    let runs = |lo: usize, hi: usize| (lo..hi).step_by(64).map(move |a| a..(a + 64).min(hi));
+    for step in 0..6 {
+        list.update(&x, &ids).unwrap();
+        brute.update(&x, &ids).unwrap();
+        let mut skipped = 0;
+        for run in runs(0, n).chain(runs(1000, 1100)).chain([1800..1801, 5..5]) {
+            if !list.may_have_neighbors_in(run.clone(), fluid.clone()) {
+                skipped += 1;
+                for a in run {
+                    brute.neighbors(a, &x, &mut want);
+                    assert!(want.iter().all(|nb| !fluid.contains(&(nb.j as usize))), "step {step}, particle {a}");
+                }
+            }
+        }
+        for a in fluid.clone() {
+            let mut got = Vec::new();
+            list.neighbors(a, &x, &mut got);
+        }
+        // the first build lists every block whole, and knows the far walls at once; the
+        // later ones narrowed to the fluid (asked for by `may_have_neighbors_in` alone) too
+        assert!(skipped >= 3, "step {step}: {skipped} runs skipped");
+        assert!(!list.may_have_neighbors_in(1792..n, fluid.clone()), "step {step}");
+        assert!(list.may_have_neighbors_in(0..64, fluid.clone()), "step {step}");
+        assert!(!list.may_have_neighbors_in(0..64, 0..0), "an empty subset has no neighbours");
+        x = jiggled(&x0, step + 1);
+    }
+    assert!(list.rebuilds() >= 3);
+    assert_eq!(list.fully_listed_particles(), 1024, "the walls' lists hold the fluid only");
+}
+
 /// The stored list's candidates filtered by distance, `(x_a − x_b)·(x_a − x_b) < r²`, are
 /// the brute-force list (same particles, order and displacements) while the particles move
 /// between rebuilds; a block listed only for a subset offers none (the caller queries

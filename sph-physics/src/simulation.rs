@@ -11,7 +11,7 @@ use sph_core::fields::names::{CONDUCTIVITY, DRHO_DT, DTEMPERATURE_DT, HEAT_CAPAC
 use sph_core::{FieldError, Particles, ScalarField, VectorField};
 use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
-use sph_neighbors::{Domain, NeighborError, NeighborSearch};
+use sph_neighbors::{Domain, NeighborError, NeighborSearch, par_any};
 use std::time::{Duration, Instant};
 use thiserror::Error;
 
@@ -736,16 +736,13 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     fn any_violation(&self, band: [f64; 2]) -> bool {
         let p = &self.particles;
         let extra = p.extra();
-        let vectors = |x: &[V]| x.par_iter().with_min_len(4096).any(|x| !x.all_finite());
-        let scalars = |x: &[V::Real]| x.par_iter().with_min_len(4096).any(|x| !x.is_finite());
+        let vectors = |x: &[V]| par_any(x.len(), |i| !x[i].all_finite());
+        let scalars = |x: &[V::Real]| par_any(x.len(), |i| !x[i].is_finite());
         [p.x(), p.v(), p.a()].into_iter().any(vectors)
             || [p.m(), p.rho(), p.p()].into_iter().any(scalars)
             || extra.scalar_columns().any(|(_, c)| scalars(c))
             || extra.vector_columns().any(|(_, c)| vectors(c))
-            || p.rho()[..p.n_fluid()]
-                .par_iter()
-                .with_min_len(4096)
-                .any(|rho| !(band[0]..=band[1]).contains(&rho.as_f64()))
+            || par_any(p.n_fluid(), |i| !(band[0]..=band[1]).contains(&p.rho()[i].as_f64()))
     }
 
     /// Checks the state after a step (`taken`: the step just taken) against the guards and
@@ -866,10 +863,10 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         };
         let finite = |i: usize| p.x()[i].all_finite() && p.v()[i].all_finite();
         // one pass in the common case (nothing to report); the rare case looks again
-        if !(0..n).into_par_iter().with_min_len(4096).any(|i| !finite(i) || reason(i).is_some()) {
+        if !par_any(n, |i| !finite(i) | reason(i).is_some()) {
             return Ok(());
         }
-        if !(0..n).into_par_iter().with_min_len(4096).all(finite) {
+        if par_any(n, |i| !finite(i)) {
             // within a step, name the step being taken (as the check after it does)
             let step = self.step + u64::from(self.stepping);
             return match self.check_state() {

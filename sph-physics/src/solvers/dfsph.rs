@@ -273,7 +273,7 @@ impl<V: SphVector, K: Kernel> PressureSolver<V, K> for Dfsph<V> {
         // κ^v is all zero until the divergence solve first iterates (on the shipped DFSPH
         // scene it never does at the 0.1% default) and again ~150 f32 steps after its last
         // iteration, when the halving reaches zero
-        if ctx.any(kappa_v[..n].par_iter().with_min_len(4096).any(|k| *k != V::Real::zero())) {
+        if ctx.any(sph_neighbors::par_any(n, |i| kappa_v[i] != V::Real::zero())) {
             self.walls.extrapolate(kappa_v, V::Real::zero(), None);
             ctx.refresh_reals(&mut [&mut *kappa_v]);
             apply_kappa(&self.pairs, kappa_v, dt * inv_rho0, f.v);
