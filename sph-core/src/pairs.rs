@@ -169,10 +169,18 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
     #[inline(always)]
     fn query(&self, a: usize, sources: Sources, buf: &mut QueryBuf<V>) {
         let QueryBuf { list, cache } = buf;
+        match self.subset(sources) {
+            None => self.search.neighbors_cached(a, self.x, list, cache),
+            Some(subset) => self.search.neighbors_in_cached(a, self.x, subset, list, cache),
+        }
+    }
+
+    /// The index range a subset of the sources selects (`None` for all of them).
+    fn subset(&self, sources: Sources) -> Option<std::ops::Range<usize>> {
         match sources {
-            Sources::All => self.search.neighbors_cached(a, self.x, list, cache),
-            Sources::Fluid => self.search.neighbors_in_cached(a, self.x, 0..self.n_fluid, list, cache),
-            Sources::Boundary => self.search.neighbors_in_cached(a, self.x, self.n_fluid..self.x.len(), list, cache),
+            Sources::All => None,
+            Sources::Fluid => Some(0..self.n_fluid),
+            Sources::Boundary => Some(self.n_fluid..self.x.len()),
         }
     }
 
@@ -395,7 +403,7 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
     {
         assert_eq!(out.len(), targets.len(), "one output per target particle");
         assert!(targets.iter().all(|&a| (a as usize) < self.x.len()), "targets beyond the particles");
-        self.drive(|k| targets[k] as usize, sources, out, |a, _| init(a), body, finish);
+        self.drive(|k| targets[k] as usize, |_| true, sources, out, |a, _| init(a), body, finish);
     }
 
     /// The driver of the range sweeps: `acc = start(a, &out[k])`, the body for each selected
@@ -417,19 +425,44 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         assert_eq!(out.len(), targets.len(), "one output per target particle");
         assert!(targets.end <= self.x.len(), "targets beyond the particles");
         let first = targets.start;
-        let Some(subset) = self.subset(sources) else {
-            self.drive(|k| first + k, sources, out, start, body, finish);
-            return;
+        // a run of targets the search knows to have no neighbour in a subset of the sources
+        // (walls far from the fluid, asked for their fluid neighbours) takes no query
+        let subset = self.subset(sources);
+        let may_have = |run: std::ops::Range<usize>| {
+            subset.clone().is_none_or(|s| self.search.may_have_neighbors_in(first + run.start..first + run.end, s))
         };
-        // targets in runs of SKIP_RUN: a run the search knows to have no neighbour in the
-        // sources (walls far from the fluid, asked for their fluid neighbours) takes no
-        // query, each target's accumulator going from `start` to `finish` with no pair, as
-        // the query's empty list would give
-        out.par_chunks_mut(SKIP_RUN).enumerate().for_each_init(QueryBuf::new, |buf, (c, run)| {
-            let a0 = first + c * SKIP_RUN;
-            let visit = self.search.may_have_neighbors_in(a0..a0 + run.len(), subset.clone());
-            for (k, o) in run.iter_mut().enumerate() {
-                let a = a0 + k;
+        self.drive(|k| first + k, may_have, sources, out, start, body, finish);
+    }
+
+    /// The one parallel driver, over runs of [`RUN`] outputs: for each output `k`, in
+    /// parallel, the target `a = target(k)`, `acc = start(a, &out[k])`, the body for each
+    /// selected neighbour in id order, `out[k] = finish(acc)`. Where `may_have(run)` is
+    /// `false` for a run of outputs, its targets are known to have no neighbour among the
+    /// sources and take no query: `out[k] = finish(start(a, &out[k]))`, as their empty
+    /// lists would give.
+    #[allow(clippy::too_many_arguments)]
+    fn drive<T, A, P, M, S, F, G>(
+        &self,
+        target: P,
+        may_have: M,
+        sources: Sources,
+        out: &mut [T],
+        start: S,
+        body: F,
+        finish: G,
+    ) where
+        T: Send,
+        P: Fn(usize) -> usize + Sync,
+        M: Fn(std::ops::Range<usize>) -> bool + Sync,
+        S: Fn(usize, &T) -> A + Sync,
+        F: Fn(&mut A, &Pair<'_, V, K>) + Sync,
+        G: Fn(A) -> T + Sync,
+    {
+        out.par_chunks_mut(RUN).enumerate().for_each_init(QueryBuf::new, |buf, (c, run)| {
+            let k0 = c * RUN;
+            let visit = may_have(k0..k0 + run.len());
+            for (k, o) in (k0..).zip(run.iter_mut()) {
+                let a = target(k);
                 let mut acc = start(a, o);
                 if visit {
                     self.visit(a, sources, buf, |pair| body(&mut acc, pair));
@@ -438,39 +471,11 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
             }
         });
     }
-
-    /// The index range a subset of the sources selects (`None` for all of them).
-    fn subset(&self, sources: Sources) -> Option<std::ops::Range<usize>> {
-        match sources {
-            Sources::All => None,
-            Sources::Fluid => Some(0..self.n_fluid),
-            Sources::Boundary => Some(self.n_fluid..self.x.len()),
-        }
-    }
-
-    /// The one parallel driver: for each output `k`, in parallel, the target `a = target(k)`,
-    /// `acc = start(a, &out[k])`, the body for each selected neighbour in id order,
-    /// `out[k] = finish(acc)`.
-    fn drive<T, A, P, S, F, G>(&self, target: P, sources: Sources, out: &mut [T], start: S, body: F, finish: G)
-    where
-        T: Send,
-        P: Fn(usize) -> usize + Sync,
-        S: Fn(usize, &T) -> A + Sync,
-        F: Fn(&mut A, &Pair<'_, V, K>) + Sync,
-        G: Fn(A) -> T + Sync,
-    {
-        out.par_iter_mut().enumerate().with_min_len(64).for_each_init(QueryBuf::new, |buf, (k, o)| {
-            let a = target(k);
-            let mut acc = start(a, o);
-            self.visit(a, sources, buf, |pair| body(&mut acc, pair));
-            *o = finish(acc);
-        });
-    }
 }
 
-/// The targets a sweep over a subset of the sources asks the search about at once
-/// ([`NeighborSearch::may_have_neighbors_in`]) before querying them one by one.
-const SKIP_RUN: usize = 64;
+/// The outputs a sweep's worker takes at a time, and the run of targets it asks the search
+/// about at once ([`NeighborSearch::may_have_neighbors_in`]) before querying them one by one.
+const RUN: usize = 64;
 
 /// A worker's scratch for its queries: the list of the particle at hand and the
 /// [`QueryCache`] kept from one particle to the next.

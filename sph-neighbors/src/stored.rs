@@ -144,22 +144,17 @@ impl<V: SphVector> StoredList<V> {
         out.clear();
         let r2 = self.radius * self.radius;
         let p = x[a];
-        let c = a / BLOCK;
         let asked = Listed::of(subset.clone());
         if asked.is_empty() {
             return; // an empty subset has no neighbours
         }
-        self.queried[c].widen(asked);
-        if !self.listed[c].holds(asked) {
+        let Some((list, bounds)) = self.stored(a, asked) else {
             self.query_grid(p, x, out, in_subset(subset.unwrap_or(0..usize::MAX)));
             return;
-        }
-        let block = &self.blocks[c];
-        let k = a % BLOCK;
-        let list = &block.list[block.offsets[k] as usize..block.offsets[k + 1] as usize];
+        };
         match subset {
             // a list with no index in the subset: nothing to walk
-            Some(s) if block.bounds[k].0 as usize >= s.end || (block.bounds[k].1 as usize) < s.start => {}
+            Some(s) if !bounds_meet(bounds, &s) => {}
             // a subset (a wall asking for its fluid neighbours, say) is tested by index first,
             // so the positions of the others are never loaded
             Some(s) => {
@@ -171,6 +166,21 @@ impl<V: SphVector> StoredList<V> {
             None if self.grid.any_periodic() => filter_list(list, p, x, r2, out, |d| self.grid.min_image(d)),
             None => filter_list(list, p, x, r2, out, |d| d),
         }
+    }
+
+    /// The stored list of `a` and its smallest and largest index, where `a`'s block holds
+    /// the indices `asked` (else `None`: the caller asks the grid); marks the block queried
+    /// for `asked`, so that its next rebuild lists them.
+    #[inline(always)]
+    fn stored(&self, a: usize, asked: Listed) -> Option<(&[u32], (u32, u32))> {
+        let c = a / BLOCK;
+        self.queried[c].widen(asked);
+        if !self.listed[c].holds(asked) {
+            return None;
+        }
+        let block = &self.blocks[c];
+        let k = a % BLOCK;
+        Some((&block.list[block.offsets[k] as usize..block.offsets[k + 1] as usize], block.bounds[k]))
     }
 
     /// The particles within the radius of `p` now that pass `keep`, sorted by id, from the
@@ -327,6 +337,13 @@ impl Queried {
     }
 }
 
+/// Whether a list whose smallest and largest index are `(lo, hi)` (`(u32::MAX, 0)` when
+/// empty) may hold an index of `subset`.
+#[inline(always)]
+fn bounds_meet((lo, hi): (u32, u32), subset: &Range<usize>) -> bool {
+    (lo as usize) < subset.end && hi as usize >= subset.start
+}
+
 /// The entries of a stored `list` now within `sqrt(r2)` of `p`, in list order, into `out`
 /// (cleared first); `image` maps a displacement to its minimum image. Branch-free: every
 /// entry is written at the next free slot, and the slot advances only when the entry is
@@ -387,15 +404,7 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
         if self.grid.any_periodic() {
             return None;
         }
-        let c = a / BLOCK;
-        let asked = Listed::of(None);
-        self.queried[c].widen(asked);
-        if !self.listed[c].holds(asked) {
-            return None;
-        }
-        let block = &self.blocks[c];
-        let k = a % BLOCK;
-        Some(&block.list[block.offsets[k] as usize..block.offsets[k + 1] as usize])
+        self.stored(a, Listed::ALL).map(|(list, _)| list)
     }
     /// `false` where every particle of `targets` lies in a block listed for `subset` and no
     /// list holds an index in `subset` (the test of `copy_list` that makes such a query
@@ -417,7 +426,7 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
                 return true;
             }
             let bounds = &self.blocks[c].bounds[a % BLOCK..a % BLOCK + (end - a)];
-            if bounds.iter().any(|&(lo, hi)| (lo as usize) < subset.end && hi as usize >= subset.start) {
+            if bounds.iter().any(|&b| bounds_meet(b, &subset)) {
                 return true;
             }
             a = end;

@@ -92,17 +92,21 @@ fn the_fused_continuity_sweep_is_bit_identical_to_its_own_sweep() {
         // the fused sweep over the grid (its lanes read the neighbours' records) and over the
         // stored list (they test its candidates themselves)
         let stored = NeighborKind::StoredList { skin: 0.1, rebuild_every: 10 };
+        // the separate sweeps once, the reference of both fused runs
+        let mut apart = simulation(diffusion, c0, false, NeighborKind::Grid);
+        for _ in 0..40 {
+            apart.step().unwrap();
+        }
+        let a = apart.particles();
+        let moved = a.v().iter().map(|v| v.length()).fold(0.0, f64::max);
+        assert!(moved > 1e-3, "{diffusion:?}: the column barely moved ({moved:e} m/s): a weak test");
         for search in [NeighborKind::Grid, stored] {
-            let (mut apart, mut fused) =
-                (simulation(diffusion, c0, false, NeighborKind::Grid), simulation(diffusion, c0, true, search));
+            let mut fused = simulation(diffusion, c0, true, search);
             assert!(fused.plugin_names().contains(&"fused") && !apart.plugin_names().contains(&"fused"));
             for _ in 0..40 {
-                apart.step().unwrap();
                 fused.step().unwrap();
             }
-            let (a, b) = (apart.particles(), fused.particles());
-            let moved = a.v().iter().map(|v| v.length()).fold(0.0, f64::max);
-            assert!(moved > 1e-3, "{diffusion:?}: the column barely moved ({moved:e} m/s): a weak test");
+            let b = fused.particles();
             let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             let bits2 = |s: &[DVec2]| s.iter().flat_map(|v| [v.x.to_bits(), v.y.to_bits()]).collect::<Vec<_>>();
             assert_eq!(a.ids(), b.ids(), "{diffusion:?}, {search:?}");
@@ -165,15 +169,20 @@ fn the_fused_sweep_in_f32_3d_is_bit_identical_to_the_separate_sweeps() {
     // the stored list (rebuilt every 10 steps, so most steps walk candidates that moved)
     // hands the lanes its candidates, the grid the neighbours' records
     let stored = NeighborKind::StoredList { skin: 0.1, rebuild_every: 10 };
+    // the separate sweeps once, the reference of both fused runs
+    let mut apart = simulation_3d(false, NeighborKind::Grid);
+    for _ in 0..40 {
+        apart.step().unwrap();
+    }
+    let a = apart.particles();
+    let moved = a.v().iter().map(|v| v.length()).fold(0.0, f32::max);
+    assert!(moved > 1e-3, "the column barely moved ({moved:e} m/s): a weak test");
     for search in [NeighborKind::Grid, stored] {
-        let (mut apart, mut fused) = (simulation_3d(false, NeighborKind::Grid), simulation_3d(true, search));
+        let mut fused = simulation_3d(true, search);
         for _ in 0..40 {
-            apart.step().unwrap();
             fused.step().unwrap();
         }
-        let (a, b) = (apart.particles(), fused.particles());
-        let moved = a.v().iter().map(|v| v.length()).fold(0.0, f32::max);
-        assert!(moved > 1e-3, "the column barely moved ({moved:e} m/s): a weak test");
+        let b = fused.particles();
         let bits = |s: &[Vec3]| s.iter().flat_map(|v| v.to_array().map(f32::to_bits)).collect::<Vec<_>>();
         assert_eq!(bits(a.x()), bits(b.x()), "{search:?}: positions differ");
         assert_eq!(bits(a.v()), bits(b.v()), "{search:?}: velocities differ");
