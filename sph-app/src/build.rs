@@ -889,13 +889,12 @@ pub fn build_simulation<V: SphVector, K: Kernel>(
     })?;
     if let (IntegratorKind::Verlet, TimeStepControl::Adaptive { cfl, .. }, false) =
         (scene.integrator, scene.time_step, scene.pressure_solver.is_implicit())
+        && cfl > 0.2
     {
-        if cfl > 0.2 {
-            tracing::warn!(
-                "{path}: integrator Verlet with time_step cfl {cfl}: it left the density band at cfl 0.25 on \
+        tracing::warn!(
+            "{path}: integrator Verlet with time_step cfl {cfl}: it left the density band at cfl 0.25 on \
                  the 3D dam break; cfl 0.2 (DualSPHysics' default) is what it was validated at"
-            );
-        }
+        );
     }
     let mut pipeline = pipeline_of::<V, K>(scene);
     for p in extra {

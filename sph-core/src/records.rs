@@ -100,7 +100,7 @@ impl<V: SphVector> Particles<V> {
     /// If `words` is not a whole number of records.
     pub fn append_records(&mut self, words: &[u64]) {
         let n = self.record_words();
-        assert!(words.len() % n == 0, "{} words are not a whole number of {n}-word records", words.len());
+        assert!(words.len().is_multiple_of(n), "{} words are not a whole number of {n}-word records", words.len());
         for r in words.chunks_exact(n) {
             let id = r[0];
             let init = crate::ParticleInit { x: V::ZERO, v: V::ZERO, m: V::Real::zero(), rho: V::Real::zero() };

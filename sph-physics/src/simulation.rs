@@ -940,7 +940,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     /// evaluation's boundary stage, before the force sweeps read them); walls move with their
     /// velocity; a temperature takes `T ← T + dt Ṫ`.
     fn verlet_update(&mut self, dt: f64) {
-        let euler = self.step % VERLET_EULER_EVERY == 0;
+        let euler = self.step.is_multiple_of(VERLET_EULER_EVERY);
         let (s, half_s2) = (V::Real::of(dt), V::Real::of(0.5 * dt * dt));
         let (base_v, base_rho) = self.verlet.expect("the Verlet integrator registered its fields");
         let (drho, shift) = (self.drho, self.shift);
@@ -1041,7 +1041,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     }
 
     fn advance(&mut self) -> Result<(), SimError> {
-        if self.reorder_every.is_some_and(|k| self.step % k == 0) {
+        if self.reorder_every.is_some_and(|k| self.step.is_multiple_of(k)) {
             self.reorder();
         }
         self.prepare_halo(true)?;
