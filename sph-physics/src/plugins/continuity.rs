@@ -9,6 +9,7 @@ use sph_core::{FieldError, Neighborhood, Pair, Particles, ScalarField, Sources, 
 use sph_kernels::prelude::*;
 
 mod lanes;
+mod simd_gather;
 use lanes::DiffusionLanes;
 use lanes::{FourtakasLanes, LaneRecord, LaneScratch, LaneSweep, MolteniColagrossiLanes, NoLaneForm, fill_records};
 
@@ -273,7 +274,8 @@ impl<V: SphVector> ContinuitySweep<'_, V> {
     /// the diffusion over fluid ones. `psi(ρ_b − ρ_a, a, b, r_ab, ∇W, V_b 2 r_ba·∇W / (r² + η²))`
     /// is the diffusion variant's share of the pair, monomorphised so that the pair loop has
     /// no branch on the variant; without diffusion (`DIFFUSE = false`) the body is the
-    /// continuity term alone.
+    /// continuity term alone. A fluid pair's two terms are added to `acc` as one sum,
+    /// `acc + (cont + D)`, as the lanes add them ([`lanes::LaneSweep`]).
     #[inline(always)]
     fn add<K: Kernel, const DIFFUSE: bool, P>(&self, acc: &mut V::Real, p: &Pair<'_, V, K>, psi: &P)
     where
@@ -281,12 +283,14 @@ impl<V: SphVector> ContinuitySweep<'_, V> {
     {
         let Self { n, m, v, rho, volume, coef, .. } = *self;
         let grad_w = p.grad_w();
-        *acc += m[p.b] * (v[p.a] - v[p.b]).dot(grad_w);
+        let cont = m[p.b] * (v[p.a] - v[p.b]).dot(grad_w);
         if !DIFFUSE || p.b >= n || p.b == p.a {
+            *acc += cont;
             return;
         }
         let w = diffusion_weight(p.r_ab, grad_w, p.inv_r2_eta2(), volume[p.b]);
-        *acc += coef * psi(rho[p.b] - rho[p.a], p.a, p.b, p.r_ab, grad_w, w);
+        // one add of the pair's whole share (the lanes' sums take one add a lane)
+        *acc += cont + coef * psi(rho[p.b] - rho[p.a], p.a, p.b, p.r_ab, grad_w, w);
     }
 }
 

@@ -2,7 +2,7 @@
 //! pairs at a time in SIMD lanes, for force terms with a lane form
 //! ([`AccelerationTerm::lane_term`]), and the diffusion variants' lane forms.
 
-use super::{ContinuitySweep, HydrostaticDensity, diffusion_weight};
+use super::{ContinuitySweep, HydrostaticDensity, diffusion_weight, simd_gather};
 use crate::fused::{AccelerationTerm, PairFields, PairGeometry, SweepFields};
 use multiversion::multiversion;
 use rayon::prelude::*;
@@ -72,10 +72,10 @@ impl<V: SphVector> DiffusionLanes<V> for FourtakasLanes<V> {
 /// of four with one wide store.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
-pub(super) struct LaneRecord<R>([R; 16]);
+pub(super) struct LaneRecord<R>(pub(super) [R; 16]);
 
 /// Where a [`LaneRecord`] holds the position, the four scalars, `v` and the viscous velocity.
-const AT_X: usize = 0;
+pub(super) const AT_X: usize = 0;
 const AT_SCALARS: usize = 3;
 const AT_V: usize = 7;
 const AT_V_VISC: usize = 10;
@@ -123,7 +123,7 @@ pub(super) struct LaneSweep<'s, V: SphVector, K: Kernel, P, Q> {
 }
 
 /// The lanes a [`LaneSweep`] gathers and evaluates at a time.
-const BATCH: usize = 128;
+pub(super) const BATCH: usize = 128;
 
 /// A worker's lane arrays for [`LaneSweep::add`]: a batch of one target's neighbours by lane
 /// (what the pair body reads of each) and each lane's shares. A lane's four scalars, its `v`
@@ -131,16 +131,20 @@ const BATCH: usize = 128;
 /// components and one unread), copied from the record with one wide store each; the lane
 /// loop reads them with stride 4, which the compiler vectorises with shuffles.
 pub(super) struct LaneScratch<R> {
-    j: [u32; BATCH],
+    pub(super) j: [u32; BATCH],
     /// `m`, `ρ`, `p/ρ²`, `V_b`.
     scalars: [[R; 4]; BATCH],
     v: [[R; 4]; BATCH],
     v_visc: [[R; 4]; BATCH],
-    r: [R; BATCH],
-    r_ab: [[R; BATCH]; 3],
+    pub(super) r: [R; BATCH],
+    pub(super) r_ab: [[R; BATCH]; 3],
     force: [[R; BATCH]; 3],
+    /// The continuity term's share.
     cont: [R; BATCH],
-    diff: [R; BATCH],
+    /// The lane's whole share of `dρ_a/dt`: `cont` plus the diffusion's share (±0 for a
+    /// wall neighbour or `a` itself).
+    rho: [R; BATCH],
+    /// Whether `rho` is final (else the diffusion's share is the scalar body's).
     exact: [bool; BATCH],
 }
 
@@ -158,7 +162,7 @@ impl<R: Real> LaneScratch<R> {
             r_ab: [z; 3],
             force: [z; 3],
             cont: z,
-            diff: z,
+            rho: z,
             exact: [false; BATCH],
         })
     }
@@ -166,15 +170,21 @@ impl<R: Real> LaneScratch<R> {
     /// Lane `l` holds neighbour `j` (its record `rec`) at `r_ab`, `|r_ab| = r`.
     #[inline(always)]
     fn put<V: SphVector<Real = R>>(&mut self, l: usize, j: u32, rec: &LaneRecord<R>, r_ab: V, r: R) {
-        let f = &rec.0;
         (self.j[l], self.r[l]) = (j, r);
+        self.put_fields(l, rec);
+        for k in 0..V::DIM {
+            self.r_ab[k][l] = r_ab.component(k);
+        }
+    }
+
+    /// Lane `l` holds the fields of the record `rec` (all but its geometry).
+    #[inline(always)]
+    fn put_fields(&mut self, l: usize, rec: &LaneRecord<R>) {
+        let f = &rec.0;
         self.scalars[l].copy_from_slice(&f[AT_SCALARS..AT_SCALARS + 4]);
         // `v`'s three components and, unread, the viscous velocity's first
         self.v[l].copy_from_slice(&f[AT_V..AT_V + 4]);
         self.v_visc[l].copy_from_slice(&f[AT_V_VISC..AT_V_VISC + 4]);
-        for k in 0..V::DIM {
-            self.r_ab[k][l] = r_ab.component(k);
-        }
     }
 }
 
@@ -206,6 +216,17 @@ where
                         scratch.put(l, nb.j, &records[nb.j as usize], nb.r_ab, nb.r);
                     }
                     self.evaluate::<DIFFUSE, T>(term, a, &fa, batch.len(), acc_a, acc_rho, scratch);
+                }
+            }
+            NeighborList::Candidates { x_a, ids, r2 } if simd_gather::available::<V>() => {
+                for batch in ids.chunks(BATCH) {
+                    // 1. the distances of sixteen candidates at a time, the kept ones' ids and
+                    // geometry packed to the front of the lanes, then their fields
+                    let n = simd_gather::within::<V>(x_a, batch, records, r2, scratch);
+                    for l in 0..n {
+                        scratch.put_fields(l, &records[scratch.j[l] as usize]);
+                    }
+                    self.evaluate::<DIFFUSE, T>(term, a, &fa, n, acc_a, acc_rho, scratch);
                 }
             }
             NeighborList::Candidates { x_a, ids, r2 } => {
@@ -242,7 +263,7 @@ where
     ) {
         let Self { c, s, kernel, psi, psi_lane, .. } = *self;
         let h = kernel.h();
-        let LaneScratch { j, scalars, v, v_visc, r, r_ab, force, cont, diff, exact } = scratch;
+        let LaneScratch { j, scalars, v, v_visc, r, r_ab, force, cont, rho, exact } = scratch;
         // 2. every lane's shares: no branch, no indexed load (vectorised)
         let [f0, f1, f2] = force;
         lane_shares::<V, K, T, Q, DIFFUSE>(
@@ -255,25 +276,32 @@ where
             LaneInputs { scalars: &scalars[..n], v: &v[..n], v_visc: &v_visc[..n], r: &r[..n], r_ab },
             [&mut f0[..n], &mut f1[..n], &mut f2[..n]],
             &mut cont[..n],
-            &mut diff[..n],
+            &mut rho[..n],
             &mut exact[..n],
         );
-        // 3. the sums, in list order
+        // 3. the sums, in list order, one add a lane to each sum
+        let all_exact = !DIFFUSE || exact[..n].iter().fold(true, |all, &e| all & e);
+        if all_exact {
+            for l in 0..n {
+                *acc_a += V::from_fn(|k| force[k][l]);
+                *acc_rho += rho[l];
+            }
+            return;
+        }
         for l in 0..n {
             *acc_a += V::from_fn(|k| force[k][l]);
-            *acc_rho += cont[l];
             let b = j[l] as usize;
-            if DIFFUSE && b < c.n && b != a {
-                *acc_rho += if exact[l] {
-                    diff[l]
-                } else {
-                    // the lane form's value is not final here: the scalar body's share
-                    let rv = V::from_fn(|k| r_ab[k][l]);
-                    let grad_w = kernel.grad_w(rv, r[l]);
-                    let w = diffusion_weight(rv, grad_w, inv_r2_eta2(r[l] * r[l], h), c.volume[b]);
-                    c.coef * psi(c.rho[b] - c.rho[a], a, b, rv, grad_w, w)
-                };
-            }
+            *acc_rho += if exact[l] {
+                rho[l]
+            } else if b >= c.n || b == a {
+                cont[l]
+            } else {
+                // the lane form's diffusion share is not final here: the scalar body's
+                let rv = V::from_fn(|k| r_ab[k][l]);
+                let grad_w = kernel.grad_w(rv, r[l]);
+                let w = diffusion_weight(rv, grad_w, inv_r2_eta2(r[l] * r[l], h), c.volume[b]);
+                cont[l] + c.coef * psi(c.rho[b] - c.rho[a], a, b, rv, grad_w, w)
+            };
         }
     }
 }
@@ -289,8 +317,9 @@ pub(super) struct LaneInputs<'a, R> {
     r_ab: &'a [[R; BATCH]; 3],
 }
 
-/// Step 2 of [`LaneSweep::add`]: each lane's force (by axis), continuity and diffusion
-/// shares, and whether the diffusion's is final. A function of its own, so that each output
+/// Step 2 of [`LaneSweep::add`]: each lane's force (by axis), its continuity share, its
+/// whole share of `dρ_a/dt` (the continuity share plus the diffusion's), and whether the
+/// diffusion's is final. A function of its own, so that each output
 /// is a `&mut` argument of its own, which the compiler knows no other pointer reaches: the
 /// loop then vectorises without checks that the outputs overlap the inputs.
 ///
@@ -312,7 +341,7 @@ fn lane_shares<V, K, T, Q, const DIFFUSE: bool>(
     inputs: LaneInputs<'_, V::Real>,
     force: [&mut [V::Real]; 3],
     cont: &mut [V::Real],
-    diff: &mut [V::Real],
+    rho_share: &mut [V::Real],
     exact: &mut [bool],
 ) where
     V: SphVector,
@@ -324,7 +353,7 @@ fn lane_shares<V, K, T, Q, const DIFFUSE: bool>(
     let n = scalars.len();
     let h = kernel.h();
     let (v, v_visc, r) = (&v[..n], &v_visc[..n], &r[..n]);
-    let (cont, diff, exact) = (&mut cont[..n], &mut diff[..n], &mut exact[..n]);
+    let (cont, rho_share, exact) = (&mut cont[..n], &mut rho_share[..n], &mut exact[..n]);
     let r_ab: [&[V::Real]; 3] = std::array::from_fn(|k| &r_ab[k][..n]);
     let [f0, f1, f2] = force;
     let mut force: [&mut [V::Real]; 3] = [&mut f0[..n], &mut f1[..n], &mut f2[..n]];
@@ -338,11 +367,18 @@ fn lane_shares<V, K, T, Q, const DIFFUSE: bool>(
         for (k, force) in force.iter_mut().enumerate().take(V::DIM) {
             force[l] = f.component(k);
         }
-        cont[l] = fb.m * (fa.v - fb.v).dot(grad_w);
+        let c = fb.m * (fa.v - fb.v).dot(grad_w);
+        cont[l] = c;
+        rho_share[l] = c;
         if DIFFUSE {
             let w = diffusion_weight(rv, grad_w, g.inv_r2_eta2, volume);
             let (d, ok) = psi_lane.share(fb.rho - fa.rho, rv, w);
-            (diff[l], exact[l]) = (coef * d, ok);
+            // the scalar body's `cont + coef ψ` for a fluid neighbour; for a wall (whose
+            // record's volume is 0) and for `a` itself (`r_ab = 0`) `w` and the diffusion's
+            // share are ±0, and `cont ± 0` adds to the sum what `cont` adds (a sum that
+            // starts at +0 is never −0)
+            rho_share[l] = c + coef * d;
+            exact[l] = ok;
         }
     }
 }

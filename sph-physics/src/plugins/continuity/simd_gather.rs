@@ -1,0 +1,195 @@
+//! The distance test of the fused sweep's gather over a stored list's candidates
+//! ([`sph_core::NeighborList::Candidates`]), sixteen candidates at a time in AVX-512 for 3D
+//! `f32`: the candidates' positions are loaded from their [`LaneRecord`]s and transposed into
+//! vectors by axis, `r_ab = x_a − x_b` and `r_ab·r_ab` are formed in sixteen lanes, and the ids, `r_ab` and
+//! `|r_ab|` of the candidates within the radius are packed to the front of the lane arrays
+//! with compress instructions — what the scalar gather does one candidate at a time, with
+//! a compare and a store address that depends on it.
+//!
+//! The arithmetic is the scalar gather's, operation for operation: `x_a − x_b` by
+//! component, `(r_x r_x + r_y r_y) + r_z r_z` (glam's `length_squared`, without fused
+//! multiply-adds, which Rust's intrinsics never form), an ordered `<` (false for NaN, as
+//! Rust's `<`) and a correctly rounded square root. So the kept lanes and their values are
+//! the same bits, in the same (id) order.
+//!
+//! The one module of the workspace that allows `unsafe` (denied everywhere else): the
+//! intrinsics that load, gather and store through pointers are unsafe functions, as is a
+//! call into code compiled for a CPU feature. Each block says why it is sound.
+#![allow(unsafe_code)]
+
+use super::lanes::{AT_X, BATCH, LaneRecord, LaneScratch};
+use sph_kernels::prelude::*;
+use std::any::TypeId;
+
+/// Whether [`within`] runs here: 3D `f32` on an x86-64 CPU with AVX-512F.
+pub(super) fn available<V: SphVector>() -> bool {
+    V::DIM == 3 && TypeId::of::<V::Real>() == TypeId::of::<f32>() && cpu_has_avx512()
+}
+
+#[cfg(target_arch = "x86_64")]
+fn cpu_has_avx512() -> bool {
+    std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("popcnt")
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn cpu_has_avx512() -> bool {
+    false
+}
+
+/// Tests the candidates `ids` (at most [`BATCH`], indices into `records`) of a target at
+/// `x_a` against the radius squared `r2`, and writes the kept ones' ids, `r_ab` and
+/// `|r_ab|` to the first lanes of `scratch` (in `ids`' order); returns how many it kept.
+/// The lanes' fields are left to the caller.
+///
+/// # Panics
+/// Unless [`available`] holds, if `ids` is longer than [`BATCH`] or an id is past `records`.
+pub(super) fn within<V: SphVector>(
+    x_a: V,
+    ids: &[u32],
+    records: &[LaneRecord<V::Real>],
+    r2: V::Real,
+    scratch: &mut LaneScratch<V::Real>,
+) -> usize {
+    assert!(available::<V>() && ids.len() <= BATCH, "the SIMD gather does not run here");
+    let x_a = [0, 1, 2].map(|k| x_a.component(k).as_f64() as f32); // exact: the reals are f32
+    let r2 = r2.as_f64() as f32;
+    // SAFETY: `available` checked that `V::Real` is `f32`, so these are the same types.
+    let records = unsafe { &*(records as *const [LaneRecord<V::Real>] as *const [LaneRecord<f32>]) };
+    // SAFETY: as for `records`.
+    let scratch = unsafe { &mut *(scratch as *mut LaneScratch<V::Real> as *mut LaneScratch<f32>) };
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: `available` checked that the CPU has AVX-512F.
+    return unsafe { within_avx512(x_a, ids, records, r2, scratch) };
+    #[cfg(not(target_arch = "x86_64"))]
+    unreachable!("checked by available")
+}
+
+/// [`within`] in AVX-512F, sixteen candidates a round, for ids that index `records` and at
+/// most [`BATCH`] of them.
+///
+/// A round loads the first four reals of each candidate's record (`x`, `y`, `z`, `m`: one
+/// 16-byte load each, four to a vector) and transposes the four vectors into one of the
+/// sixteen `x`, one of `y` and one of `z` with two rounds of unpacks, in the candidates'
+/// order. (Gather instructions, measured first, took as long as the rest of the sweep: they
+/// are slow on Zen 4.)
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,popcnt")]
+fn within_avx512(x_a: [f32; 3], ids: &[u32], records: &[LaneRecord<f32>], r2: f32, s: &mut LaneScratch<f32>) -> usize {
+    use std::arch::x86_64::*;
+    const { assert!(AT_X == 0, "the position is a record's first three reals") };
+    assert!(ids.len() <= BATCH);
+    let xa = [0, 1, 2].map(|k| _mm512_set1_ps(x_a[k]));
+    let r2 = _mm512_set1_ps(r2);
+    // one bounds check a batch: the loads below read records[j] for each id j, unchecked
+    let past = ids.iter().fold(false, |past, &j| past | (j as usize >= records.len()));
+    assert!(!past, "a candidate id past the {} records", records.len());
+    let base = records.as_ptr();
+    let mut n = 0;
+    for chunk in ids.chunks(16) {
+        let lanes: __mmask16 = if chunk.len() == 16 { !0 } else { (1u16 << chunk.len()) - 1 };
+        // a short chunk's lanes past its end repeat its last candidate (masked out of `keep`)
+        let last = chunk.len() - 1;
+        let padded = <[u32; 16]>::try_from(chunk).unwrap_or_else(|_| std::array::from_fn(|l| chunk[l.min(last)]));
+        // SAFETY: (all of the block) each 16-byte load reads the first four reals of the
+        // record of an id of `padded`, all of which are below `records.len()` (checked
+        // above); the masked load reads only `chunk`; the stores write 16 lanes from `n`,
+        // and `n` is at most the candidates of the chunks before, at most BATCH − 16, so
+        // they stay inside the BATCH-lane arrays.
+        unsafe {
+            let load = |l: usize| _mm_loadu_ps(base.add(padded[l] as usize) as *const f32);
+            // 128-bit lane i of quad(q) holds candidate 4i + q
+            let quad = |q: usize| {
+                let v = _mm512_castps128_ps512(load(q));
+                let v = _mm512_insertf32x4::<1>(v, load(4 + q));
+                let v = _mm512_insertf32x4::<2>(v, load(8 + q));
+                _mm512_insertf32x4::<3>(v, load(12 + q))
+            };
+            let (q0, q1, q2, q3) = (quad(0), quad(1), quad(2), quad(3));
+            // per 128-bit lane i: [x_4i, x_4i+1, y_4i, y_4i+1] and [z_4i, z_4i+1, ..]
+            let (lo01, hi01) = (_mm512_unpacklo_ps(q0, q1), _mm512_unpackhi_ps(q0, q1));
+            let (lo23, hi23) = (_mm512_unpacklo_ps(q2, q3), _mm512_unpackhi_ps(q2, q3));
+            let pd = _mm512_castps_pd;
+            let x_b = [
+                _mm512_unpacklo_pd(pd(lo01), pd(lo23)),
+                _mm512_unpackhi_pd(pd(lo01), pd(lo23)),
+                _mm512_unpacklo_pd(pd(hi01), pd(hi23)),
+            ]
+            .map(|v| _mm512_castpd_ps(v));
+            let r_ab: [__m512; 3] = std::array::from_fn(|k| _mm512_sub_ps(xa[k], x_b[k]));
+            let sq = |v| _mm512_mul_ps(v, v);
+            let d2 = _mm512_add_ps(_mm512_add_ps(sq(r_ab[0]), sq(r_ab[1])), sq(r_ab[2]));
+            let keep = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(lanes, d2, r2);
+            let r = _mm512_sqrt_ps(d2);
+            let j = _mm512_maskz_loadu_epi32(lanes, chunk.as_ptr() as *const i32);
+            // compress in registers and store whole vectors: a compressing store to memory
+            // is microcoded (slow) on Zen 4
+            _mm512_storeu_epi32(s.j.as_mut_ptr().add(n) as *mut i32, _mm512_maskz_compress_epi32(keep, j));
+            _mm512_storeu_ps(s.r.as_mut_ptr().add(n), _mm512_maskz_compress_ps(keep, r));
+            for (k, r_k) in r_ab.into_iter().enumerate() {
+                _mm512_storeu_ps(s.r_ab[k].as_mut_ptr().add(n), _mm512_maskz_compress_ps(keep, r_k));
+            }
+            n += keep.count_ones() as usize;
+        }
+    }
+    n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    /// The kept lanes are the scalar test's, bit for bit and in order, on candidates placed
+    /// on both sides of the radius (and exactly on it), with NaN positions, for every batch
+    /// length up to [`BATCH`] (tails of every size); skipped where the CPU has no AVX-512.
+    #[test]
+    fn the_simd_distance_test_keeps_what_the_scalar_one_keeps() {
+        if !available::<Vec3>() {
+            eprintln!("no AVX-512F here: the SIMD gather is not compiled in, nothing to compare");
+            return;
+        }
+        let radius = 0.052f32;
+        let r2 = radius * radius;
+        let x_a = Vec3::new(0.31, 0.77, 0.45);
+        let mut seed = 0x9e37_79b9_u32;
+        let mut rand = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        };
+        let records: Vec<LaneRecord<f32>> = (0..1000)
+            .map(|i| {
+                let mut r = [0.0f32; 16];
+                let x = match i % 97 {
+                    0 => x_a + Vec3::new(radius, 0.0, 0.0), // on the radius: not kept
+                    1 => Vec3::new(f32::NAN, 0.3, 0.3),
+                    _ => x_a + (Vec3::new(rand(), rand(), rand()) - 0.5) * (2.6 * radius),
+                };
+                r[AT_X..AT_X + 3].copy_from_slice(&x.to_array());
+                r[5] = i as f32; // a field the test does not read
+                LaneRecord(r)
+            })
+            .collect();
+        let ids: Vec<u32> = (0..1000).step_by(3).collect();
+        for len in 0..=BATCH {
+            for start in [0, 7, 190] {
+                let batch = &ids[start..start + len];
+                let mut simd = LaneScratch::<f32>::boxed();
+                let n = within(x_a, batch, &records, r2, &mut simd);
+                let mut want = Vec::new();
+                for &j in batch {
+                    let r_ab = x_a - Vec3::from_slice(&records[j as usize].0[AT_X..AT_X + 3]);
+                    let d2 = r_ab.length_squared();
+                    if d2 < r2 {
+                        want.push((j, r_ab.to_array().map(f32::to_bits), d2.sqrt().to_bits()));
+                    }
+                }
+                let got: Vec<_> = (0..n)
+                    .map(|l| (simd.j[l], [0, 1, 2].map(|k| simd.r_ab[k][l].to_bits()), simd.r[l].to_bits()))
+                    .collect();
+                assert_eq!(got, want, "batch of {len} from {start}");
+            }
+        }
+    }
+}
