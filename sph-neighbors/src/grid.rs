@@ -65,6 +65,11 @@ pub(crate) struct Slots<'a, R> {
 /// The slots [`CellGrid::screen`] tests at a time (the length of its array of kept slots).
 const SCREEN: usize = 64;
 
+/// The places past [`SCREEN`] in the screen's array of kept slots: the portable screen
+/// writes [`LANES`] at a time from the count so far, the SIMD one ([`crate::simd_screen`])
+/// sixteen.
+const SCREEN_SLACK: usize = 16;
+
 /// The candidates [`CellGrid::screen`] tests together: two SSE registers of f32, four of f64
 /// (the compiler's vectorisation of the lane loops; no intrinsics).
 pub(crate) const LANES: usize = 8;
@@ -400,16 +405,23 @@ impl<V: SphVector> CellGrid<V> {
     ///    all [`LANES`] entries are written from the next free place, and the place advances
     ///    by the number of set bits (the left-pack of Lemire's and others' SIMD filters,
     ///    here with a 256-entry table).
+    ///
+    /// In 3D `f32` without periodic axes (`periodic` false: `image` is the identity) on a CPU
+    /// with AVX-512, [`crate::simd_screen`] does the same test sixteen slots at a time, with
+    /// the same result.
     #[inline(always)]
     fn screen(
         slots: Slots<'_, V::Real>,
         pc: &[V::Real; 3],
         r2: V::Real,
         run: std::ops::Range<usize>,
-        kept_slots: &mut [u32; SCREEN + LANES],
-        image: &impl Fn(usize, V::Real) -> V::Real,
+        kept_slots: &mut [u32; SCREEN + SCREEN_SLACK],
+        (periodic, image): (bool, &impl Fn(usize, V::Real) -> V::Real),
     ) -> usize {
         debug_assert!(run.len() <= SCREEN);
+        if !periodic && crate::simd_screen::available::<V::Real>(V::DIM) {
+            return crate::simd_screen::screen(slots.xs, pc, r2, run, kept_slots);
+        }
         let n8 = run.len().div_ceil(LANES) * LANES;
         let lanes = run.start..run.start + n8;
         let mut d2 = [V::Real::zero(); SCREEN];
@@ -465,10 +477,10 @@ impl<V: SphVector> CellGrid<V> {
         pc: &[V::Real; 3],
         r2: V::Real,
         runs: impl Iterator<Item = std::ops::Range<usize>>,
-        image: &impl Fn(usize, V::Real) -> V::Real,
+        image: (bool, &impl Fn(usize, V::Real) -> V::Real),
         mut f: impl FnMut(&[u32]),
     ) {
-        let mut kept_slots = [0u32; SCREEN + LANES];
+        let mut kept_slots = [0u32; SCREEN + SCREEN_SLACK];
         for range in runs {
             let mut s = range.start;
             while s < range.end {
@@ -554,9 +566,9 @@ impl<V: SphVector> CellGrid<V> {
         let push = |out: &mut Vec<u32>, kept: &[u32]| out.extend(kept.iter().map(|&k| slots.order[k as usize]));
         let runs = std::iter::once(0..slots.order.len());
         if self.any_periodic() {
-            Self::for_each_kept(slots, &pc, r2, runs, &|c, d| self.image_axis(c, d), |kept| push(out, kept));
+            Self::for_each_kept(slots, &pc, r2, runs, (true, &|c, d| self.image_axis(c, d)), |kept| push(out, kept));
         } else {
-            Self::for_each_kept(slots, &pc, r2, runs, &|_, d| d, |kept| push(out, kept));
+            Self::for_each_kept(slots, &pc, r2, runs, (false, &|_, d| d), |kept| push(out, kept));
         }
     }
 
@@ -692,10 +704,14 @@ impl<V: SphVector> CellGrid<V> {
         out.clear();
         if self.any_periodic() {
             let image = |c, d| self.image_axis(c, d);
-            Self::for_each_kept(slots, &pc, r2, runs, &image, |kept| Self::record(slots, &pc, kept, &image, out));
+            Self::for_each_kept(slots, &pc, r2, runs, (true, &image), |kept| {
+                Self::record(slots, &pc, kept, &image, out)
+            });
         } else {
             let image = |_, d| d;
-            Self::for_each_kept(slots, &pc, r2, runs, &image, |kept| Self::record(slots, &pc, kept, &image, out));
+            Self::for_each_kept(slots, &pc, r2, runs, (false, &image), |kept| {
+                Self::record(slots, &pc, kept, &image, out)
+            });
         }
         // the roots in a loop of their own: independent, so they overlap (taken in the loop
         // that pushes the records, each push waited for its root: 20% slower)

@@ -36,6 +36,8 @@ mod grid;
 mod kdtree;
 mod kind;
 mod search;
+mod simd_screen;
+pub use simd_screen::cpu_has_avx512;
 mod stored;
 
 pub use brute::BruteForce;

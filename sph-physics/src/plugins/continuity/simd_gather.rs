@@ -19,21 +19,12 @@
 
 use super::lanes::{AT_X, BATCH, LaneRecord, LaneScratch};
 use sph_kernels::prelude::*;
+use sph_neighbors::cpu_has_avx512;
 use std::any::TypeId;
 
-/// Whether [`within`] runs here: 3D `f32` on an x86-64 CPU with AVX-512F.
+/// Whether [`within`] runs here: 3D `f32` on an x86-64 CPU with AVX-512F and POPCNT.
 pub(super) fn available<V: SphVector>() -> bool {
     V::DIM == 3 && TypeId::of::<V::Real>() == TypeId::of::<f32>() && cpu_has_avx512()
-}
-
-#[cfg(target_arch = "x86_64")]
-fn cpu_has_avx512() -> bool {
-    std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("popcnt")
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-fn cpu_has_avx512() -> bool {
-    false
 }
 
 /// Tests the candidates `ids` (at most [`BATCH`], indices into `records`) of a target at
