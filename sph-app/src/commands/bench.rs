@@ -310,7 +310,7 @@ pub fn run(args: &BenchArgs) -> u8 {
         max_steps: if args.sim_time.is_some() { None } else { Some(args.steps.unwrap_or(20)) },
         ..Default::default()
     };
-    let result = match run_scene(&scene, "the benchmark scene", &opts) {
+    let result = match super::on_pool(|| run_scene(&scene, "the benchmark scene", &opts)) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: {e}");

@@ -162,7 +162,7 @@ fn run_rank(args: &RunArgs, rank: usize) -> u8 {
         ..Default::default()
     };
     let started = std::time::SystemTime::now();
-    match run_scene(&scene, &path, &opts) {
+    match super::on_pool(|| run_scene(&scene, &path, &opts)) {
         Ok(_) if rank > 0 => 0,
         Ok(r) => {
             println!(
