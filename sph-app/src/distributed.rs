@@ -43,6 +43,11 @@ pub(crate) fn take_comm() -> Option<Box<dyn Communicator>> {
     None
 }
 
+/// Whether a communicator set by [`with_comm`] waits on this thread for a run to take it.
+pub(crate) fn comm_is_set() -> bool {
+    COMM.with(|c| c.borrow().is_some())
+}
+
 /// Whether an MPI launcher (`mpirun`, `srun`) started this process: Open MPI, MPICH/PMI or
 /// PMIx set these variables for each rank.
 pub fn launched_by_mpi() -> bool {

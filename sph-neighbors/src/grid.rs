@@ -62,7 +62,8 @@ pub(crate) struct Slots<'a, R> {
     pub(crate) order: &'a [u32],
 }
 
-/// The slots [`CellGrid::screen`] tests at a time (the length of its array of kept slots).
+/// The slots [`CellGrid::screen`] tests at a time (its array of kept slots has
+/// [`SCREEN_SLACK`] more places).
 const SCREEN: usize = 64;
 
 /// The places past [`SCREEN`] in the screen's array of kept slots: the portable screen
@@ -71,7 +72,8 @@ const SCREEN: usize = 64;
 const SCREEN_SLACK: usize = 16;
 
 /// The candidates [`CellGrid::screen`] tests together: two SSE registers of f32, four of f64
-/// (the compiler's vectorisation of the lane loops; no intrinsics).
+/// (the compiler's vectorisation of the lane loops of the portable screen; the AVX-512 one,
+/// [`crate::simd_screen`], takes sixteen).
 pub(crate) const LANES: usize = 8;
 
 /// For each mask `m` of [`LANES`] bits, the set lanes in ascending order (the rest 0): the

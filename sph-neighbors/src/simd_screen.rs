@@ -115,7 +115,8 @@ mod tests {
             seed ^= seed << 5;
             seed as f32 / u32::MAX as f32
         };
-        let (pc, radius) = ([0.4f32, 0.6, 0.5], 0.1f32);
+        // powers of two: the point on the radius is exactly on it (d² = r², not kept)
+        let (pc, radius) = ([0.5f32, 0.75, 0.5], 0.125f32);
         let r2 = radius * radius;
         let xs: [Vec<f32>; 3] = std::array::from_fn(|c| {
             (0..300)
@@ -142,6 +143,7 @@ mod tests {
                     .map(|k| k as u32)
                     .collect();
                 assert_eq!(&kept[..n], &want[..], "run {run:?}");
+                assert!(want.iter().all(|k| k % 41 != 0), "the points on the radius are not kept");
             }
         }
     }

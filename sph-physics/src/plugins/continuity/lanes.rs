@@ -106,7 +106,9 @@ pub(super) fn fill_records<V: SphVector, const DIFFUSE: bool>(
 /// a time, for a force term with a lane form ([`AccelerationTerm::lane_term`]):
 /// each batch of a target's list is gathered into arrays by lane (one loop with the indexed
 /// loads, each a neighbour's [`LaneRecord`]; over a stored list's candidates the same loop
-/// tests the distances and keeps the neighbours within the radius), evaluated in a loop
+/// tests the distances and keeps the neighbours within the radius, or in 3D `f32` on an
+/// AVX-512 CPU [`simd_gather::within`] tests them sixteen at a time and a second loop
+/// copies the kept lanes' fields), evaluated in a loop
 /// without branches or indexed loads (which the compiler vectorises: the kernel gradient,
 /// `1/(r² + η²)`, the force term, the continuity term and the diffusion's share of all lanes
 /// at once), and added to the target's accumulators lane by lane in list order. Each lane

@@ -12,9 +12,10 @@
 //! Rust's `<`) and a correctly rounded square root. So the kept lanes and their values are
 //! the same bits, in the same (id) order.
 //!
-//! The one module of the workspace that allows `unsafe` (denied everywhere else): the
-//! intrinsics that load, gather and store through pointers are unsafe functions, as is a
-//! call into code compiled for a CPU feature. Each block says why it is sound.
+//! With the grid's screen (`sph-neighbors`, `simd_screen.rs`), one of the two modules of the
+//! workspace that allow `unsafe` (denied everywhere else): the intrinsics that load and
+//! store through pointers are unsafe functions, as is a call into code compiled for a CPU
+//! feature. Each block says why it is sound.
 #![allow(unsafe_code)]
 
 use super::lanes::{AT_X, BATCH, LaneRecord, LaneScratch};
@@ -41,7 +42,8 @@ pub(super) fn within<V: SphVector>(
     r2: V::Real,
     scratch: &mut LaneScratch<V::Real>,
 ) -> usize {
-    assert!(available::<V>() && ids.len() <= BATCH, "the SIMD gather does not run here");
+    assert!(available::<V>(), "the SIMD gather does not run here");
+    assert!(ids.len() <= BATCH, "{} candidates in a batch of {BATCH}", ids.len());
     let x_a = [0, 1, 2].map(|k| x_a.component(k).as_f64() as f32); // exact: the reals are f32
     let r2 = r2.as_f64() as f32;
     // SAFETY: `available` checked that `V::Real` is `f32`, so these are the same types.
@@ -49,7 +51,7 @@ pub(super) fn within<V: SphVector>(
     // SAFETY: as for `records`.
     let scratch = unsafe { &mut *(scratch as *mut LaneScratch<V::Real> as *mut LaneScratch<f32>) };
     #[cfg(target_arch = "x86_64")]
-    // SAFETY: `available` checked that the CPU has AVX-512F.
+    // SAFETY: `available` checked that the CPU has AVX-512F and POPCNT.
     return unsafe { within_avx512(x_a, ids, records, r2, scratch) };
     #[cfg(not(target_arch = "x86_64"))]
     unreachable!("checked by available")
@@ -68,6 +70,8 @@ pub(super) fn within<V: SphVector>(
 fn within_avx512(x_a: [f32; 3], ids: &[u32], records: &[LaneRecord<f32>], r2: f32, s: &mut LaneScratch<f32>) -> usize {
     use std::arch::x86_64::*;
     const { assert!(AT_X == 0, "the position is a record's first three reals") };
+    // the stores' bound below: 16 lanes from `n` stay inside BATCH lanes only so
+    const { assert!(BATCH >= 16 && BATCH.is_multiple_of(16), "a batch is whole rounds of 16") };
     assert!(ids.len() <= BATCH);
     let xa = [0, 1, 2].map(|k| _mm512_set1_ps(x_a[k]));
     let r2 = _mm512_set1_ps(r2);
@@ -136,12 +140,13 @@ mod tests {
     #[test]
     fn the_simd_distance_test_keeps_what_the_scalar_one_keeps() {
         if !available::<Vec3>() {
-            eprintln!("no AVX-512F here: the SIMD gather is not compiled in, nothing to compare");
+            eprintln!("no AVX-512F here: the SIMD gather does not run, nothing to compare");
             return;
         }
-        let radius = 0.052f32;
+        // powers of two: the candidate on the radius is exactly on it (r_ab² = r², not kept)
+        let radius = 0.0625f32;
         let r2 = radius * radius;
-        let x_a = Vec3::new(0.31, 0.77, 0.45);
+        let x_a = Vec3::new(0.5, 0.75, 0.25);
         let mut seed = 0x9e37_79b9_u32;
         let mut rand = move || {
             seed ^= seed << 13;
@@ -180,6 +185,7 @@ mod tests {
                     .map(|l| (simd.j[l], [0, 1, 2].map(|k| simd.r_ab[k][l].to_bits()), simd.r[l].to_bits()))
                     .collect();
                 assert_eq!(got, want, "batch of {len} from {start}");
+                assert!(want.iter().all(|w| w.0 % 97 != 0), "the candidates on the radius are not kept");
             }
         }
     }
