@@ -24,7 +24,7 @@ pub enum Format {
 const WORKER_STACK: usize = 8 << 20;
 
 /// Sizes rayon's global pool to `threads` workers (none: all cores), each with
-/// [`WORKER_STACK`]; the message on failure. Without `threads` a pool built earlier in the
+/// an 8 MiB stack; the message on failure. Without `threads` a pool built earlier in the
 /// process (a library caller's, or an earlier command's) is kept as it is.
 pub fn set_threads(threads: Option<usize>) -> Result<(), String> {
     let pool = rayon::ThreadPoolBuilder::new().stack_size(WORKER_STACK);
