@@ -372,7 +372,8 @@ impl<V: SphVector, K: Kernel, T: AccelerationTerm<V, K>> Plugin<V, K> for Contin
                 if term.has_lane_form() && (!DIFFUSE || Q::HAS_LANE_FORM) {
                     let kernel = nh.kernel();
                     fill_records::<V, DIFFUSE>(self.records, nh.x(), &s, c);
-                    let lanes = LaneSweep { c, s: &s, records: self.records, kernel, psi: &psi, psi_lane };
+                    let simd = simd_gather::Avx512Gather::detect::<V>();
+                    let lanes = LaneSweep { c, s: &s, records: self.records, kernel, psi: &psi, psi_lane, simd };
                     let scratch = LaneScratch::<V::Real>::boxed;
                     nh.accumulate_candidates2(0..c.targets, self.a, drho, scratch, |acc_a, acc_rho, a, list, buf| {
                         lanes.add::<DIFFUSE, T>(term, a, list, acc_a, acc_rho, buf)

@@ -122,6 +122,8 @@ pub(super) struct LaneSweep<'s, V: SphVector, K: Kernel, P, Q> {
     pub(super) kernel: &'s SmoothingKernel<V, K>,
     pub(super) psi: &'s P,
     pub(super) psi_lane: Q,
+    /// The SIMD gather where it runs ([`simd_gather::Avx512Gather::detect`], once a sweep).
+    pub(super) simd: Option<simd_gather::Avx512Gather>,
 }
 
 /// The lanes a [`LaneSweep`] gathers and evaluates at a time.
@@ -220,11 +222,11 @@ where
                     self.evaluate::<DIFFUSE, T>(term, a, &fa, batch.len(), acc_a, acc_rho, scratch);
                 }
             }
-            NeighborList::Candidates { x_a, ids, r2 } if simd_gather::available::<V>() => {
+            NeighborList::Candidates { x_a, ids, r2 } if let Some(simd) = self.simd => {
                 for batch in ids.chunks(BATCH) {
                     // 1. the distances of sixteen candidates at a time, the kept ones' ids and
                     // geometry packed to the front of the lanes, then their fields
-                    let n = simd_gather::within::<V>(x_a, batch, records, r2, scratch);
+                    let n = simd.within::<V>(x_a, batch, records, r2, scratch);
                     for l in 0..n {
                         scratch.put_fields(l, &records[scratch.j[l] as usize]);
                     }

@@ -23,38 +23,46 @@ use sph_kernels::prelude::*;
 use sph_neighbors::cpu_has_avx512;
 use std::any::TypeId;
 
-/// Whether [`within`] runs here: 3D `f32` on an x86-64 CPU with AVX-512F and POPCNT.
-pub(super) fn available<V: SphVector>() -> bool {
-    V::DIM == 3 && TypeId::of::<V::Real>() == TypeId::of::<f32>() && cpu_has_avx512()
-}
+/// Proof that [`Avx512Gather::within`] runs here (3D `f32` on an x86-64 CPU with AVX-512F
+/// and POPCNT), taken once per sweep ([`Avx512Gather::detect`]) rather than per target.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Avx512Gather(());
 
-/// Tests the candidates `ids` (at most [`BATCH`], indices into `records`) of a target at
-/// `x_a` against the radius squared `r2`, and writes the kept ones' ids, `r_ab` and
-/// `|r_ab|` to the first lanes of `scratch` (in `ids`' order); returns how many it kept.
-/// The lanes' fields are left to the caller.
-///
-/// # Panics
-/// Unless [`available`] holds, if `ids` is longer than [`BATCH`] or an id is past `records`.
-pub(super) fn within<V: SphVector>(
-    x_a: V,
-    ids: &[u32],
-    records: &[LaneRecord<V::Real>],
-    r2: V::Real,
-    scratch: &mut LaneScratch<V::Real>,
-) -> usize {
-    assert!(available::<V>(), "the SIMD gather does not run here");
-    assert!(ids.len() <= BATCH, "{} candidates in a batch of {BATCH}", ids.len());
-    let x_a = [0, 1, 2].map(|k| x_a.component(k).as_f64() as f32); // exact: the reals are f32
-    let r2 = r2.as_f64() as f32;
-    // SAFETY: `available` checked that `V::Real` is `f32`, so these are the same types.
-    let records = unsafe { &*(records as *const [LaneRecord<V::Real>] as *const [LaneRecord<f32>]) };
-    // SAFETY: as for `records`.
-    let scratch = unsafe { &mut *(scratch as *mut LaneScratch<V::Real> as *mut LaneScratch<f32>) };
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: `available` checked that the CPU has AVX-512F and POPCNT.
-    return unsafe { within_avx512(x_a, ids, records, r2, scratch) };
-    #[cfg(not(target_arch = "x86_64"))]
-    unreachable!("checked by available")
+impl Avx512Gather {
+    /// The token where the SIMD gather runs for vectors `V`, else `None`.
+    pub(super) fn detect<V: SphVector>() -> Option<Self> {
+        (V::DIM == 3 && TypeId::of::<V::Real>() == TypeId::of::<f32>() && cpu_has_avx512()).then_some(Self(()))
+    }
+
+    /// Tests the candidates `ids` (at most [`BATCH`], indices into `records`) of a target at
+    /// `x_a` against the radius squared `r2`, and writes the kept ones' ids, `r_ab` and
+    /// `|r_ab|` to the first lanes of `scratch` (in `ids`' order); returns how many it kept.
+    /// The lanes' fields are left to the caller.
+    ///
+    /// # Panics
+    /// If `ids` is longer than [`BATCH`] or an id is past `records`.
+    pub(super) fn within<V: SphVector>(
+        self,
+        x_a: V,
+        ids: &[u32],
+        records: &[LaneRecord<V::Real>],
+        r2: V::Real,
+        scratch: &mut LaneScratch<V::Real>,
+    ) -> usize {
+        assert!(V::DIM == 3 && TypeId::of::<V::Real>() == TypeId::of::<f32>(), "the token is for 3D f32");
+        assert!(ids.len() <= BATCH, "{} candidates in a batch of {BATCH}", ids.len());
+        let x_a = [0, 1, 2].map(|k| x_a.component(k).as_f64() as f32); // exact: the reals are f32
+        let r2 = r2.as_f64() as f32;
+        // SAFETY: `V::Real` is `f32` (checked above), so these are the same types.
+        let records = unsafe { &*(records as *const [LaneRecord<V::Real>] as *const [LaneRecord<f32>]) };
+        // SAFETY: as for `records`.
+        let scratch = unsafe { &mut *(scratch as *mut LaneScratch<V::Real> as *mut LaneScratch<f32>) };
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: the token exists only where the CPU has AVX-512F and POPCNT (`detect`).
+        return unsafe { within_avx512(x_a, ids, records, r2, scratch) };
+        #[cfg(not(target_arch = "x86_64"))]
+        unreachable!("no token off x86-64")
+    }
 }
 
 /// [`within`] in AVX-512F, sixteen candidates a round, for ids that index `records` and at
@@ -139,10 +147,10 @@ mod tests {
     /// length up to [`BATCH`] (tails of every size); skipped where the CPU has no AVX-512.
     #[test]
     fn the_simd_distance_test_keeps_what_the_scalar_one_keeps() {
-        if !available::<Vec3>() {
+        let Some(simd) = Avx512Gather::detect::<Vec3>() else {
             eprintln!("no AVX-512F here: the SIMD gather does not run, nothing to compare");
             return;
-        }
+        };
         // powers of two: the candidate on the radius is exactly on it (r_ab² = r², not kept)
         let radius = 0.0625f32;
         let r2 = radius * radius;
@@ -171,8 +179,8 @@ mod tests {
         for len in 0..=BATCH {
             for start in [0, 7, 190] {
                 let batch = &ids[start..start + len];
-                let mut simd = LaneScratch::<f32>::boxed();
-                let n = within(x_a, batch, &records, r2, &mut simd);
+                let mut lanes = LaneScratch::<f32>::boxed();
+                let n = simd.within(x_a, batch, &records, r2, &mut lanes);
                 let mut want = Vec::new();
                 for &j in batch {
                     let r_ab = x_a - Vec3::from_slice(&records[j as usize].0[AT_X..AT_X + 3]);
@@ -182,7 +190,7 @@ mod tests {
                     }
                 }
                 let got: Vec<_> = (0..n)
-                    .map(|l| (simd.j[l], [0, 1, 2].map(|k| simd.r_ab[k][l].to_bits()), simd.r[l].to_bits()))
+                    .map(|l| (lanes.j[l], [0, 1, 2].map(|k| lanes.r_ab[k][l].to_bits()), lanes.r[l].to_bits()))
                     .collect();
                 assert_eq!(got, want, "batch of {len} from {start}");
                 assert!(want.iter().all(|w| w.0 % 97 != 0), "the candidates on the radius are not kept");
