@@ -380,6 +380,85 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         });
     }
 
+    /// For every target `a` in `targets`, in parallel: `body(&mut out[a − targets.start], a,
+    /// list, scratch)` with the neighbours of `a` that `sources` selects, handed as the
+    /// search's stored candidates of `a` where it keeps a list of exactly those
+    /// ([`NeighborSearch::candidates`] for [`Sources::All`], [`NeighborSearch::candidates_in`]
+    /// for a subset: the stored list), else as their records; either way the same
+    /// neighbours, in id order, with the same `r_ab`, `|r_ab|` ([`NeighborList`]). A run of
+    /// targets the search knows to have no neighbour in the subset
+    /// ([`NeighborSearch::may_have_neighbors_in`]: walls far from the fluid, asked for their
+    /// fluid neighbours) gets empty lists without a query. The body sets its output from the
+    /// list (gather-only: bit-identical whatever the thread count). For a sweep that tests the
+    /// distances and evaluates its pairs many at a time (the Adami walls' sums).
+    ///
+    /// ```
+    /// use sph_core::{NeighborList, Neighborhood, Sources};
+    /// use sph_kernels::{SmoothingKernel, CubicSpline};
+    /// use sph_neighbors::{NeighborSearch, StoredList};
+    /// let x: Vec<f64> = (0..100).map(|i| i as f64 * 0.1).collect();
+    /// let ids: Vec<u64> = (0..100).collect();
+    /// let kernel = SmoothingKernel::new(CubicSpline, 0.13);
+    /// let mut list = StoredList::new(kernel.support_radius(), 0.1, 10, None).unwrap();
+    /// list.update(&x, &ids).unwrap();
+    /// let nh = Neighborhood::new(&list, &x, kernel, 50);
+    /// // the number of fluid neighbours (indices < 50, self included) of particles 40..60,
+    /// // within the support 2h = 0.26
+    /// let mut count = vec![0usize; 20];
+    /// nh.reduce_candidates(40..60, Sources::Fluid, &mut count, || (), |c, _, list, _| {
+    ///     *c = match list {
+    ///         NeighborList::Within(l) => l.len(),
+    ///         NeighborList::Candidates { x_a, ids, r2 } => {
+    ///             ids.iter().filter(|&&j| (x_a - x[j as usize]).powi(2) < r2).count()
+    ///         }
+    ///     };
+    /// });
+    /// assert_eq!(&count[8..13], &[4, 3, 2, 1, 0]); // 48: 46 to 49; …; 51: 49; 52: none
+    /// ```
+    pub fn reduce_candidates<T, S, I, F>(
+        &self,
+        targets: std::ops::Range<usize>,
+        sources: Sources,
+        out: &mut [T],
+        scratch: I,
+        body: F,
+    ) where
+        T: Send,
+        I: Fn() -> S + Sync + Send,
+        F: Fn(&mut T, usize, NeighborList<'_, V>, &mut S) + Sync,
+    {
+        assert_eq!(out.len(), targets.len(), "one output per target particle");
+        assert!(targets.end <= self.x.len(), "targets beyond the particles");
+        let first = targets.start;
+        let subset = self.subset(sources);
+        let radius = self.search.radius();
+        let r2 = radius * radius;
+        out.par_chunks_mut(RUN).enumerate().for_each_init(
+            || (QueryBuf::new(), scratch()),
+            |(buf, scratch), (c, run)| {
+                let k0 = first + c * RUN;
+                let visit = subset.clone().is_none_or(|s| self.search.may_have_neighbors_in(k0..k0 + run.len(), s));
+                for (a, o) in (k0..).zip(run.iter_mut()) {
+                    if !visit {
+                        body(o, a, NeighborList::Within(&[]), scratch);
+                        continue;
+                    }
+                    let stored = match subset.clone() {
+                        None => self.search.candidates(a),
+                        Some(s) => self.search.candidates_in(a, s),
+                    };
+                    match stored {
+                        Some(ids) => body(o, a, NeighborList::Candidates { x_a: self.x[a], ids, r2 }, scratch),
+                        None => {
+                            self.query(a, sources, buf);
+                            body(o, a, NeighborList::Within(&buf.list), scratch);
+                        }
+                    }
+                }
+            },
+        );
+    }
+
     /// Like [`Neighborhood::reduce_pairs`] over a list of targets instead of a range:
     /// `out[k] = finish(acc)` for the target `a = targets[k]`. For sweeps that only some
     /// particles need (a sweep repeated over the same targets at fixed positions is cheaper

@@ -99,6 +99,17 @@ pub trait SphVector:
         let (a, b) = (self.to_array(), other.to_array());
         Self::from_fn(|i| a.as_ref()[i] * b.as_ref()[i])
     }
+    /// The components of a slice of vectors as one slice of reals, `[x_0, y_0, z_0, x_1, …]`
+    /// (glam's vectors are `#[repr(C)]` rows of `DIM` reals; the cast is bytemuck's): for
+    /// the streaming passes over every component, such as the guards' finiteness test, which
+    /// the compiler vectorises over the reals.
+    ///
+    /// ```
+    /// use sph_kernels::SphVector;
+    /// let x = [glam::Vec3::new(1.0, 2.0, 3.0), glam::Vec3::new(4.0, 5.0, 6.0)];
+    /// assert_eq!(glam::Vec3::flat(&x), &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+    /// ```
+    fn flat(v: &[Self]) -> &[Self::Real];
     /// Whether every component is finite (neither NaN nor ±∞).
     #[inline]
     fn all_finite(self) -> bool {
@@ -158,6 +169,10 @@ macro_rules! impl_scalar_as_1d {
             #[inline(always)]
             fn from_array(a: [$t; 1]) -> Self {
                 a[0]
+            }
+            #[inline(always)]
+            fn flat(v: &[Self]) -> &[$t] {
+                v
             }
             fn tensor_zero() -> $t {
                 0.0
@@ -228,6 +243,10 @@ macro_rules! impl_glam {
             #[inline(always)]
             fn all_finite(self) -> bool {
                 <$t>::is_finite(self)
+            }
+            #[inline(always)]
+            fn flat(v: &[Self]) -> &[$r] {
+                bytemuck::cast_slice(v)
             }
             fn tensor_zero() -> $m {
                 <$m>::ZERO

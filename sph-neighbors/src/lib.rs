@@ -48,7 +48,7 @@ pub use grid::CellGrid;
 pub use kdtree::KdTree;
 pub use kind::{AUTO_STORED_LIST, AUTO_STORED_LIST_ACOUSTIC, NeighborKind, StepSize};
 pub use search::{
-    Neighbor, NeighborSearch, NeighborStats, UpdateInfo, neighbor_stats, par_any, par_for_each_particle,
+    Neighbor, NeighborSearch, NeighborStats, UpdateInfo, neighbor_stats, par_any, par_any_of, par_for_each_particle,
     par_map_particles,
 };
 pub use stored::StoredList;

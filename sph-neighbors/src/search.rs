@@ -105,6 +105,17 @@ pub trait NeighborSearch<V: SphVector>: Send + Sync {
         let _ = a;
         None
     }
+    /// Like [`NeighborSearch::candidates`] for the neighbours of `a` whose index lies in
+    /// `subset` (the fluid neighbours of a wall, say): `Some(list)` where the strategy keeps a
+    /// list for `a` that holds every such neighbour and no index outside `subset`, sorted by
+    /// id, so that the list [`NeighborSearch::neighbors_in`] writes for `subset` is exactly
+    /// the `b` of `list` within the radius, in its order. `None` (the default) where no such
+    /// list is kept; the caller then queries `neighbors_in`. It counts as a query of `a` for
+    /// `subset`.
+    fn candidates_in(&self, a: usize, subset: Range<usize>) -> Option<&[u32]> {
+        let _ = (a, subset);
+        None
+    }
     /// Writes the particles within the radius of an arbitrary point `p` (probes, other
     /// particle sets), sorted by id, into `out`; `r_ab = p − r_b`.
     fn neighbors_of_point(&self, p: V, x: &[V], out: &mut Vec<Neighbor<V>>);
@@ -173,6 +184,20 @@ pub fn par_any(n: usize, bad: impl Fn(usize) -> bool + Sync) -> bool {
     (0..n.div_ceil(CHUNK))
         .into_par_iter()
         .any(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).fold(false, |acc, i| acc | bad(i)))
+}
+
+/// Whether `bad(x)` holds for some element of `xs`: [`par_any`] over a slice, each chunk of
+/// 4096 elements folded without an early exit and without index checks, so the compiler
+/// vectorises the test (the guards' finiteness test over a field's reals, [`SphVector::flat`]).
+///
+/// ```
+/// let x = [1.0f32, 2.0, f32::INFINITY, 4.0];
+/// assert!(sph_neighbors::par_any_of(&x, |r| !r.is_finite()));
+/// assert!(!sph_neighbors::par_any_of(&x[..2], |r| !r.is_finite()));
+/// ```
+pub fn par_any_of<T: Sync>(xs: &[T], bad: impl Fn(&T) -> bool + Sync) -> bool {
+    const CHUNK: usize = 4096;
+    xs.par_chunks(CHUNK).any(|c| c.iter().fold(false, |acc, x| acc | bad(x)))
 }
 
 /// Like [`par_for_each_particle`], writing one value per particle into `out` (gather:

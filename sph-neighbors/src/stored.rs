@@ -406,6 +406,19 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
         }
         self.stored(a, Listed::ALL).map(|(list, _)| list)
     }
+    /// The stored list of `a` where `a`'s block is listed for `subset`, every index of the
+    /// list lies in `subset` (a wall block asked only for its fluid neighbours lists only
+    /// fluid candidates after the first build) and the domain has no periodic axis: then
+    /// [`StoredList::neighbors_in`] filters exactly this list (`copy_list`). Else `None`.
+    fn candidates_in(&self, a: usize, subset: Range<usize>) -> Option<&[u32]> {
+        let asked = Listed::of(Some(subset.clone()));
+        if self.grid.any_periodic() || asked.is_empty() {
+            return None;
+        }
+        let (list, (lo, hi)) = self.stored(a, asked)?;
+        let inside = list.is_empty() || (lo as usize >= subset.start && (hi as usize) < subset.end);
+        inside.then_some(list)
+    }
     /// `false` where every particle of `targets` lies in a block listed for `subset` and no
     /// list holds an index in `subset` (the test of `copy_list` that makes such a query
     /// walk nothing); each block is marked queried for `subset`, as the queries would mark it.

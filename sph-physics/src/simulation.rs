@@ -11,7 +11,7 @@ use sph_core::fields::names::{CONDUCTIVITY, DRHO_DT, DTEMPERATURE_DT, HEAT_CAPAC
 use sph_core::{FieldError, Particles, ScalarField, VectorField};
 use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
-use sph_neighbors::{Domain, NeighborError, NeighborSearch, par_any};
+use sph_neighbors::{Domain, NeighborError, NeighborSearch, par_any, par_any_of};
 use std::time::{Duration, Instant};
 use thiserror::Error;
 
@@ -732,17 +732,20 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     }
 
     /// Whether any particle breaks a guard of [`Simulation::scan`]: a non-finite value in
-    /// any field, or a fluid density outside `band`. One pass per field over its array.
+    /// any field, or a fluid density outside `band`. One pass per field over its reals (a
+    /// vector field's components as one slice, [`SphVector::flat`]), which the compiler
+    /// vectorises: indexing the vectors one by one cost 0.27 ms of a 7 ms step of the 3D
+    /// dam break (docs/performance.md).
     fn any_violation(&self, band: [f64; 2]) -> bool {
         let p = &self.particles;
         let extra = p.extra();
-        let vectors = |x: &[V]| par_any(x.len(), |i| !x[i].all_finite());
-        let scalars = |x: &[V::Real]| par_any(x.len(), |i| !x[i].is_finite());
+        let scalars = |x: &[V::Real]| par_any_of(x, |r| !r.is_finite());
+        let vectors = |x: &[V]| scalars(V::flat(x));
         [p.x(), p.v(), p.a()].into_iter().any(vectors)
             || [p.m(), p.rho(), p.p()].into_iter().any(scalars)
             || extra.scalar_columns().any(|(_, c)| scalars(c))
             || extra.vector_columns().any(|(_, c)| vectors(c))
-            || par_any(p.n_fluid(), |i| !(band[0]..=band[1]).contains(&p.rho()[i].as_f64()))
+            || par_any_of(&p.rho()[..p.n_fluid()], |r| !(band[0]..=band[1]).contains(&r.as_f64()))
     }
 
     /// Checks the state after a step (`taken`: the step just taken) against the guards and

@@ -1,7 +1,12 @@
+use crate::plugins::simd_gather::Avx512Gather;
 use crate::{Access, FieldUse, Plugin, Stage, StepContext};
 use rayon::prelude::*;
 use sph_core::{FieldError, Particles, Sources, VectorField};
 use sph_kernels::prelude::*;
+
+mod lanes;
+pub(crate) use lanes::{AT_X as FLUID_AT_X, FluidRecord};
+use lanes::{WallScratch, WallSums, fill_fluid_records, wall_sums};
 
 /// The name of the wall particles' no-slip velocity field written by [`AdamiWall`].
 pub const WALL_VELOCITY: &str = "wall_velocity";
@@ -22,18 +27,25 @@ pub const WALL_VELOCITY: &str = "wall_velocity";
 /// `p < 0` for `ρ < ρ0`) is extrapolated into the wall, which then attracts the film into
 /// itself; DualSPHysics clamps its boundary density at `ρ0` for the same reason ("avoid fluid
 /// particles being absorbed by boundary ones", `JSphCpu::ComputeVelrhopBound`).
+///
+/// The sums read the fluid's `x`, `p`, `ρ` and `v` from one record per fluid particle,
+/// written each step, and take a stored list's candidates many at a time (the distance test
+/// in AVX-512 where it runs, `W` in SIMD lanes), adding the pairs in id order as a pair by
+/// pair sum would (`adami_wall/lanes.rs`).
 #[derive(Clone, Debug)]
 pub struct AdamiWall<V: SphVector> {
     wall_v: Option<VectorField>,
     /// `(Σ W, Σ p W, Σ ρ r_wf W, Σ v W)` per wall particle, kept between steps so that a step
     /// allocates nothing.
-    sums: Vec<(V::Real, V::Real, V, V)>,
+    sums: Vec<WallSums<V>>,
+    /// The fluid's records, likewise kept.
+    records: Vec<FluidRecord<V::Real>>,
 }
 
 impl<V: SphVector> AdamiWall<V> {
     /// The wall condition.
     pub fn new() -> Self {
-        Self { wall_v: None, sums: Vec::new() }
+        Self { wall_v: None, sums: Vec::new(), records: Vec::new() }
     }
 }
 
@@ -66,20 +78,13 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for AdamiWall<V> {
         // (Σ W, Σ p W, Σ ρ r_wf W, Σ v W) over fluid neighbours
         let zero = (V::Real::zero(), V::Real::zero(), V::ZERO, V::ZERO);
         self.sums.resize(walls.len(), zero);
+        fill_fluid_records(&mut self.records, &f.x[..n], &p[..n], &rho[..n], &v[..n]);
         let nh = ctx.neighborhood(f.x, n);
-        nh.for_each_pair(
-            walls,
-            Sources::Fluid,
-            &mut self.sums,
-            |_| zero,
-            |acc, pair| {
-                let w = pair.w();
-                acc.0 += w;
-                acc.1 += p[pair.b] * w;
-                acc.2 += pair.r_ab * (rho[pair.b] * w);
-                acc.3 += v[pair.b] * w;
-            },
-        );
+        let (kernel, records) = (nh.kernel(), &self.records[..]);
+        let simd = Avx512Gather::detect::<V>();
+        nh.reduce_candidates(walls, Sources::Fluid, &mut self.sums, WallScratch::boxed, |acc, _, list, scratch| {
+            *acc = wall_sums(kernel, records, simd, list, scratch);
+        });
         let mat = ctx.material;
         let pb = V::Real::of(mat.background_pressure);
         // the density at the background pressure once, not once per wall far from the fluid

@@ -9,9 +9,10 @@ use sph_core::{FieldError, Neighborhood, Pair, Particles, ScalarField, Sources, 
 use sph_kernels::prelude::*;
 
 mod lanes;
-mod simd_gather;
+use super::simd_gather;
 use lanes::DiffusionLanes;
-use lanes::{FourtakasLanes, LaneRecord, LaneScratch, LaneSweep, MolteniColagrossiLanes, NoLaneForm, fill_records};
+pub(super) use lanes::{AT_X as LANE_AT_X, LaneRecord};
+use lanes::{FourtakasLanes, LaneScratch, LaneSweep, MolteniColagrossiLanes, NoLaneForm, fill_records};
 
 /// Density diffusion added to the continuity equation (δ-SPH), as a scene names it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -12,6 +12,7 @@ mod heat_conduction;
 mod laminar_viscosity;
 mod particle_shifting;
 mod pressure_force;
+mod simd_gather;
 mod summation;
 mod surface_tension;
 mod transport_velocity;

@@ -2,7 +2,8 @@
 //! pairs at a time in SIMD lanes, for force terms with a lane form
 //! ([`AccelerationTerm::lane_term`]), and the diffusion variants' lane forms.
 
-use super::{ContinuitySweep, HydrostaticDensity, diffusion_weight, simd_gather};
+use super::simd_gather::{self, KeptLanes};
+use super::{ContinuitySweep, HydrostaticDensity, diffusion_weight};
 use crate::fused::{AccelerationTerm, PairFields, PairGeometry, SweepFields};
 use multiversion::multiversion;
 use rayon::prelude::*;
@@ -72,10 +73,10 @@ impl<V: SphVector> DiffusionLanes<V> for FourtakasLanes<V> {
 /// of four with one wide store.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
-pub(super) struct LaneRecord<R>(pub(super) [R; 16]);
+pub(crate) struct LaneRecord<R>(pub(crate) [R; 16]);
 
 /// Where a [`LaneRecord`] holds the position, the four scalars, `v` and the viscous velocity.
-pub(super) const AT_X: usize = 0;
+pub(crate) const AT_X: usize = 0;
 const AT_SCALARS: usize = 3;
 const AT_V: usize = 7;
 const AT_V_VISC: usize = 10;
@@ -107,7 +108,7 @@ pub(super) fn fill_records<V: SphVector, const DIFFUSE: bool>(
 /// each batch of a target's list is gathered into arrays by lane (one loop with the indexed
 /// loads, each a neighbour's [`LaneRecord`]; over a stored list's candidates the same loop
 /// tests the distances and keeps the neighbours within the radius, or in 3D `f32` on an
-/// AVX-512 CPU [`simd_gather::within`] tests them sixteen at a time and a second loop
+/// AVX-512 CPU [`simd_gather::Avx512Gather::within`] tests them sixteen at a time and a second loop
 /// copies the kept lanes' fields), evaluated in a loop
 /// without branches or indexed loads (which the compiler vectorises: the kernel gradient,
 /// `1/(r² + η²)`, the force term, the continuity term and the diffusion's share of all lanes
@@ -226,7 +227,8 @@ where
                 for batch in ids.chunks(BATCH) {
                     // 1. the distances of sixteen candidates at a time, the kept ones' ids and
                     // geometry packed to the front of the lanes, then their fields
-                    let n = simd.within::<V>(x_a, batch, records, r2, scratch);
+                    let kept = KeptLanes { j: &mut scratch.j, r: &mut scratch.r, r_ab: &mut scratch.r_ab };
+                    let n = simd.within(x_a, batch, records, r2, kept);
                     for l in 0..n {
                         scratch.put_fields(l, &records[scratch.j[l] as usize]);
                     }
