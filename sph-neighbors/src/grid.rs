@@ -49,7 +49,15 @@ pub struct CellGrid<V: SphVector> {
     /// This rebuild's number, unique in the process ([`BUILDS`]): what tells a
     /// [`QueryCache`] that its candidates are stale.
     build: u64,
+    /// The SIMD screen where it runs (3D `f32` on an AVX-512 CPU), detected once here; used
+    /// where no axis is periodic.
+    simd: Option<crate::simd_screen::Avx512Screen>,
 }
+
+/// How a screen treats displacements: the SIMD screen's token where it runs and no axis is
+/// periodic (else `None`), and the minimum image by axis (the identity without periodic
+/// axes) for the portable screen.
+type Screen<'i, F> = (Option<crate::simd_screen::Avx512Screen>, &'i F);
 
 /// The rebuilds of all grids so far (each takes the next number as its [`CellGrid::build`]).
 static BUILDS: AtomicU64 = AtomicU64::new(0);
@@ -156,6 +164,7 @@ impl<V: SphVector> CellGrid<V> {
             cell_of: Vec::new(),
             cursor: Vec::new(),
             build: 0,
+            simd: crate::simd_screen::Avx512Screen::detect::<V::Real>(V::DIM),
         })
     }
 
@@ -408,9 +417,9 @@ impl<V: SphVector> CellGrid<V> {
     ///    by the number of set bits (the left-pack of Lemire's and others' SIMD filters,
     ///    here with a 256-entry table).
     ///
-    /// In 3D `f32` without periodic axes (`periodic` false: `image` is the identity) on a CPU
-    /// with AVX-512, [`crate::simd_screen`] does the same test sixteen slots at a time, with
-    /// the same result.
+    /// In 3D `f32` without periodic axes on a CPU with AVX-512 (the grid's token, `simd`,
+    /// which its callers pass only where `image` is the identity), [`crate::simd_screen`]
+    /// does the same test sixteen slots at a time, with the same result.
     #[inline(always)]
     fn screen(
         slots: Slots<'_, V::Real>,
@@ -418,11 +427,11 @@ impl<V: SphVector> CellGrid<V> {
         r2: V::Real,
         run: std::ops::Range<usize>,
         kept_slots: &mut [u32; SCREEN + SCREEN_SLACK],
-        (periodic, image): (bool, &impl Fn(usize, V::Real) -> V::Real),
+        (simd, image): Screen<'_, impl Fn(usize, V::Real) -> V::Real>,
     ) -> usize {
         debug_assert!(run.len() <= SCREEN);
-        if !periodic && crate::simd_screen::available::<V::Real>(V::DIM) {
-            return crate::simd_screen::screen(slots.xs, pc, r2, run, kept_slots);
+        if let Some(simd) = simd {
+            return simd.screen(slots.xs, pc, r2, run, kept_slots);
         }
         let n8 = run.len().div_ceil(LANES) * LANES;
         let lanes = run.start..run.start + n8;
@@ -479,7 +488,7 @@ impl<V: SphVector> CellGrid<V> {
         pc: &[V::Real; 3],
         r2: V::Real,
         runs: impl Iterator<Item = std::ops::Range<usize>>,
-        image: (bool, &impl Fn(usize, V::Real) -> V::Real),
+        image: Screen<'_, impl Fn(usize, V::Real) -> V::Real>,
         mut f: impl FnMut(&[u32]),
     ) {
         let mut kept_slots = [0u32; SCREEN + SCREEN_SLACK];
@@ -568,9 +577,9 @@ impl<V: SphVector> CellGrid<V> {
         let push = |out: &mut Vec<u32>, kept: &[u32]| out.extend(kept.iter().map(|&k| slots.order[k as usize]));
         let runs = std::iter::once(0..slots.order.len());
         if self.any_periodic() {
-            Self::for_each_kept(slots, &pc, r2, runs, (true, &|c, d| self.image_axis(c, d)), |kept| push(out, kept));
+            Self::for_each_kept(slots, &pc, r2, runs, (None, &|c, d| self.image_axis(c, d)), |kept| push(out, kept));
         } else {
-            Self::for_each_kept(slots, &pc, r2, runs, (false, &|_, d| d), |kept| push(out, kept));
+            Self::for_each_kept(slots, &pc, r2, runs, (self.simd, &|_, d| d), |kept| push(out, kept));
         }
     }
 
@@ -706,12 +715,12 @@ impl<V: SphVector> CellGrid<V> {
         out.clear();
         if self.any_periodic() {
             let image = |c, d| self.image_axis(c, d);
-            Self::for_each_kept(slots, &pc, r2, runs, (true, &image), |kept| {
+            Self::for_each_kept(slots, &pc, r2, runs, (None, &image), |kept| {
                 Self::record(slots, &pc, kept, &image, out)
             });
         } else {
             let image = |_, d| d;
-            Self::for_each_kept(slots, &pc, r2, runs, (false, &image), |kept| {
+            Self::for_each_kept(slots, &pc, r2, runs, (self.simd, &image), |kept| {
                 Self::record(slots, &pc, kept, &image, out)
             });
         }

@@ -18,10 +18,45 @@ use sph_kernels::Real;
 use std::any::TypeId;
 use std::ops::Range;
 
-/// Whether [`screen`] runs here: 3D `f32` on an x86-64 CPU with AVX-512F.
-#[inline(always)]
-pub(crate) fn available<R: Real>(dim: usize) -> bool {
-    dim == 3 && TypeId::of::<R>() == TypeId::of::<f32>() && cpu_has_avx512()
+/// Proof that [`Avx512Screen::screen`] runs here (3D `f32` on an x86-64 CPU with AVX-512F
+/// and POPCNT), taken once per grid ([`crate::CellGrid::new`]) rather than per screened run.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Avx512Screen(());
+
+impl Avx512Screen {
+    /// The token where the SIMD screen runs for `dim`-dimensional points of reals `R`.
+    pub(crate) fn detect<R: Real>(dim: usize) -> Option<Self> {
+        (dim == 3 && TypeId::of::<R>() == TypeId::of::<f32>() && cpu_has_avx512()).then_some(Self(()))
+    }
+
+    /// Writes the slots of `run` (at most `kept.len() − 16` of them, 16 a round) whose
+    /// positions `xs` (by axis) lie within `sqrt(r2)` of the point of components `pc`, to
+    /// `kept`, in slot order; returns how many.
+    ///
+    /// # Panics
+    /// If `R` is not `f32`, if `run` reaches past an axis of `xs`, or if `kept` has less
+    /// than 16 more places than `run` has slots.
+    #[inline(always)]
+    pub(crate) fn screen<R: Real>(
+        self,
+        xs: [&[R]; 3],
+        pc: &[R; 3],
+        r2: R,
+        run: Range<usize>,
+        kept: &mut [u32],
+    ) -> usize {
+        assert!(TypeId::of::<R>() == TypeId::of::<f32>(), "the token is for f32");
+        assert!(xs.iter().all(|x| run.end <= x.len()) && run.len() + 16 <= kept.len() && run.end <= u32::MAX as usize);
+        // SAFETY: `R` is `f32` (checked above), so these are the same types.
+        let xs = xs.map(|x| unsafe { &*(x as *const [R] as *const [f32]) });
+        let pc = pc.map(|c| c.as_f64() as f32); // exact: the reals are f32
+        let r2 = r2.as_f64() as f32;
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: the token exists only where the CPU has AVX-512F and POPCNT (`detect`).
+        return unsafe { screen_avx512(xs, pc, r2, run, kept) };
+        #[cfg(not(target_arch = "x86_64"))]
+        unreachable!("no token off x86-64")
+    }
 }
 
 /// Whether this CPU runs the AVX-512 paths of the workspace (AVX-512F and POPCNT, detected
@@ -38,28 +73,7 @@ pub fn cpu_has_avx512() -> bool {
     false
 }
 
-/// Writes the slots of `run` (at most `kept.len() − 16` of them, 16 a round) whose
-/// positions `xs` (by axis) lie within `sqrt(r2)` of the point of components `pc`, to
-/// `kept`, in slot order; returns how many.
-///
-/// # Panics
-/// Unless [`available`] holds for 3D, if `run` reaches past an axis of `xs`, or if `kept`
-/// has less than 16 more places than `run` has slots.
-pub(crate) fn screen<R: Real>(xs: [&[R]; 3], pc: &[R; 3], r2: R, run: Range<usize>, kept: &mut [u32]) -> usize {
-    assert!(available::<R>(3), "the SIMD screen does not run here");
-    assert!(xs.iter().all(|x| run.end <= x.len()) && run.len() + 16 <= kept.len() && run.end <= u32::MAX as usize);
-    // SAFETY: `available` checked that `R` is `f32`, so these are the same types.
-    let xs = xs.map(|x| unsafe { &*(x as *const [R] as *const [f32]) });
-    let pc = pc.map(|c| c.as_f64() as f32); // exact: the reals are f32
-    let r2 = r2.as_f64() as f32;
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: `available` checked that the CPU has AVX-512F and POPCNT.
-    return unsafe { screen_avx512(xs, pc, r2, run, kept) };
-    #[cfg(not(target_arch = "x86_64"))]
-    unreachable!("checked by available")
-}
-
-/// [`screen`] in AVX-512F, for a run inside every axis of `xs` and a `kept` with 16 places
+/// [`Avx512Screen::screen`] in AVX-512F, for a run inside every axis of `xs` and a `kept` with 16 places
 /// more than the run has slots.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,popcnt")]
@@ -104,10 +118,10 @@ mod tests {
     /// CPU has no AVX-512.
     #[test]
     fn the_simd_screen_keeps_what_the_scalar_test_keeps() {
-        if !available::<f32>(3) {
+        let Some(simd) = Avx512Screen::detect::<f32>(3) else {
             eprintln!("no AVX-512F here: the SIMD screen does not run, nothing to compare");
             return;
-        }
+        };
         let mut seed = 0x2545_f491_u32;
         let mut rand = move || {
             seed ^= seed << 13;
@@ -133,7 +147,7 @@ mod tests {
             for start in [0, 5, 200, 300 - len] {
                 let run = start..start + len;
                 let mut kept = [0u32; 80];
-                let n = screen(xs_ref, &pc, r2, run.clone(), &mut kept);
+                let n = simd.screen(xs_ref, &pc, r2, run.clone(), &mut kept);
                 let want: Vec<u32> = run
                     .clone()
                     .filter(|&k| {
