@@ -37,6 +37,7 @@ mod kdtree;
 mod kind;
 mod search;
 mod simd_screen;
+mod simd_sort;
 pub use simd_screen::cpu_has_avx512;
 mod stored;
 

@@ -266,13 +266,15 @@ impl OrderKeys {
             out.sort_unstable_by_key(|n| self.ids[n.j as usize]);
         }
     }
-    /// Sorts bare indices by key, as [`OrderKeys::sort`] sorts neighbour records.
+    /// Sorts bare indices by key, as [`OrderKeys::sort`] sorts neighbour records; where the
+    /// keys ascend with the index and the list is short enough, with the SIMD sorting network
+    /// if it runs here (`simd`: the same order).
     #[inline]
-    pub(crate) fn sort_indices(&self, out: &mut [u32]) {
-        if self.ascending {
-            out.sort_unstable();
-        } else {
-            out.sort_unstable_by_key(|&j| self.ids[j as usize]);
+    pub(crate) fn sort_indices(&self, out: &mut [u32], simd: Option<crate::simd_sort::Avx512Sort>) {
+        match simd {
+            Some(simd) if self.ascending && out.len() <= crate::simd_sort::MAX_LEN => simd.sort(out),
+            _ if self.ascending => out.sort_unstable(),
+            _ => out.sort_unstable_by_key(|&j| self.ids[j as usize]),
         }
     }
 }

@@ -77,6 +77,8 @@ pub struct StoredList<V: SphVector> {
     updates_since_build: usize,
     built: bool,
     rebuilds: usize,
+    /// The SIMD sort of the lists where it runs (an AVX-512 CPU), detected once here.
+    sort: Option<crate::simd_sort::Avx512Sort>,
 }
 
 impl<V: SphVector> StoredList<V> {
@@ -107,6 +109,7 @@ impl<V: SphVector> StoredList<V> {
             updates_since_build: 0,
             built: false,
             rebuilds: 0,
+            sort: crate::simd_sort::Avx512Sort::detect(),
         })
     }
 
@@ -215,7 +218,7 @@ impl<V: SphVector> StoredList<V> {
     fn rebuild(&mut self, x: &[V], ids: &[u64]) {
         self.grid.rebuild_checked(x, ids);
         let outer2 = self.grid.radius() * self.grid.radius();
-        let grid = &self.grid;
+        let (grid, sort) = (&self.grid, self.sort);
         let keys = grid.keys();
         let blocks = x.len().div_ceil(BLOCK);
         self.blocks.resize_with(blocks, CsrBlock::default);
@@ -240,7 +243,7 @@ impl<V: SphVector> StoredList<V> {
                 block.offsets.push(0);
                 for p in &x[c * BLOCK..((c + 1) * BLOCK).min(x.len())] {
                     grid.indices_within(*p, outer2, listed.range(), buf, cache);
-                    keys.sort_indices(buf);
+                    keys.sort_indices(buf, sort);
                     block.list.extend_from_slice(buf);
                     block.offsets.push(block.list.len() as u32);
                     block.bounds.push(buf.iter().fold((u32::MAX, 0), |(lo, hi), &j| (lo.min(j), hi.max(j))));
