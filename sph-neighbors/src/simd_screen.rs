@@ -8,10 +8,11 @@
 //! d_2 d_2` (no fused multiply-adds: Rust's intrinsics never form them) and an ordered `<`
 //! (false for NaN, as Rust's `<`). So it keeps the same slots, in the same order.
 //!
-//! With the fused sweep's gather (`sph-physics`, `continuity/simd_gather.rs`), one of the
-//! two modules of the workspace that allow `unsafe` (denied everywhere else): the
-//! intrinsics that load and store through pointers are unsafe functions, as is a call into
-//! code compiled for a CPU feature. Each block says why it is sound.
+//! With the stored list's sort (`simd_sort.rs`) and `sph-physics`' gather
+//! (`plugins/simd_gather.rs`), one of the three modules of the workspace that allow `unsafe`
+//! (denied everywhere else): the intrinsics that load and store through pointers are unsafe
+//! functions, as is a call into code compiled for a CPU feature. Each block says why it is
+//! sound.
 #![allow(unsafe_code)]
 
 use sph_kernels::Real;

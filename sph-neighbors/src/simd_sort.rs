@@ -1,8 +1,8 @@
 //! The sort of a stored list's bare indices (at most 128 of them) in AVX-512 registers: a
-//! bitonic sorting network (Batcher 1968) over eight vectors of sixteen `u32`, where
-//! `sort_unstable` spent about 250 ns a list of about 90 candidates (6% of a 3D dam-break
-//! run's time, in the stored list's rebuilds). The network's result is the sorted list, the
-//! same as any sort's for distinct indices.
+//! bitonic sorting network (Batcher 1968) over one, two, four or eight vectors of sixteen
+//! `u32`. In a profile of the 3D dam break to 0.2 s, `sort_unstable` in the stored list's
+//! rebuilds took 5.7% of the samples and the network takes 1.1% (docs/performance.md). For
+//! distinct indices the network's result is the one sorted order, as any sort's.
 //!
 //! With `simd_screen.rs` here and `sph-physics`' `plugins/simd_gather.rs`, one of the
 //! modules of the workspace that allow `unsafe` (denied everywhere else): the masked loads

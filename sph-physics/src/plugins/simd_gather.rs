@@ -13,8 +13,9 @@
 //! Rust's `<`) and a correctly rounded square root. So the kept lanes and their values are
 //! the same bits, in the same (id) order.
 //!
-//! With the grid's screen (`sph-neighbors`, `simd_screen.rs`), one of the two modules of the
-//! workspace that allow `unsafe` (denied everywhere else): the intrinsics that load and
+//! With the grid's screen and the stored list's sort (`sph-neighbors`, `simd_screen.rs` and
+//! `simd_sort.rs`), one of the three modules of the workspace that allow `unsafe` (denied
+//! everywhere else): the intrinsics that load and
 //! store through pointers are unsafe functions, as is a call into code compiled for a CPU
 //! feature. Each block says why it is sound.
 #![allow(unsafe_code)]
