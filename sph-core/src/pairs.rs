@@ -80,13 +80,15 @@ pub fn inv_r2_eta2<R: Real>(r2: R, h: R) -> R {
     R::one() / (r2 + R::of(0.01) * h * h)
 }
 
-/// A target's neighbours as [`Neighborhood::accumulate_candidates2`] hands them to a body.
+/// A target's neighbours as [`Neighborhood::accumulate_candidates2`] and
+/// [`Neighborhood::reduce_candidates`] hand them to a body.
 #[derive(Clone, Copy, Debug)]
 pub enum NeighborList<'b, V: SphVector> {
     /// The neighbours' records (`j`, `r_ab`, `|r_ab|`), in id order.
     Within(&'b [Neighbor<V>]),
     /// The search's stored candidates of the target at `x_a`, in id order
-    /// ([`NeighborSearch::candidates`]): its neighbours are the `b` of `ids` with
+    /// ([`NeighborSearch::candidates`], or [`NeighborSearch::candidates_in`] for a subset of
+    /// the sources, whose candidates all lie in it): its neighbours are the `b` of `ids` with
     /// `d = x_a − x_b`, `d.length_squared() < r2`, and then `r_ab = d`, `|r_ab| = √(d·d)`,
     /// the same numbers as in their records.
     Candidates {
@@ -391,6 +393,9 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
     /// fluid neighbours) gets empty lists without a query. The body sets its output from the
     /// list (gather-only: bit-identical whatever the thread count). For a sweep that tests the
     /// distances and evaluates its pairs many at a time (the Adami walls' sums).
+    ///
+    /// # Panics
+    /// If `out.len() != targets.len()` or `targets` exceeds the positions.
     ///
     /// ```
     /// use sph_core::{NeighborList, Neighborhood, Sources};

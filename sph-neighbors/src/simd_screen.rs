@@ -61,11 +61,15 @@ impl Avx512Screen {
 }
 
 /// Whether this CPU runs the AVX-512 paths of the workspace (AVX-512F and POPCNT, detected
-/// at run time and cached by the standard library): this crate's grid screen and
-/// `sph-physics`' gather of the fused sweep. False off x86-64.
+/// at run time and cached by the standard library): this crate's grid screen and stored
+/// list's sort, and `sph-physics`' gather. False off x86-64, and where the environment
+/// variable `SPH_DISABLE_AVX512` is set (read once per process): the portable paths then
+/// run, which give the same bits, so a run's state hash can be checked against them.
 #[cfg(target_arch = "x86_64")]
 pub fn cpu_has_avx512() -> bool {
-    std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("popcnt")
+    static DISABLED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let disabled = *DISABLED.get_or_init(|| std::env::var_os("SPH_DISABLE_AVX512").is_some());
+    !disabled && std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("popcnt")
 }
 
 /// Whether this CPU runs the AVX-512 paths of the workspace: never off x86-64.

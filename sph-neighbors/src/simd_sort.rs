@@ -26,10 +26,10 @@ impl Avx512Sort {
         cpu_has_avx512().then_some(Self(()))
     }
 
-    /// Sorts `v` (at most [`MAX_LEN`] values, none of them `u32::MAX`) ascending.
+    /// Sorts `v` (at most [`MAX_LEN`] values) ascending.
     ///
     /// # Panics
-    /// If `v` is longer than [`MAX_LEN`] or holds `u32::MAX` (the network's padding).
+    /// If `v` is longer than [`MAX_LEN`].
     pub(crate) fn sort(self, v: &mut [u32]) {
         assert!(v.len() <= MAX_LEN, "{} values for a network of {MAX_LEN}", v.len());
         if v.len() <= 1 {
@@ -46,24 +46,27 @@ impl Avx512Sort {
 }
 
 /// [`Avx512Sort::sort`] in AVX-512F for 2 to [`MAX_LEN`] values: loaded into the fewest of
-/// 1, 2, 4 or 8 vectors that hold them, padded with `u32::MAX`, sorted by the network of
-/// that many lanes ([`network`]), and the first `v.len()` lanes stored back.
+/// 1, 2, 4 or 8 vectors that hold them, padded with `u32::MAX` (which sorts last, and is as
+/// good as any equal input value), sorted by the network of that many lanes ([`network`]),
+/// and the first `v.len()` lanes stored back.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn sort_avx512(v: &mut [u32]) {
     use std::arch::x86_64::*;
     let n = v.len();
     assert!((2..=MAX_LEN).contains(&n));
-    assert!(!v.contains(&u32::MAX), "u32::MAX is the network's padding");
     let lane_mask = |k: usize| -> __mmask16 {
         let len = n.saturating_sub(16 * k).min(16);
         if len == 16 { !0 } else { (1u16 << len) - 1 }
     };
     let pad = _mm512_set1_epi32(-1); // u32::MAX in every lane
     let mut r = [pad; MAX_LEN / 16];
-    let regs = n.div_ceil(16).next_power_of_two();
-    for (k, reg) in r.iter_mut().enumerate().take(regs) {
-        // SAFETY: the masked load reads only the lanes of `v[16k..]` inside `v`.
+    // the vectors `v` fills (the rest of the network's stay padding: no pointer past `v`)
+    let filled = n.div_ceil(16);
+    let regs = filled.next_power_of_two();
+    for (k, reg) in r.iter_mut().enumerate().take(filled) {
+        // SAFETY: `16 k < n` (k < filled), so the pointer is inside `v`, and the masked load
+        // reads only the lanes of `v[16k..]` inside `v`.
         *reg = unsafe { _mm512_mask_loadu_epi32(pad, lane_mask(k), v.as_ptr().add(16 * k) as *const i32) };
     }
     // one network per size, its loops over constants (unrolled, the vectors kept in registers)
@@ -73,8 +76,9 @@ fn sort_avx512(v: &mut [u32]) {
         4 => network::<4>((&mut r[..4]).try_into().expect("4 vectors")),
         _ => network::<8>(&mut r),
     }
-    for (k, reg) in r.iter().enumerate().take(regs) {
-        // SAFETY: the masked store writes only the lanes of `v[16k..]` inside `v`.
+    for (k, reg) in r.iter().enumerate().take(filled) {
+        // SAFETY: `16 k < n` (k < filled), so the pointer is inside `v`, and the masked
+        // store writes only the lanes of `v[16k..]` inside `v`.
         unsafe { _mm512_mask_storeu_epi32(v.as_mut_ptr().add(16 * k) as *mut i32, lane_mask(k), *reg) };
     }
 }
@@ -208,7 +212,9 @@ mod tests {
                 assert_eq!(v, want, "length {len}, shape {shape}");
             }
         }
-        let mut max = vec![1, u32::MAX];
-        assert!(std::panic::catch_unwind(move || simd.sort(&mut max)).is_err(), "the padding value is refused");
+        // the padding's value among the inputs sorts as well
+        let mut max = vec![u32::MAX, 5, u32::MAX - 1, 0];
+        simd.sort(&mut max);
+        assert_eq!(max, [0, 5, u32::MAX - 1, u32::MAX]);
     }
 }

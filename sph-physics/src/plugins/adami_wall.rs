@@ -78,7 +78,9 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for AdamiWall<V> {
         // (Σ W, Σ p W, Σ ρ r_wf W, Σ v W) over fluid neighbours
         let zero = (V::Real::zero(), V::Real::zero(), V::ZERO, V::ZERO);
         self.sums.resize(walls.len(), zero);
-        fill_fluid_records(&mut self.records, &f.x[..n], &p[..n], &rho[..n], &v[..n]);
+        if !walls.is_empty() {
+            fill_fluid_records(&mut self.records, &f.x[..n], &p[..n], &rho[..n], &v[..n]);
+        }
         let nh = ctx.neighborhood(f.x, n);
         let (kernel, records) = (nh.kernel(), &self.records[..]);
         let simd = Avx512Gather::detect::<V>();

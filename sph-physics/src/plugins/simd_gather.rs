@@ -120,7 +120,7 @@ impl Avx512Gather {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,popcnt")]
 #[allow(clippy::too_many_arguments)]
-fn within_avx512<T, const B: usize>(
+fn within_avx512<T: PositionHead, const B: usize>(
     x_a: [f32; 3],
     ids: &[u32],
     records: &[T],
@@ -130,6 +130,8 @@ fn within_avx512<T, const B: usize>(
     out_r_ab: &mut [[f32; B]; 3],
 ) -> usize {
     use std::arch::x86_64::*;
+    // the 16-byte loads below stay inside a record (its first four reals, f32 here)
+    const { assert!(size_of::<T>() >= 16, "a record holds at least four f32") };
     assert!(ids.len() <= B && B.is_multiple_of(16));
     // one bounds check a batch (here, in AVX-512: in the caller's baseline code it took 6% of
     // the fused sweep): the loads below read records[j] for each id j, unchecked
