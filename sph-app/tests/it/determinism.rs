@@ -23,14 +23,18 @@ const DAM: &str = r#"Scene(
     end_time: 1.0,
 )"#;
 
-fn hash(neighbors: &str, reorder: &str, threads: usize) -> u64 {
-    let text = DAM.replace("NEIGHBORS", neighbors).replace("REORDER", reorder);
-    let scene = parse_scene(&text, "determinism.ron").unwrap_or_else(|e| panic!("{e}"));
+/// The state hash of the scene `text` (file name `name`) after `steps` steps on `threads`.
+fn final_hash(text: &str, name: &str, threads: usize, steps: u64) -> u64 {
+    let scene = parse_scene(text, name).unwrap_or_else(|e| panic!("{e}"));
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    let opts = RunOptions { max_steps: Some(60), ..Default::default() };
-    let r = pool.install(|| run_scene(&scene, "determinism.ron", &opts)).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(r.steps, 60);
+    let opts = RunOptions { max_steps: Some(steps), ..Default::default() };
+    let r = pool.install(|| run_scene(&scene, name, &opts)).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(r.steps, steps);
     r.final_state.hash()
+}
+
+fn hash(neighbors: &str, reorder: &str, threads: usize) -> u64 {
+    final_hash(&DAM.replace("NEIGHBORS", neighbors).replace("REORDER", reorder), "determinism.ron", threads, 60)
 }
 
 #[test]
@@ -73,13 +77,7 @@ const DAM_3D: &str = r#"Scene(
 )"#;
 
 fn hash_3d(neighbors: &str, threads: usize) -> u64 {
-    let scene =
-        parse_scene(&DAM_3D.replace("NEIGHBORS", neighbors), "determinism-3d.ron").unwrap_or_else(|e| panic!("{e}"));
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    let opts = RunOptions { max_steps: Some(40), ..Default::default() };
-    let r = pool.install(|| run_scene(&scene, "determinism-3d.ron", &opts)).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(r.steps, 40);
-    r.final_state.hash()
+    final_hash(&DAM_3D.replace("NEIGHBORS", neighbors), "determinism-3d.ron", threads, 40)
 }
 
 /// The SIMD paths give the portable paths' bits: the 3D f32 dam break ends in the same state
