@@ -734,7 +734,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     /// Whether any particle breaks a guard of [`Simulation::scan`]: a non-finite value in
     /// any field, or a fluid density outside `band`. One pass per field over its reals (a
     /// vector field's components as one slice, [`SphVector::flat`]), which the compiler
-    /// vectorises: indexing the vectors one by one cost 0.27 ms of a 7 ms step of the 3D
+    /// vectorises: indexing the vectors one by one cost about 0.28 ms of a 7 ms step of the 3D
     /// dam break (docs/performance.md).
     fn any_violation(&self, band: [f64; 2]) -> bool {
         let p = &self.particles;
