@@ -371,15 +371,31 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         I: Fn() -> S + Sync + Send,
         F: Fn(&mut T, &mut U, usize, NeighborList<'_, V>, &mut S) + Sync,
     {
-        let radius = self.search.radius();
-        let r2 = radius * radius;
-        self.drive2(targets, out_t, out_u, scratch, |t, u, a, buf, scratch| match self.search.candidates(a) {
-            Some(ids) => body(t, u, a, NeighborList::Candidates { x_a: self.x[a], ids, r2 }, scratch),
-            None => {
-                self.query(a, Sources::All, buf);
-                body(t, u, a, NeighborList::Within(&buf.list), scratch);
-            }
+        self.drive2(targets, out_t, out_u, scratch, |t, u, a, buf, scratch| {
+            body(t, u, a, self.list_of(a, Sources::All, buf), scratch)
         });
+    }
+
+    /// The neighbours of `a` that `sources` selects as a [`NeighborList`]: the search's
+    /// stored candidates where it keeps exactly those ([`NeighborSearch::candidates`] for
+    /// all sources, [`NeighborSearch::candidates_in`] for a subset), else their records,
+    /// queried into `buf`.
+    #[inline(always)]
+    fn list_of<'b>(&'b self, a: usize, sources: Sources, buf: &'b mut QueryBuf<V>) -> NeighborList<'b, V> {
+        let stored = match self.subset(sources) {
+            None => self.search.candidates(a),
+            Some(s) => self.search.candidates_in(a, s),
+        };
+        match stored {
+            Some(ids) => {
+                let radius = self.search.radius();
+                NeighborList::Candidates { x_a: self.x[a], ids, r2: radius * radius }
+            }
+            None => {
+                self.query(a, sources, buf);
+                NeighborList::Within(&buf.list)
+            }
+        }
     }
 
     /// For every target `a` in `targets`, in parallel: `body(&mut out[a − targets.start], a,
@@ -436,8 +452,6 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         assert!(targets.end <= self.x.len(), "targets beyond the particles");
         let first = targets.start;
         let subset = self.subset(sources);
-        let radius = self.search.radius();
-        let r2 = radius * radius;
         out.par_chunks_mut(RUN).enumerate().for_each_init(
             || (QueryBuf::new(), scratch()),
             |(buf, scratch), (c, run)| {
@@ -448,17 +462,7 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
                         body(o, a, NeighborList::Within(&[]), scratch);
                         continue;
                     }
-                    let stored = match subset.clone() {
-                        None => self.search.candidates(a),
-                        Some(s) => self.search.candidates_in(a, s),
-                    };
-                    match stored {
-                        Some(ids) => body(o, a, NeighborList::Candidates { x_a: self.x[a], ids, r2 }, scratch),
-                        None => {
-                            self.query(a, sources, buf);
-                            body(o, a, NeighborList::Within(&buf.list), scratch);
-                        }
-                    }
+                    body(o, a, self.list_of(a, sources, buf), scratch);
                 }
             },
         );
