@@ -131,6 +131,13 @@ pub fn check_search_radius<V: SphVector>(radius: f64, domain: Option<&Domain<V>>
     }
 }
 
+/// The test [`check_positions`] applies to each position: true where it is not finite or,
+/// with a domain, outside it (for a search that folds it into a pass of its own).
+#[inline(always)]
+pub(crate) fn bad_position<V: SphVector>(domain: Option<&Domain<V>>) -> impl Fn(&V) -> bool + Sync + '_ {
+    move |p: &V| !p.all_finite() | domain.is_some_and(|d| !d.contains(*p))
+}
+
 /// Checks that every position is finite and, if a domain is given, inside it; also that
 /// `ids` has one entry per particle and that the count fits a `u32` index.
 pub fn check_positions<V: SphVector>(x: &[V], ids: &[u64], domain: Option<&Domain<V>>) -> Result<(), NeighborError> {
@@ -141,7 +148,7 @@ pub fn check_positions<V: SphVector>(x: &[V], ids: &[u64], domain: Option<&Domai
     if x.len() > u32::MAX as usize {
         return Err(NeighborError::TooManyParticles(x.len()));
     }
-    let is_bad = |p: &V| !p.all_finite() | domain.is_some_and(|d| !d.contains(*p));
+    let is_bad = bad_position(domain);
     // the common case, all good, tested without an early exit ([`crate::par_any`]); the
     // first bad point is looked for only when there is one
     if !crate::par_any(x.len(), |i| is_bad(&x[i])) {

@@ -201,18 +201,30 @@ impl<V: SphVector> StoredList<V> {
         self.grid.keys().sort(out);
     }
 
-    fn needs_rebuild(&self, x: &[V], ids: &[u64]) -> bool {
-        if !self.built || self.updates_since_build >= self.rebuild_every || x.len() != self.x_built.len() {
-            return true;
-        }
-        if ids != self.grid.keys().ids() {
-            return true; // reordered or relabelled: indices mean other particles now
-        }
+    /// Whether the update must rebuild whatever the positions: before the first build, when
+    /// the lists are due (`rebuild_every`), and when the particle count changed.
+    fn due(&self, x: &[V], ids: &[u64]) -> bool {
+        !self.built
+            || self.updates_since_build >= self.rebuild_every
+            || x.len() != self.x_built.len()
+            || ids.len() != x.len()
+    }
+
+    /// The per-step tests of an update that is not [`StoredList::due`], in one parallel pass
+    /// over the particles ([`crate::par_any`]): whether some position is bad (not finite or
+    /// outside the domain: [`check_positions`] then names it), some key changed since the
+    /// build (reordered or relabelled: indices mean other particles now), or some particle
+    /// moved more than half the skin. Three passes, one of them serial (the keys), took
+    /// 0.3 ms a step of the 3D dam break on 2 threads (docs/performance.md).
+    fn flagged(&self, x: &[V], ids: &[u64], domain: Option<&Domain<V>>) -> bool {
         // half the skin, less a margin for rounding in the distance tests
         let limit = V::Real::of(0.5 * self.skin * self.radius.as_f64() * (1.0 - 1e-5));
         let limit2 = limit * limit;
-        let (grid, x_built) = (&self.grid, &self.x_built);
-        crate::par_any(x.len(), |i| grid.min_image(x[i] - x_built[i]).length_squared() > limit2)
+        let (grid, x_built, keys) = (&self.grid, &self.x_built[..x.len()], &self.grid.keys().ids()[..x.len()]);
+        let (ids, is_bad) = (&ids[..x.len()], crate::domain::bad_position(domain));
+        crate::par_any(x.len(), |i| {
+            is_bad(&x[i]) | (ids[i] != keys[i]) | (grid.min_image(x[i] - x_built[i]).length_squared() > limit2)
+        })
     }
 
     fn rebuild(&mut self, x: &[V], ids: &[u64]) {
@@ -385,14 +397,16 @@ impl<V: SphVector> NeighborSearch<V> for StoredList<V> {
         self.radius
     }
     fn update(&mut self, x: &[V], ids: &[u64]) -> Result<UpdateInfo, NeighborError> {
-        check_positions(x, ids, self.grid.domain().as_ref())?;
+        let domain = self.grid.domain();
         self.updates_since_build += 1;
-        if self.needs_rebuild(x, ids) {
+        // without a rebuild, `flagged` has tested every position
+        let rebuild = self.due(x, ids) || self.flagged(x, ids, domain.as_ref());
+        if rebuild {
+            // (a flag may be a bad position: this names it)
+            check_positions(x, ids, domain.as_ref())?;
             self.rebuild(x, ids);
-            Ok(UpdateInfo { rebuilt: true })
-        } else {
-            Ok(UpdateInfo { rebuilt: false })
         }
+        Ok(UpdateInfo { rebuilt: rebuild })
     }
     fn neighbors(&self, a: usize, x: &[V], out: &mut Vec<Neighbor<V>>) {
         self.copy_list(a, x, out, None);
