@@ -82,25 +82,60 @@ const AT_V: usize = 7;
 const AT_V_VISC: usize = 10;
 
 /// Writes every particle's [`LaneRecord`] for a sweep over positions `x` with the fields `s`
-/// and the continuity sweep `c` (whose volumes the diffusion reads, `DIFFUSE`).
+/// and the continuity sweep `c` (whose volumes the diffusion reads, `DIFFUSE`): in blocks in
+/// parallel, each block's fluid and wall particles in a loop of their own (a fluid particle
+/// presents `v` to viscosity, a wall `s.wall_v`), over slices cut to the block, so that the
+/// loops have neither a branch nor a bounds check per particle.
 pub(super) fn fill_records<V: SphVector, const DIFFUSE: bool>(
     records: &mut Vec<LaneRecord<V::Real>>,
     x: &[V],
     s: &SweepFields<'_, V>,
     c: &ContinuitySweep<'_, V>,
 ) {
+    const BLOCK: usize = 4096;
     let zero = V::Real::zero();
-    records.resize(x.len(), LaneRecord([zero; 16]));
-    records.par_iter_mut().zip(x).enumerate().with_min_len(4096).for_each(|(i, (rec, &xi))| {
-        let f = PairFields::gather(s, i);
-        let volume = if DIFFUSE && i < c.n { c.volume[i] } else { zero };
+    let n = x.len();
+    records.resize(n, LaneRecord([zero; 16]));
+    let n_fluid = s.n_fluid.min(n);
+    let volumes = if DIFFUSE { &c.volume[..c.n.min(n)] } else { &[][..] };
+    records.par_chunks_mut(BLOCK).enumerate().for_each(|(k, block)| {
+        let lo = k * BLOCK;
+        let hi = lo + block.len();
+        let mid = n_fluid.clamp(lo, hi);
+        let (fluid, walls) = block.split_at_mut(mid - lo);
+        write_records::<V>(fluid, s, lo..mid, volumes, x, s.v);
+        write_records::<V>(walls, s, mid..hi, volumes, x, s.wall_v);
+    });
+}
+
+/// [`fill_records`] for the particles `range` (their records `out`), which present
+/// `v_visc[i]` to viscosity; `V_b` is `volumes[i]` where `volumes` holds `i`, else 0.
+#[inline(always)]
+fn write_records<V: SphVector>(
+    out: &mut [LaneRecord<V::Real>],
+    s: &SweepFields<'_, V>,
+    range: std::ops::Range<usize>,
+    volumes: &[V::Real],
+    x: &[V],
+    v_visc: &[V],
+) {
+    let zero = V::Real::zero();
+    let (lo, hi) = (range.start, range.end);
+    let (x, m, rho, v, v_visc) = (&x[lo..hi], &s.m[lo..hi], &s.rho[lo..hi], &s.v[lo..hi], &v_visc[lo..hi]);
+    // `p/ρ²` is empty unless a term reads it; the volumes end with the fluid
+    let p_over_rho2 = s.p_over_rho2.get(lo..hi);
+    let volume = &volumes[lo.min(volumes.len())..hi.min(volumes.len())];
+    for (l, rec) in out.iter_mut().enumerate() {
         let mut r = [zero; 16];
         for k in 0..V::DIM {
-            (r[AT_X + k], r[AT_V + k], r[AT_V_VISC + k]) = (xi.component(k), f.v.component(k), f.v_visc.component(k));
+            (r[AT_X + k], r[AT_V + k], r[AT_V_VISC + k]) =
+                (x[l].component(k), v[l].component(k), v_visc[l].component(k));
         }
-        r[AT_SCALARS..AT_SCALARS + 4].copy_from_slice(&[f.m, f.rho, f.p_over_rho2, volume]);
+        let por = p_over_rho2.map_or(zero, |p| p[l]);
+        let vol = volume.get(l).copied().unwrap_or(zero);
+        r[AT_SCALARS..AT_SCALARS + 4].copy_from_slice(&[m[l], rho[l], por, vol]);
         *rec = LaneRecord(r);
-    });
+    }
 }
 
 /// The fused continuity-and-force body of [`super::ContinuityWithForces`] evaluated many pairs at
