@@ -444,6 +444,39 @@ fn bad_positions_give_clear_errors() {
     assert!(NeighborKind::StoredList { skin: 0.1, rebuild_every: 0 }.build::<DVec2>(0.1, None).is_err());
 }
 
+/// The stored list tests positions, keys and displacements in one pass on the steps between
+/// builds (`flagged`): a bad position found there is named as at a build, a reorder or a move
+/// past half the skin rebuilds, and a small move does not.
+#[test]
+fn stored_list_checks_every_update_between_builds() {
+    let dom = Domain::new(DVec2::ZERO, DVec2::ONE, [false; 3]).unwrap();
+    let (radius, skin) = (0.1, 0.2); // rebuild past skin·r/2 = 0.01
+    let mut s = StoredList::<DVec2>::new(radius, skin, 100, Some(dom)).unwrap();
+    let x0: Vec<DVec2> = (0..50).map(|i| DVec2::new(0.01 + 0.019 * i as f64, 0.5)).collect();
+    let ids: Vec<u64> = (0..50).collect();
+    assert!(s.update(&x0, &ids).unwrap().rebuilt);
+    let mut x = x0.clone();
+    x[7].x += 0.009;
+    assert!(!s.update(&x, &ids).unwrap().rebuilt, "a move within half the skin keeps the lists");
+    let mut bad = x.clone();
+    bad[13].y = f64::NAN;
+    let e = s.update(&bad, &ids).unwrap_err();
+    assert!(matches!(e, NeighborError::NonFinitePosition { index: 13, .. }), "{e}");
+    bad[13] = DVec2::new(0.5, 1.5);
+    let e = s.update(&bad, &ids).unwrap_err();
+    assert!(matches!(e, NeighborError::OutsideDomain { index: 13, .. }), "{e}");
+    let e = s.update(&x, &ids[..49]).unwrap_err();
+    assert!(matches!(e, NeighborError::IdsLength { .. }), "{e}");
+    assert_eq!(s.rebuilds(), 1, "no failed update rebuilt");
+    let mut swapped = ids.clone();
+    swapped.swap(3, 4);
+    assert!(s.update(&x, &swapped).unwrap().rebuilt, "new keys rebuild");
+    x[20].x += 0.011;
+    assert!(s.update(&x, &swapped).unwrap().rebuilt, "a move past half the skin rebuilds");
+    assert!(!s.update(&x, &swapped).unwrap().rebuilt);
+    assert_eq!(s.rebuilds(), 3);
+}
+
 #[test]
 fn single_particle_and_f32() {
     use glam::Vec3;
