@@ -85,7 +85,9 @@ const AT_V_VISC: usize = 10;
 /// and the continuity sweep `c` (whose volumes the diffusion reads, `DIFFUSE`): in blocks in
 /// parallel, each block's fluid and wall particles in a loop of their own (a fluid particle
 /// presents `v` to viscosity, a wall `s.wall_v`), over slices cut to the block, so that the
-/// loops have neither a branch nor a bounds check per particle.
+/// loops have no branch on the particle's kind and no bounds check on the fields (only the
+/// volume, which the fluid alone has, is read with a checked `get`). The choices are
+/// [`PairFields::gather`]'s, made once a block instead of once a particle.
 pub(super) fn fill_records<V: SphVector, const DIFFUSE: bool>(
     records: &mut Vec<LaneRecord<V::Real>>,
     x: &[V],
