@@ -13,6 +13,9 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
+mod alternate;
+pub use alternate::{AlternatePools, PoolTimes, Speedup};
+
 /// One sample of the gauges recorded after every step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GaugeSample {
@@ -113,6 +116,9 @@ pub struct RunResult {
     pub ranks: Option<(usize, sph_physics::distributed::HaloStats)>,
     /// In a distributed run, on rank 0: each rank's particles and time, in rank order.
     pub rank_loads: Vec<RankLoad>,
+    /// With [`RunOptions::alternate_threads`]: what each pool's steps took, in the pools'
+    /// order.
+    pub alternated: Vec<PoolTimes>,
 }
 
 /// One rank's share of a distributed run.
@@ -160,6 +166,9 @@ pub struct RunOptions {
     pub stop: Option<Arc<AtomicBool>>,
     /// Stop after this many steps (benchmarks), even before the end time.
     pub max_steps: Option<u64>,
+    /// Take the steps in turn on these thread pools, each step timed with its pool
+    /// ([`RunResult::alternated`]): a thread-scaling benchmark within one run.
+    pub alternate_threads: Option<AlternatePools>,
 }
 
 fn state_of<V: SphVector>(p: &sph_core::Particles<V>) -> FinalState {
@@ -395,6 +404,7 @@ impl SceneVisitor for Runner<'_> {
         // phases of this run's steps only (not the set-up evaluation, not a resumed run's past)
         let phases_before = phase_seconds(&sim);
         let rebuilds_before = sim.phase_times().neighbor_rebuilds;
+        res.alternated = self.opts.alternate_threads.as_ref().map(AlternatePools::tallies).unwrap_or_default();
         let start = Instant::now();
         let mut last_checkpoint = start;
         let quiet = ProgressMode::Off;
@@ -455,7 +465,11 @@ impl SceneVisitor for Runner<'_> {
             if let Some(ts) = next_sample {
                 sim.limit_next_dt(ts - sim.time());
             }
-            if let Err(source) = sim.step() {
+            let stepped = match &self.opts.alternate_threads {
+                Some(pools) => pools.step(sim.steps() - res.steps_before, &mut sim, &mut res.alternated),
+                None => sim.step(),
+            };
+            if let Err(source) = stepped {
                 progress.finish();
                 probes.flush()?;
                 return Err(fail(&mut sim, source, frame, next_frame, &mut collection));

@@ -1,6 +1,6 @@
 //! `sph bench [SCENE.ron] [--particles N] [--steps K | --sim-time T] [--threads N]
-//! [--neighbors KIND] [--kernel K] [--h-over-dx H] [--format table|json]`: how fast a scene
-//! steps, and where the time and the memory go.
+//! [--neighbors KIND] [--kernel K] [--h-over-dx H] [--alternate-threads 1,2] [--format
+//! table|json]`: how fast a scene steps, and where the time and the memory go.
 
 use super::Format;
 use crate::build::{check_scene, load_scene, parse_scene, particles_of};
@@ -51,6 +51,11 @@ pub struct BenchArgs {
     /// own.
     #[arg(long, value_enum)]
     pub solver: Option<crate::scene::SolverChoice>,
+    /// Take the steps in turn on pools of these thread counts (A B B A …, comma-separated)
+    /// and time each pool's steps apart: the speed-up of more threads, measured within one
+    /// run so that a shared machine's drifting load reaches every pool alike.
+    #[arg(long, value_delimiter = ',', value_name = "N,M")]
+    pub alternate_threads: Vec<usize>,
     /// `table` or `json` (one object with the keys `particles`, `steps`, `sim_time`,
     /// `wall_s`, `particle_steps_per_s`, `peak_rss_bytes`, `neighbor_bytes`, `phases`, …).
     #[arg(long, value_enum, default_value_t = Format::Table)]
@@ -102,6 +107,30 @@ pub fn rescale_to(scene: &mut Scene, target: usize) {
 
 /// The benchmark's result as one JSON object.
 pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u64>) -> serde_json::Value {
+    let mut j = run_json(scene, r, threads, peak_rss);
+    j["alternated_threads"] = alternated_json(r);
+    j
+}
+
+/// Each alternated pool's steps as JSON objects (`threads`, `steps`, `step_s`,
+/// `particle_steps_per_s`, `speedup` over the first pool, `phases`); empty without them.
+fn alternated_json(r: &RunResult) -> serde_json::Value {
+    let pool = |a: &crate::runner::PoolTimes| {
+        let phases: serde_json::Map<String, serde_json::Value> =
+            a.phases.iter().map(|(n, s)| (n.clone(), serde_json::json!(s))).collect();
+        serde_json::json!({
+            "threads": a.threads, "steps": a.steps, "step_s": a.step_s,
+            "particle_steps_per_s": a.particle_steps_per_s(r.fluid), "each_step_s": a.each_step_s,
+            "speedup_of_means": speedup(r, a).map(|s| s.of_means),
+            "speedup_median_of_rounds": speedup(r, a).map(|s| s.median_of_rounds),
+            "speedup_of_fastest": speedup(r, a).map(|s| s.of_fastest), "phases": phases,
+        })
+    };
+    serde_json::Value::Array(r.alternated.iter().map(pool).collect())
+}
+
+/// The run's keys of [`to_json`].
+fn run_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u64>) -> serde_json::Value {
     let phases: serde_json::Map<String, serde_json::Value> =
         r.phases.iter().map(|(n, s)| (n.clone(), serde_json::json!(s))).collect();
     serde_json::json!({
@@ -143,6 +172,50 @@ pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u6
             "owned": l.owned, "copies": l.copies, "busy_s": l.busy_s, "refresh_s": l.refresh_s,
         })).collect::<Vec<_>>(),
     })
+}
+
+/// An alternated pool's speed-up over the first pool ([`crate::runner::PoolTimes::speedup_over`]).
+fn speedup(r: &RunResult, a: &crate::runner::PoolTimes) -> Option<crate::runner::Speedup> {
+    a.speedup_over(r.alternated.first()?)
+}
+
+/// The table of the alternated pools: each pool's steps, wall time, speed and speed-up over
+/// the first, then every phase's µs a step on each pool.
+fn alternated_table(r: &RunResult) -> String {
+    let first = r.alternated.first().map_or(1, |a| a.threads);
+    let mut t = format!(
+        "threads alternated step by step (A B B A …), speed-up over {first} thread(s):
+"
+    );
+    t += "  threads   steps   step wall s     µs/step  particle-steps/s   speed-up: of means, median of rounds, of fastest steps\n";
+    for a in &r.alternated {
+        t += &format!(
+            "  {:>7} {:>7} {:>13.3} {:>11.0} {:>17.3e}   {}\n",
+            a.threads,
+            a.steps,
+            a.step_s,
+            1e6 * a.step_s / a.steps.max(1) as f64,
+            a.particle_steps_per_s(r.fluid),
+            speedup(r, a)
+                .map_or("-".into(), |s| format!("{:.3}, {:.3}, {:.3}", s.of_means, s.median_of_rounds, s.of_fastest))
+        );
+    }
+    let names: Vec<&String> =
+        r.alternated.first().map(|a| a.phases.iter().map(|(n, _)| n).collect()).unwrap_or_default();
+    let head: String = r.alternated.iter().map(|a| format!(" {:>12}", format!("{} thr µs", a.threads))).collect();
+    t += &format!("  {:<36}{head}\n", "phase");
+    for name in names {
+        let row: String = r
+            .alternated
+            .iter()
+            .map(|a| {
+                let s = a.phases.iter().find(|(n, _)| n == name).map_or(0.0, |(_, s)| *s);
+                format!(" {:>12.0}", 1e6 * s / a.steps.max(1) as f64)
+            })
+            .collect();
+        t += &format!("  {name:<36}{row}\n");
+    }
+    t
 }
 
 /// The solver's name: the implicit one's, else `wcsph`.
@@ -239,6 +312,9 @@ pub fn to_table(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u
     for (name, s) in &r.phases {
         t += &format!("  {name:<36} {s:>8.3} {:>6.1}% {:>9.0}\n", 100.0 * s / total, 1e6 * s / steps);
     }
+    if !r.alternated.is_empty() {
+        t += &alternated_table(r);
+    }
     t
 }
 
@@ -305,8 +381,19 @@ pub fn run(args: &BenchArgs) -> u8 {
         eprintln!("error: {e}");
         return 2;
     }
+    let alternate_threads = match args.alternate_threads.as_slice() {
+        [] => None,
+        threads => match crate::runner::AlternatePools::new(threads) {
+            Ok(p) => Some(p),
+            Err(e) => {
+                eprintln!("error: --alternate-threads: {e}");
+                return 2;
+            }
+        },
+    };
     let opts = RunOptions {
         end_time: Some(args.sim_time.unwrap_or(f64::INFINITY)),
+        alternate_threads,
         max_steps: if args.sim_time.is_some() { None } else { Some(args.steps.unwrap_or(20)) },
         ..Default::default()
     };

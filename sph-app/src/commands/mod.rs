@@ -21,7 +21,7 @@ pub enum Format {
 
 /// The stack of rayon's workers: the main thread's usual 8 MiB, since [`on_pool`] drives a
 /// whole run (scene set-up, output, checkpoints) from one of them.
-const WORKER_STACK: usize = 8 << 20;
+pub(crate) const WORKER_STACK: usize = 8 << 20;
 
 /// Sizes rayon's global pool to `threads` workers (none: all cores), each with
 /// an 8 MiB stack; the message on failure. Without `threads` a pool built earlier in the

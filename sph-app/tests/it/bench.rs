@@ -7,7 +7,7 @@
 
 use sph_app::build::parse_scene;
 use sph_app::commands::scene::EXAMPLES;
-use sph_app::runner::{RunOptions, run_scene};
+use sph_app::runner::{AlternatePools, RunOptions, run_scene};
 use sph_app::scene::{PressureSolverSpec, SolverChoice};
 use sph_neighbors::{AUTO_STORED_LIST, AUTO_STORED_LIST_ACOUSTIC, NeighborKind, StepSize};
 use std::process::Command;
@@ -113,4 +113,48 @@ fn auto_gives_the_stored_list_the_skin_of_the_solver_steps() {
         assert_eq!(s.pressure_solver.step_size(), StepSize::Flow);
         assert_eq!(resolve(&s), AUTO_STORED_LIST, "{solver:?}");
     }
+}
+
+/// `--alternate-threads 1,2`: the steps go A B B A … to a pool of 1 and one of 2 threads, each
+/// pool's steps are timed apart, and the run ends in exactly the state of a run on the
+/// global pool (sums in id order whatever the threads); a pool of 0 threads is refused.
+#[test]
+fn alternated_threads_split_the_steps_and_change_no_bit() {
+    let text = EXAMPLES.iter().find(|(n, _, _)| *n == "dam-break-2d").unwrap().2;
+    let mut s = parse_scene(text, "dam_break_2d.ron").unwrap();
+    s.spacing = 0.05;
+    s.output.format = sph_app::scene::OutputFormat::None;
+    s.probes.clear();
+    let plain = run_scene(&s, "plain", &RunOptions { max_steps: Some(9), ..Default::default() }).unwrap();
+    assert!(plain.alternated.is_empty());
+    let pools = AlternatePools::new(&[1, 2]).unwrap();
+    let opts = RunOptions { max_steps: Some(9), alternate_threads: Some(pools), ..Default::default() };
+    let alt = run_scene(&s, "alternated", &opts).unwrap();
+    assert_eq!(alt.steps, 9);
+    assert_eq!(alt.final_state.x, plain.final_state.x);
+    assert_eq!(alt.final_state.rho, plain.final_state.rho);
+    let [one, two] = &alt.alternated[..] else { panic!("two pools, got {:?}", alt.alternated) };
+    // rounds 0 1 | 1 0 | 0 1 | 1 0 | 0: five steps on the first pool, four on the second
+    assert_eq!((one.threads, one.steps, two.threads, two.steps), (1, 5, 2, 4));
+    assert_eq!((one.each_step_s.len(), two.each_step_s.len()), (5, 4));
+    assert!((one.each_step_s.iter().sum::<f64>() - one.step_s).abs() < 1e-9);
+    // each pool's phases are its steps' share of the run's
+    for (name, total) in &alt.phases {
+        let split: f64 = alt.alternated.iter().map(|a| a.phases.iter().find(|(n, _)| n == name).unwrap().1).sum();
+        assert!((split - total).abs() <= 1e-6 * total.max(1e-3), "{name}: {split} s split, {total} s in all");
+    }
+    assert!(two.speedup_over(one).is_some_and(|s| s.of_means > 0.0 && s.median_of_rounds > 0.0));
+    let out = Command::new(env!("CARGO_BIN_EXE_sph"))
+        .args(["bench", "--particles", "2000", "--steps", "4", "--alternate-threads", "1,2", "--format", "json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let pools = j["alternated_threads"].as_array().unwrap();
+    assert_eq!(pools.len(), 2);
+    assert_eq!((pools[0]["threads"].clone(), pools[1]["steps"].clone()), (1.into(), 2.into()));
+    assert!(pools[1]["speedup_median_of_rounds"].as_f64().is_some_and(|x| x > 0.0));
+    let bad = Command::new(env!("CARGO_BIN_EXE_sph")).args(["bench", "--alternate-threads", "0,2"]).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("valid: 1 or more threads"));
 }

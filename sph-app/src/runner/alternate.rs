@@ -1,0 +1,170 @@
+//! Steps of one run alternated between thread pools of different sizes, each step timed
+//! with the pool it ran on: a measurement of thread scaling that a shared machine's drifting
+//! load cannot bias, because every pool sees the same minutes of it.
+//!
+//! Two runs one after the other (one on 1 thread, one on 2) are minutes apart on a 1M-particle
+//! scene, and a host whose other tenants come and go changes speed by 1.5× within minutes, so
+//! such a pair's ratio says as much about the host as about the code. Here the pools take
+//! turns step by step, in the order A B B A A B B A … (each pool as often first as second, so
+//! a steady drift cancels), in one process on one state. The steps are the run's own: the
+//! results are the same bits whatever pool takes a step (sums in id order, no atomics).
+
+use crate::runner::phase_seconds;
+use sph_kernels::prelude::*;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The thread pools a run's steps alternate between, in the order given.
+#[derive(Clone, Debug)]
+pub struct AlternatePools {
+    pools: Vec<Arc<rayon::ThreadPool>>,
+}
+
+impl AlternatePools {
+    /// One pool per entry of `threads` (each at least 1), with the program's worker stack.
+    ///
+    /// ```
+    /// let pools = sph_app::runner::AlternatePools::new(&[1, 2]).unwrap();
+    /// assert_eq!(pools.threads(), vec![1, 2]);
+    /// assert!(sph_app::runner::AlternatePools::new(&[0, 2]).is_err());
+    /// ```
+    pub fn new(threads: &[usize]) -> Result<Self, String> {
+        if threads.is_empty() {
+            return Err("no thread counts given; valid: a list such as 1,2".into());
+        }
+        let pools = threads
+            .iter()
+            .map(|&t| {
+                if t == 0 {
+                    return Err("a thread count of 0; valid: 1 or more threads".to_string());
+                }
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(t).stack_size(crate::commands::WORKER_STACK);
+                pool.build().map(Arc::new).map_err(|e| format!("a pool of {t} threads: {e}"))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self { pools })
+    }
+
+    /// Each pool's thread count, in order.
+    pub fn threads(&self) -> Vec<usize> {
+        self.pools.iter().map(|p| p.current_num_threads()).collect()
+    }
+
+    /// The pool that takes the run's `k`-th step (from 0): forwards through the pools, then
+    /// back (A B B A for two, A B C C B A for three), so that over whole rounds each pool
+    /// takes as many steps on the way up as on the way down.
+    ///
+    /// ```
+    /// let pools = sph_app::runner::AlternatePools::new(&[1, 2]).unwrap();
+    /// let order: Vec<usize> = (0..8).map(|k| pools.pool_of(k)).collect();
+    /// assert_eq!(order, vec![0, 1, 1, 0, 0, 1, 1, 0]);
+    /// ```
+    pub fn pool_of(&self, k: u64) -> usize {
+        let n = self.pools.len() as u64;
+        let (round, at) = (k / n, k % n);
+        (if round % 2 == 0 { at } else { n - 1 - at }) as usize
+    }
+
+    /// Empty tallies, one per pool.
+    pub(crate) fn tallies(&self) -> Vec<PoolTimes> {
+        self.threads().into_iter().map(|threads| PoolTimes { threads, ..Default::default() }).collect()
+    }
+
+    /// Takes the run's `k`-th step on its pool ([`AlternatePools::pool_of`]) and adds the
+    /// step's wall time and phase seconds to that pool's tally.
+    pub(crate) fn step<V: SphVector, K: Kernel>(
+        &self,
+        k: u64,
+        sim: &mut sph_physics::Simulation<V, K>,
+        tallies: &mut [PoolTimes],
+    ) -> Result<(), sph_physics::SimError> {
+        let at = self.pool_of(k);
+        let before = phase_seconds(sim);
+        let t0 = Instant::now();
+        let stepped = self.pools[at].install(|| sim.step());
+        let step_s = t0.elapsed().as_secs_f64();
+        let tally = &mut tallies[at];
+        tally.steps += 1;
+        tally.step_s += step_s;
+        tally.each_step_s.push(step_s);
+        for ((name, s), (_, s0)) in phase_seconds(sim).into_iter().zip(before) {
+            match tally.phases.iter_mut().find(|(n, _)| *n == name) {
+                Some((_, total)) => *total += s - s0,
+                None => tally.phases.push((name, s - s0)),
+            }
+        }
+        stepped
+    }
+}
+
+/// What the steps that one pool took cost.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PoolTimes {
+    /// The pool's threads.
+    pub threads: usize,
+    /// Steps it took.
+    pub steps: u64,
+    /// Their wall time, each step timed from its start to its end (s).
+    pub step_s: f64,
+    /// Each step's wall time, in order (s): the `r`-th is the pool's step of round `r`
+    /// ([`AlternatePools::pool_of`]).
+    pub each_step_s: Vec<f64>,
+    /// Their seconds per phase, named as [`crate::runner::RunResult::phases`].
+    pub phases: Vec<(String, f64)>,
+}
+
+impl PoolTimes {
+    /// Fluid particle-steps per second of wall time: `n_fluid · steps / step_s`.
+    pub fn particle_steps_per_s(&self, n_fluid: usize) -> f64 {
+        n_fluid as f64 * self.steps as f64 / self.step_s.max(1e-300)
+    }
+
+    /// This pool's speed-up over `base`, three ways: the ratio of their mean seconds a step;
+    /// the median over rounds of `t_base / t_self`, the two steps of a round being taken one
+    /// after the other (a burst of the host's load spoils a few rounds, not the median); and
+    /// the ratio of their fastest steps (the least disturbed ones). `None` without steps.
+    ///
+    /// ```
+    /// use sph_app::runner::PoolTimes;
+    /// let pool = |threads, each_step_s: Vec<f64>| PoolTimes {
+    ///     threads, steps: each_step_s.len() as u64, step_s: each_step_s.iter().sum(), each_step_s, phases: vec![],
+    /// };
+    /// let (one, two) = (pool(1, vec![2.0, 2.0, 6.0]), pool(2, vec![1.0, 1.25, 2.0]));
+    /// let s = two.speedup_over(&one).unwrap();
+    /// assert!((s.of_means - 10.0 / 4.25).abs() < 1e-12); // 10 s against 4.25 s
+    /// assert_eq!((s.median_of_rounds, s.of_fastest), (2.0, 2.0)); // rounds 2, 1.6, 3
+    /// ```
+    pub fn speedup_over(&self, base: &PoolTimes) -> Option<Speedup> {
+        if self.steps == 0 || base.steps == 0 || self.step_s <= 0.0 {
+            return None;
+        }
+        let mut rounds: Vec<f64> = base.each_step_s.iter().zip(&self.each_step_s).map(|(b, s)| b / s).collect();
+        rounds.sort_by(f64::total_cmp);
+        let fastest = |t: &[f64]| t.iter().copied().fold(f64::INFINITY, f64::min);
+        Some(Speedup {
+            of_means: (base.step_s / base.steps as f64) / (self.step_s / self.steps as f64),
+            median_of_rounds: median(&rounds),
+            of_fastest: fastest(&base.each_step_s) / fastest(&self.each_step_s),
+        })
+    }
+}
+
+/// The median of sorted values (the mean of the middle two for an even count).
+fn median(sorted: &[f64]) -> f64 {
+    match sorted.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => sorted[n / 2],
+        n => 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]),
+    }
+}
+
+/// A pool's speed-up over another ([`PoolTimes::speedup_over`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Speedup {
+    /// The ratio of the mean seconds a step.
+    pub of_means: f64,
+    /// The median over rounds of the ratio of the round's two steps.
+    pub median_of_rounds: f64,
+    /// The ratio of the fastest steps.
+    pub of_fastest: f64,
+}
