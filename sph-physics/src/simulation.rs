@@ -11,7 +11,7 @@ use sph_core::fields::names::{CONDUCTIVITY, DRHO_DT, DTEMPERATURE_DT, HEAT_CAPAC
 use sph_core::{FieldError, Particles, ScalarField, VectorField};
 use sph_kernels::SmoothingKernel;
 use sph_kernels::prelude::*;
-use sph_neighbors::{Domain, NeighborError, NeighborSearch, par_any, par_any_of};
+use sph_neighbors::{Domain, NeighborError, NeighborSearch, par_any};
 use std::time::{Duration, Instant};
 use thiserror::Error;
 
@@ -711,15 +711,10 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             let rho = p.rho()[i].as_f64();
             (i < n && !(band[0]..=band[1]).contains(&rho)).then_some(GuardViolation::Density { id: ids[i], rho, band })
         };
-        // the fluid's largest speed and acceleration, in a pass of their own
-        let (v_max2, fastest, a_max2) = (0..n)
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|i| (p.v()[i].length_squared().as_f64(), ids[i], p.a()[i].length_squared().as_f64()))
-            .reduce(|| Scan::STILL, Scan::merge_motion);
-        // the guards field by field (streaming passes, no record built), and the particle
+        // the maxima and the guards in one streaming pass (no record built), and the particle
         // by particle pass that names the bad particle of lowest id only when one is bad
-        let bad = if self.any_violation(band) {
+        let ((v_max2, fastest, a_max2), any_bad) = self.motion_and_guards(band);
+        let bad = if any_bad {
             (0..p.len())
                 .into_par_iter()
                 .with_min_len(4096)
@@ -731,21 +726,40 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         Scan { v_max2, fastest, a_max2, bad }
     }
 
-    /// Whether any particle breaks a guard of [`Simulation::scan`]: a non-finite value in
-    /// any field, or a fluid density outside `band`. One pass per field over its reals (a
-    /// vector field's components as one slice, [`SphVector::flat`]), which the compiler
-    /// vectorises: indexing the vectors one by one cost about 0.28 ms of a 7 ms step of the 3D
-    /// dam break (docs/performance.md).
-    fn any_violation(&self, band: [f64; 2]) -> bool {
+    /// The fluid's largest speed and acceleration `(|v|², id of the fastest, |a|²)`, and
+    /// whether any particle breaks a guard of [`Simulation::scan`] (a non-finite value in any
+    /// field, a fluid density outside `band`), in one pass over the store in chunks of 4096
+    /// particles. In each chunk every field's slice is folded without an early exit (a vector
+    /// field's components as one slice, [`SphVector::flat`]), which the compiler vectorises,
+    /// and the maxima are taken over the chunk's fluid. One fork that reads each chunk's fields
+    /// while they are in cache, in place of a parallel pass per field and one more for the
+    /// maxima (which read `v` and `a` twice; docs/performance.md). The maxima are the same
+    /// bits however the chunks are combined ([`Scan::merge_motion`]).
+    fn motion_and_guards(&self, band: [f64; 2]) -> ((f64, u64, f64), bool) {
+        const CHUNK: usize = 4096;
         let p = &self.particles;
-        let extra = p.extra();
-        let scalars = |x: &[V::Real]| par_any_of(x, |r| !r.is_finite());
-        let vectors = |x: &[V]| scalars(V::flat(x));
-        [p.x(), p.v(), p.a()].into_iter().any(vectors)
-            || [p.m(), p.rho(), p.p()].into_iter().any(scalars)
-            || extra.scalar_columns().any(|(_, c)| scalars(c))
-            || extra.vector_columns().any(|(_, c)| vectors(c))
-            || par_any_of(&p.rho()[..p.n_fluid()], |r| !(band[0]..=band[1]).contains(&r.as_f64()))
+        let (n, len, ids, extra) = (p.n_fluid(), p.len(), p.ids(), p.extra());
+        let bad_real = |acc: bool, r: &V::Real| acc | !r.is_finite();
+        let reals = |x: &[V::Real], r: &std::ops::Range<usize>| x[r.clone()].iter().fold(false, bad_real);
+        let vectors = |x: &[V], r: &std::ops::Range<usize>| V::flat(&x[r.clone()]).iter().fold(false, bad_real);
+        let outside = |acc: bool, rho: &V::Real| acc | !(band[0]..=band[1]).contains(&rho.as_f64());
+        (0..len.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let r = c * CHUNK..((c + 1) * CHUNK).min(len);
+                let fluid = r.start.min(n)..r.end.min(n);
+                let motion = fluid.clone().fold(Scan::STILL, |m, i| {
+                    let (v2, a2) = (p.v()[i].length_squared().as_f64(), p.a()[i].length_squared().as_f64());
+                    Scan::merge_motion(m, (v2, ids[i], a2))
+                });
+                let bad = [p.x(), p.v(), p.a()].into_iter().any(|x| vectors(x, &r))
+                    || [p.m(), p.rho(), p.p()].into_iter().any(|x| reals(x, &r))
+                    || extra.scalar_columns().any(|(_, c)| reals(c, &r))
+                    || extra.vector_columns().any(|(_, c)| vectors(c, &r))
+                    || p.rho()[fluid].iter().fold(false, outside);
+                (motion, bad)
+            })
+            .reduce(|| (Scan::STILL, false), |(m, b), (m2, b2)| (Scan::merge_motion(m, m2), b | b2))
     }
 
     /// Checks the state after a step (`taken`: the step just taken) against the guards and

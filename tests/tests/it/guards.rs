@@ -2,8 +2,8 @@
 //! plugin writes into the rates stops the step with an error naming the particle, the field,
 //! the value, the step and the time; `Simulation::rewind` then restores the state before the
 //! failing step bit for bit; a bad value in any field, or a density outside the band, is
-//! named by `Simulation::check_state`; and a particle leaving the domain is excluded, not an
-//! error.
+//! named by `Simulation::check_state`, in whichever chunk of the guard pass it sits; and a
+//! particle leaving the domain is excluded, not an error.
 
 use glam::DVec2;
 use sph_core::Particles;
@@ -194,4 +194,78 @@ fn particles_crossing_a_face_of_the_domain_are_excluded_not_fatal() {
         free.step().unwrap();
     }
     assert!(free.excluded().is_empty() && free.particles().n_fluid() == 100);
+}
+
+/// The guard pass runs over the store in chunks of 4096 particles: a bad value is found in
+/// any chunk, the first, a middle one or the last with the walls in it, and named with the
+/// particle of lowest id; a wall's density is outside the band's reach (walls get theirs from
+/// their condition); and of two equally fast particles in different chunks, the CFL guard
+/// names the lower id.
+#[test]
+fn the_guards_hold_across_the_chunks_of_the_pass() {
+    let mut particles = lattice_2d(100, 100, DX, 1000.0, 0.05);
+    for i in 0..300 {
+        let x = DVec2::new((i as f64 - 100.0) * DX / 2.0, -DX);
+        particles.add_boundary(sph_core::ParticleInit { x, v: DVec2::ZERO, m: 1000.0 * DX * DX, rho: 1000.0 });
+    }
+    let mut pipeline = Pipeline::new();
+    pipeline.push(Box::new(ContinuityDensity::new(DensityDiffusion::None)));
+    pipeline.push(Box::new(EquationOfState));
+    pipeline.push(Box::new(Sweep::new((PressureForce, ArtificialViscosity::new(0.05, 0.0)), "forces")));
+    let h = 1.3 * DX;
+    let mut sim = Simulation::new(SimulationSetup {
+        particles,
+        search: NeighborKind::Grid.build::<DVec2>(2.0 * h, Some(big_box())).unwrap(),
+        pipeline,
+        kernel: SmoothingKernel::new(WendlandC2, h),
+        material: tait_water(1000.0, 20.0),
+        gravity: DVec2::ZERO,
+        integrator: IntegratorKind::PredictorCorrector,
+        time_step: TimeStepControl::default(),
+    })
+    .unwrap();
+    sim.step().unwrap();
+    sim.check_state().expect("a clean state passes");
+    let (n, len) = (sim.particles().n_fluid(), sim.particles().len());
+    assert_eq!((n, len), (10_000, 10_300), "three chunks, the last with the walls");
+    let saved = sim.particles().clone();
+    let ids = saved.ids().to_vec();
+    let id_of = |i: usize| ids[i];
+    // NaNs in the pressure in the second and third chunks (at a chunk's first particle, the
+    // last fluid particle, the last wall)
+    for bad in [vec![8192usize], vec![9999, 4096], vec![10_299]] {
+        for &i in &bad {
+            sim.particles_mut().fields_mut().p[i] = f64::NAN;
+        }
+        let lowest = bad.iter().copied().min_by_key(|&i| id_of(i)).unwrap();
+        match sim.check_state() {
+            Err(SimError::Guard { violation: GuardViolation::NonFinite { id, wall, field, .. }, .. }) => {
+                assert_eq!((id, wall, field.as_str()), (id_of(lowest), lowest >= n, "p"), "NaN at {bad:?}")
+            }
+            other => panic!("NaN at {bad:?}: {other:?}"),
+        }
+        *sim.particles_mut() = saved.clone();
+    }
+    // a wall's density is not the fluid's band; the last fluid particle's is
+    sim.particles_mut().fields_mut().rho[10_150] = 2500.0;
+    sim.check_state().expect("a wall's density is its condition's");
+    sim.particles_mut().fields_mut().rho[9_999] = 2500.0;
+    match sim.check_state() {
+        Err(SimError::Guard { violation: GuardViolation::Density { id, .. }, .. }) => assert_eq!(id, id_of(9_999)),
+        other => panic!("a density of 2.5 ρ0 at the last fluid particle: {other:?}"),
+    }
+    *sim.particles_mut() = saved;
+    // two particles at 80 m/s (c0 = 20 m/s), in the third chunk and the first: the step
+    // breaks the CFL limit and the guard names the lower id
+    for i in [8300, 100] {
+        sim.particles_mut().fields_mut().v[i] = DVec2::new(0.0, 80.0);
+    }
+    assert!(id_of(100) < id_of(8300));
+    match sim.step() {
+        Err(SimError::Guard { violation: GuardViolation::Cfl { id, speed, .. }, .. }) => {
+            assert_eq!(id, id_of(100), "the lower id of the two fastest");
+            assert!(speed > 70.0, "{speed} m/s");
+        }
+        other => panic!("two particles at 80 m/s: {other:?}"),
+    }
 }
