@@ -345,7 +345,7 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         assert_eq!(out_u.len(), targets.len(), "one output per target particle");
         assert!(targets.end <= self.x.len(), "targets beyond the particles");
         let first = targets.start;
-        out_t.par_iter_mut().zip(out_u.par_iter_mut()).enumerate().with_min_len(64).for_each_init(
+        out_t.par_iter_mut().zip(out_u.par_iter_mut()).enumerate().with_min_len(64).with_max_len(LEAF).for_each_init(
             || (QueryBuf::new(), scratch()),
             |(buf, scratch), (k, (t, u))| each(t, u, first + k, buf, scratch),
         );
@@ -452,7 +452,7 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         assert!(targets.end <= self.x.len(), "targets beyond the particles");
         let first = targets.start;
         let subset = self.subset(sources);
-        out.par_chunks_mut(RUN).enumerate().for_each_init(
+        out.par_chunks_mut(RUN).enumerate().with_max_len(LEAF / RUN).for_each_init(
             || (QueryBuf::new(), scratch()),
             |(buf, scratch), (c, run)| {
                 let k0 = first + c * RUN;
@@ -546,7 +546,7 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
         F: Fn(&mut A, &Pair<'_, V, K>) + Sync,
         G: Fn(A) -> T + Sync,
     {
-        out.par_chunks_mut(RUN).enumerate().for_each_init(QueryBuf::new, |buf, (c, run)| {
+        out.par_chunks_mut(RUN).enumerate().with_max_len(LEAF / RUN).for_each_init(QueryBuf::new, |buf, (c, run)| {
             let k0 = c * RUN;
             let visit = may_have(k0..k0 + run.len());
             for (k, o) in (k0..).zip(run.iter_mut()) {
@@ -564,6 +564,17 @@ impl<'a, V: SphVector, K: Kernel> Neighborhood<'a, V, K> {
 /// The outputs a sweep's worker takes at a time, and the run of targets it asks the search
 /// about at once ([`NeighborSearch::may_have_neighbors_in`]) before querying them one by one.
 const RUN: usize = 64;
+
+/// The most targets one piece of a parallel sweep holds. Rayon's adaptive split cuts a sweep
+/// into a few pieces per thread, and a piece once started is one thread's to finish, so the
+/// sweep ends when the thread with the last large piece does: later when one core runs
+/// slower than the other, as a shared host's cores do. Pieces of at most 1024 targets (a
+/// fraction of a ms in the 3D sweeps) leave the faster thread the rest. Each piece makes its
+/// own scratch (`for_each_init`), a few kB. On the 1M-particle dam break, 2 threads against
+/// 1 (`sph bench --alternate-threads 1,2`, eight runs each in a busy hour, docs/performance.md):
+/// the median speed-up over rounds went from 1.69 to 1.82, and the fastest 2-thread step from
+/// 241 to 217 ms.
+const LEAF: usize = 1024;
 
 /// A worker's scratch for its queries: the list of the particle at hand and the
 /// [`QueryCache`] kept from one particle to the next.
