@@ -572,7 +572,7 @@ const RUN: usize = 64;
 /// fraction of a ms in the 3D sweeps) leave the faster thread the rest. Each piece makes its
 /// own scratch (`for_each_init`), a few kB. On the 1M-particle dam break, 2 threads against
 /// 1 (`sph bench --alternate-threads 1,2`, eight runs each in a busy hour, docs/performance.md):
-/// the median speed-up over rounds went from 1.69 to 1.82, and the fastest 2-thread step from
+/// the median speed-up over rounds went from 1.67 to 1.82, and the fastest 2-thread step from
 /// 241 to 217 ms.
 const LEAF: usize = 1024;
 

@@ -15,6 +15,13 @@ use sph_neighbors::{Domain, NeighborError, NeighborSearch, par_any};
 use std::time::{Duration, Instant};
 use thiserror::Error;
 
+/// The most particles one piece of a parallel pass over the store holds (`with_max_len`):
+/// rayon's adaptive split leaves a few large pieces per thread, and a pass ends when the
+/// thread with the last one does, later when one core runs slower than the other (as a
+/// shared host's do). Pieces of 16 384 particles (tens of µs of a streaming pass) let the
+/// faster thread take the rest ([`sph_core`]'s sweeps do the same with pieces of 1024 targets).
+pub(crate) const PIECE: usize = 16_384;
+
 /// Why a simulation cannot be set up or cannot go on.
 #[derive(Debug, Error)]
 pub enum SimError {
@@ -518,7 +525,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let mut perm = sph_core::morton_permutation(p.x(), p.fluid(), cell);
         let walls = sph_core::morton_permutation(p.x(), p.boundary(), cell);
         perm[n..].copy_from_slice(&walls[n..]);
-        let changed = perm.par_iter().enumerate().with_min_len(4096).any(|(k, &old)| k != old);
+        let changed = perm.par_iter().enumerate().with_min_len(4096).with_max_len(PIECE).any(|(k, &old)| k != old);
         if changed {
             self.particles.permute(&perm).expect("a Morton permutation keeps the fluid and wall ranges");
             self.mark_solver_stale();
@@ -611,12 +618,22 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         self.times.neighbors += t0.elapsed();
         self.times.evaluations += 1;
         let f = self.particles.fields_mut();
-        f.a.par_iter_mut().with_min_len(4096).for_each(|a| *a = V::ZERO);
+        f.a.par_iter_mut().with_min_len(4096).with_max_len(PIECE).for_each(|a| *a = V::ZERO);
         if let Some(h) = self.drho {
-            f.extra.scalar_mut(h).par_iter_mut().with_min_len(4096).for_each(|d| *d = V::Real::zero());
+            f.extra
+                .scalar_mut(h)
+                .par_iter_mut()
+                .with_min_len(4096)
+                .with_max_len(PIECE)
+                .for_each(|d| *d = V::Real::zero());
         }
         if let Some((_, h)) = self.heat {
-            f.extra.scalar_mut(h).par_iter_mut().with_min_len(4096).for_each(|d| *d = V::Real::zero());
+            f.extra
+                .scalar_mut(h)
+                .par_iter_mut()
+                .with_min_len(4096)
+                .with_max_len(PIECE)
+                .for_each(|d| *d = V::Real::zero());
         }
         let owned = self.halo.as_ref().and_then(|h| h.owned_counts());
         let link = self.halo.as_deref_mut().map(HaloLink::new);
@@ -718,6 +735,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
             (0..p.len())
                 .into_par_iter()
                 .with_min_len(4096)
+                .with_max_len(PIECE)
                 .map(|i| violation(i).map(|v| (ids[i], v)))
                 .reduce(|| None, Scan::lowest_bad)
         } else {
@@ -745,6 +763,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let outside = |acc: bool, rho: &V::Real| acc | !(band[0]..=band[1]).contains(&rho.as_f64());
         (0..len.div_ceil(CHUNK))
             .into_par_iter()
+            .with_max_len(PIECE / CHUNK)
             .map(|c| {
                 let r = c * CHUNK..((c + 1) * CHUNK).min(len);
                 let fluid = r.start.min(n)..r.end.min(n);
@@ -848,6 +867,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         (0..p.len())
             .into_par_iter()
             .with_min_len(4096)
+            .with_max_len(PIECE)
             .map(|i| {
                 let v = match dv {
                     Some(dv) if i < n => p.v()[i] + dv[i],
@@ -936,14 +956,14 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let drho = self.drho;
         let f = self.particles.fields_mut();
         let n = f.n_fluid;
-        f.v[..n].par_iter_mut().zip(&f.a[..n]).with_min_len(4096).for_each(|(v, a)| *v += *a * s);
+        f.v[..n].par_iter_mut().zip(&f.a[..n]).with_min_len(4096).with_max_len(PIECE).for_each(|(v, a)| *v += *a * s);
         if let Some(h) = drho {
             let d = f.extra.scalar(h);
-            f.rho.par_iter_mut().zip(d).with_min_len(4096).for_each(|(r, d)| *r += *d * s);
+            f.rho.par_iter_mut().zip(d).with_min_len(4096).with_max_len(PIECE).for_each(|(r, d)| *r += *d * s);
         }
         if let Some((t, dt)) = self.heat {
             let (t, [dt]) = f.extra.scalar_mut_and_scalars(t, [dt]);
-            t.par_iter_mut().zip(dt).with_min_len(4096).for_each(|(t, d)| *t += *d * s);
+            t.par_iter_mut().zip(dt).with_min_len(4096).with_max_len(PIECE).for_each(|(t, d)| *t += *d * s);
         }
     }
 
@@ -964,22 +984,27 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let f = self.particles.fields_mut();
         let n = f.n_fluid;
         let base = &mut f.extra.vector_mut(base_v)[..n];
-        f.x[..n].par_iter_mut().zip(&mut f.v[..n]).zip(&f.a[..n]).zip(base).with_min_len(4096).for_each(
-            |(((x, v), a), base)| {
+        f.x[..n]
+            .par_iter_mut()
+            .zip(&mut f.v[..n])
+            .zip(&f.a[..n])
+            .zip(base)
+            .with_min_len(4096)
+            .with_max_len(PIECE)
+            .for_each(|(((x, v), a), base)| {
                 let v_old = *v;
                 *x += v_old * s + *a * half_s2;
                 *v = if euler { v_old } else { *base } + *a * s;
                 *base = v_old;
-            },
-        );
+            });
         if let Some(h) = shift {
             let dv = &f.extra.vector(h)[..n];
-            f.x[..n].par_iter_mut().zip(dv).with_min_len(4096).for_each(|(x, dv)| *x += *dv * s);
+            f.x[..n].par_iter_mut().zip(dv).with_min_len(4096).with_max_len(PIECE).for_each(|(x, dv)| *x += *dv * s);
         }
-        f.x[n..].par_iter_mut().zip(&f.v[n..]).with_min_len(4096).for_each(|(x, v)| *x += *v * s);
+        f.x[n..].par_iter_mut().zip(&f.v[n..]).with_min_len(4096).with_max_len(PIECE).for_each(|(x, v)| *x += *v * s);
         if let (Some(d), Some(b)) = (drho, base_rho) {
             let (base, [d]) = f.extra.scalar_mut_and_scalars(b, [d]);
-            f.rho.par_iter_mut().zip(base).zip(d).with_min_len(4096).for_each(|((r, base), d)| {
+            f.rho.par_iter_mut().zip(base).zip(d).with_min_len(4096).with_max_len(PIECE).for_each(|((r, base), d)| {
                 let r_old = *r;
                 *r = if euler { r_old } else { *base } + *d * s;
                 *base = r_old;
@@ -987,7 +1012,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         }
         if let Some((t, dt)) = self.heat {
             let (t, [dt]) = f.extra.scalar_mut_and_scalars(t, [dt]);
-            t.par_iter_mut().zip(dt).with_min_len(4096).for_each(|(t, d)| *t += *d * s);
+            t.par_iter_mut().zip(dt).with_min_len(4096).with_max_len(PIECE).for_each(|(t, d)| *t += *d * s);
         }
         self.wrap_periodic();
     }
@@ -1001,10 +1026,10 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let f = self.particles.fields_mut();
         let n = f.n_fluid;
         let base = &mut f.extra.vector_mut(base_v)[..n];
-        base.par_iter_mut().zip(&f.a[..n]).with_min_len(4096).for_each(|(b, a)| *b += *a * s);
+        base.par_iter_mut().zip(&f.a[..n]).with_min_len(4096).with_max_len(PIECE).for_each(|(b, a)| *b += *a * s);
         if let (Some(d), Some(b)) = (drho, base_rho) {
             let (base, [d]) = f.extra.scalar_mut_and_scalars(b, [d]);
-            base.par_iter_mut().zip(d).with_min_len(4096).for_each(|(b, d)| *b += *d * s);
+            base.par_iter_mut().zip(d).with_min_len(4096).with_max_len(PIECE).for_each(|(b, d)| *b += *d * s);
         }
     }
 
@@ -1021,13 +1046,20 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         match shift {
             Some(h) => {
                 let dv = &f.extra.vector(h)[..n];
-                x_fluid.par_iter_mut().zip(&f.v[..n]).zip(dv).with_min_len(4096).for_each(|((x, v), dv)| {
-                    *x += (*v + *dv) * s;
-                });
+                x_fluid.par_iter_mut().zip(&f.v[..n]).zip(dv).with_min_len(4096).with_max_len(PIECE).for_each(
+                    |((x, v), dv)| {
+                        *x += (*v + *dv) * s;
+                    },
+                );
             }
-            None => x_fluid.par_iter_mut().zip(&f.v[..n]).with_min_len(4096).for_each(|(x, v)| *x += *v * s),
+            None => x_fluid
+                .par_iter_mut()
+                .zip(&f.v[..n])
+                .with_min_len(4096)
+                .with_max_len(PIECE)
+                .for_each(|(x, v)| *x += *v * s),
         }
-        x_wall.par_iter_mut().zip(&f.v[n..]).with_min_len(4096).for_each(|(x, v)| *x += *v * s);
+        x_wall.par_iter_mut().zip(&f.v[n..]).with_min_len(4096).with_max_len(PIECE).for_each(|(x, v)| *x += *v * s);
         self.wrap_periodic();
     }
 
@@ -1035,7 +1067,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     fn wrap_periodic(&mut self) {
         if let Some(d) = self.periodic {
             let f = self.particles.fields_mut();
-            f.x.par_iter_mut().with_min_len(4096).for_each(|x| *x = d.wrap(*x));
+            f.x.par_iter_mut().with_min_len(4096).with_max_len(PIECE).for_each(|x| *x = d.wrap(*x));
         }
     }
 
@@ -1134,7 +1166,12 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
                 if let Some(h) = shift {
                     // advected with v + δv, δv from the mid-step evaluation
                     let dv = &f.extra.vector(h)[..n];
-                    f.x[..n].par_iter_mut().zip(dv).with_min_len(4096).for_each(|(x, dv)| *x += *dv * s);
+                    f.x[..n]
+                        .par_iter_mut()
+                        .zip(dv)
+                        .with_min_len(4096)
+                        .with_max_len(PIECE)
+                        .for_each(|(x, dv)| *x += *dv * s);
                 }
                 if let Some(h) = drho {
                     let d = f.extra.scalar(h);

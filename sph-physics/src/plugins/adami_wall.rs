@@ -95,7 +95,7 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for AdamiWall<V> {
         let wall_v = f.extra.vector_mut(self.wall_v.expect("init registers the wall velocity"));
         let end = n + self.sums.len();
         let walls = f.p[n..end].par_iter_mut().zip(&mut f.rho[n..end]).zip(&mut wall_v[n..end]).zip(&v[n..end]);
-        walls.zip(&self.sums).with_min_len(4096).for_each(
+        walls.zip(&self.sums).with_min_len(4096).with_max_len(crate::simulation::PIECE).for_each(
             |((((p_w, rho_w), v_visc_w), &v_w), &(sw, spw, srw, svw))| {
                 if sw > V::Real::zero() {
                     // walls push, never pull

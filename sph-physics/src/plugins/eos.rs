@@ -19,6 +19,11 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for EquationOfState {
         let f = particles.fields_mut();
         let n = f.n_fluid;
         let mat = ctx.material;
-        f.p[..n].par_iter_mut().zip(&f.rho[..n]).with_min_len(1024).for_each(|(p, &rho)| *p = mat.pressure(rho));
+        f.p[..n]
+            .par_iter_mut()
+            .zip(&f.rho[..n])
+            .with_min_len(1024)
+            .with_max_len(crate::simulation::PIECE)
+            .for_each(|(p, &rho)| *p = mat.pressure(rho));
     }
 }

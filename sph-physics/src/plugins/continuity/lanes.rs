@@ -100,7 +100,7 @@ pub(super) fn fill_records<V: SphVector, const DIFFUSE: bool>(
     records.resize(n, LaneRecord([zero; 16]));
     let n_fluid = s.n_fluid.min(n);
     let volumes = if DIFFUSE { &c.volume[..c.n.min(n)] } else { &[][..] };
-    records.par_chunks_mut(BLOCK).enumerate().for_each(|(k, block)| {
+    records.par_chunks_mut(BLOCK).enumerate().with_max_len(crate::simulation::PIECE / BLOCK).for_each(|(k, block)| {
         let lo = k * BLOCK;
         let hi = lo + block.len();
         let mid = n_fluid.clamp(lo, hi);
