@@ -571,9 +571,10 @@ const RUN: usize = 64;
 /// slower than the other, as a shared host's cores do. Pieces of at most 1024 targets (a
 /// fraction of a ms in the 3D sweeps) leave the faster thread the rest. Each piece makes its
 /// own scratch (`for_each_init`), a few kB. On the 1M-particle dam break, 2 threads against
-/// 1 (`sph bench --alternate-threads 1,2`, eight runs each in a busy hour, docs/performance.md):
-/// the median speed-up over rounds went from 1.67 to 1.82, and the fastest 2-thread step from
-/// 241 to 217 ms.
+/// 1 (`sph bench --alternate-threads 1,2`, binaries alternated, eight runs each in a busy
+/// hour, docs/performance.md): the median speed-up over rounds went from 1.67 to 1.82, and the
+/// fastest 2-thread step from 241 to 217 ms. The host's load moves that median as much: the
+/// same code gave 1.65 in a quieter hour.
 const LEAF: usize = 1024;
 
 /// A worker's scratch for its queries: the list of the particle at hand and the

@@ -169,7 +169,7 @@ where
 /// The most chunks of 4096 one piece of [`par_any`] and [`par_any_of`] takes: pieces of
 /// 16 384 elements, so that a thread on a slower core does not hold up the pass with a large
 /// piece of rayon's adaptive split.
-const PIECES: usize = 4;
+const CHUNKS_PER_PIECE: usize = 4;
 
 /// Whether `bad(i)` holds for some `i` in `0..n`, tested in parallel over chunks of 4 096
 /// indices, each chunk without an early exit (`acc | bad(i)`: a plain loop, which the
@@ -188,7 +188,7 @@ pub fn par_any(n: usize, bad: impl Fn(usize) -> bool + Sync) -> bool {
     const CHUNK: usize = 4096;
     (0..n.div_ceil(CHUNK))
         .into_par_iter()
-        .with_max_len(PIECES)
+        .with_max_len(CHUNKS_PER_PIECE)
         .any(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).fold(false, |acc, i| acc | bad(i)))
 }
 
@@ -203,7 +203,7 @@ pub fn par_any(n: usize, bad: impl Fn(usize) -> bool + Sync) -> bool {
 /// ```
 pub fn par_any_of<T: Sync>(xs: &[T], bad: impl Fn(&T) -> bool + Sync) -> bool {
     const CHUNK: usize = 4096;
-    xs.par_chunks(CHUNK).with_max_len(PIECES).any(|c| c.iter().fold(false, |acc, x| acc | bad(x)))
+    xs.par_chunks(CHUNK).with_max_len(CHUNKS_PER_PIECE).any(|c| c.iter().fold(false, |acc, x| acc | bad(x)))
 }
 
 /// Like [`par_for_each_particle`], writing one value per particle into `out` (gather:

@@ -113,7 +113,9 @@ pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u6
 }
 
 /// Each alternated pool's steps as JSON objects (`threads`, `steps`, `step_s`,
-/// `particle_steps_per_s`, `speedup` over the first pool, `phases`); empty without them.
+/// `each_step_s`, `particle_steps_per_s`, the speed-ups over the first pool
+/// `speedup_of_means`, `speedup_median_of_rounds` and `speedup_of_fastest`, `phases`); empty
+/// without them.
 fn alternated_json(r: &RunResult) -> serde_json::Value {
     let pool = |a: &crate::runner::PoolTimes| {
         let phases: serde_json::Map<String, serde_json::Value> =
@@ -183,10 +185,7 @@ fn speedup(r: &RunResult, a: &crate::runner::PoolTimes) -> Option<crate::runner:
 /// the first, then every phase's µs a step on each pool.
 fn alternated_table(r: &RunResult) -> String {
     let first = r.alternated.first().map_or(1, |a| a.threads);
-    let mut t = format!(
-        "threads alternated step by step (A B B A …), speed-up over {first} thread(s):
-"
-    );
+    let mut t = format!("threads alternated step by step (A B B A …), speed-up over {first} thread(s):\n");
     t += "  threads   steps   step wall s     µs/step  particle-steps/s   speed-up: of means, median of rounds, of fastest steps\n";
     for a in &r.alternated {
         t += &format!(

@@ -122,7 +122,9 @@ impl PoolTimes {
     /// This pool's speed-up over `base`, three ways: the ratio of their mean seconds a step;
     /// the median over rounds of `t_base / t_self`, the two steps of a round being taken one
     /// after the other (a burst of the host's load spoils a few rounds, not the median); and
-    /// the ratio of their fastest steps (the least disturbed ones). `None` without steps.
+    /// the ratio of their fastest steps (the least disturbed ones). `None` without steps (or
+    /// without time in them). The first round holds the run's first step, on the first pool
+    /// (its caches cold); the ratio of means feels that, the median hardly.
     ///
     /// ```
     /// use sph_app::runner::PoolTimes;
@@ -135,7 +137,7 @@ impl PoolTimes {
     /// assert_eq!((s.median_of_rounds, s.of_fastest), (2.0, 2.0)); // rounds 2, 1.6, 3
     /// ```
     pub fn speedup_over(&self, base: &PoolTimes) -> Option<Speedup> {
-        if self.steps == 0 || base.steps == 0 || self.step_s <= 0.0 {
+        if self.steps == 0 || base.steps == 0 || self.step_s <= 0.0 || base.step_s <= 0.0 {
             return None;
         }
         let mut rounds: Vec<f64> = base.each_step_s.iter().zip(&self.each_step_s).map(|(b, s)| b / s).collect();

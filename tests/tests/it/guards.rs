@@ -199,8 +199,8 @@ fn particles_crossing_a_face_of_the_domain_are_excluded_not_fatal() {
 /// The guard pass runs over the store in chunks of 4096 particles: a bad value is found in
 /// any chunk, the first, a middle one or the last with the walls in it, and named with the
 /// particle of lowest id; a wall's density is outside the band's reach (walls get theirs from
-/// their condition); and of two equally fast particles in different chunks, the CFL guard
-/// names the lower id.
+/// their condition); and of two fast particles in different chunks, the CFL guard names the
+/// faster.
 #[test]
 fn the_guards_hold_across_the_chunks_of_the_pass() {
     let mut particles = lattice_2d(100, 100, DX, 1000.0, 0.05);
@@ -231,9 +231,9 @@ fn the_guards_hold_across_the_chunks_of_the_pass() {
     let saved = sim.particles().clone();
     let ids = saved.ids().to_vec();
     let id_of = |i: usize| ids[i];
-    // NaNs in the pressure in the second and third chunks (at a chunk's first particle, the
-    // last fluid particle, the last wall)
-    for bad in [vec![8192usize], vec![9999, 4096], vec![10_299]] {
+    // NaNs in the pressure in each chunk (the first chunk's last particle, a chunk's first,
+    // the last fluid particle, the last wall)
+    for bad in [vec![4095usize], vec![8192], vec![9999, 4096], vec![10_299]] {
         for &i in &bad {
             sim.particles_mut().fields_mut().p[i] = f64::NAN;
         }
@@ -255,17 +255,16 @@ fn the_guards_hold_across_the_chunks_of_the_pass() {
         other => panic!("a density of 2.5 ρ0 at the last fluid particle: {other:?}"),
     }
     *sim.particles_mut() = saved;
-    // two particles at 80 m/s (c0 = 20 m/s), in the third chunk and the first: the step
-    // breaks the CFL limit and the guard names the lower id
-    for i in [8300, 100] {
-        sim.particles_mut().fields_mut().v[i] = DVec2::new(0.0, 80.0);
+    // two fast particles (c0 = 20 m/s), at 80 m/s in the first chunk and 90 m/s in the third:
+    // the step breaks the CFL limit and the guard names the faster, whichever chunk holds it
+    for (i, speed) in [(100, 80.0), (8300, 90.0)] {
+        sim.particles_mut().fields_mut().v[i] = DVec2::new(0.0, speed);
     }
-    assert!(id_of(100) < id_of(8300));
     match sim.step() {
         Err(SimError::Guard { violation: GuardViolation::Cfl { id, speed, .. }, .. }) => {
-            assert_eq!(id, id_of(100), "the lower id of the two fastest");
-            assert!(speed > 70.0, "{speed} m/s");
+            assert_eq!(id, id_of(8300), "the faster of the two, in the third chunk");
+            assert!(speed > 85.0, "{speed} m/s");
         }
-        other => panic!("two particles at 80 m/s: {other:?}"),
+        other => panic!("particles at 80 and 90 m/s: {other:?}"),
     }
 }
