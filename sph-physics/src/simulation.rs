@@ -619,21 +619,14 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         self.times.evaluations += 1;
         let f = self.particles.fields_mut();
         f.a.par_iter_mut().with_min_len(4096).with_max_len(PIECE).for_each(|a| *a = V::ZERO);
+        let zero = |rate: &mut [V::Real]| {
+            rate.par_iter_mut().with_min_len(4096).with_max_len(PIECE).for_each(|d| *d = V::Real::zero())
+        };
         if let Some(h) = self.drho {
-            f.extra
-                .scalar_mut(h)
-                .par_iter_mut()
-                .with_min_len(4096)
-                .with_max_len(PIECE)
-                .for_each(|d| *d = V::Real::zero());
+            zero(f.extra.scalar_mut(h));
         }
         if let Some((_, h)) = self.heat {
-            f.extra
-                .scalar_mut(h)
-                .par_iter_mut()
-                .with_min_len(4096)
-                .with_max_len(PIECE)
-                .for_each(|d| *d = V::Real::zero());
+            zero(f.extra.scalar_mut(h));
         }
         let owned = self.halo.as_ref().and_then(|h| h.owned_counts());
         let link = self.halo.as_deref_mut().map(HaloLink::new);
