@@ -120,12 +120,13 @@ fn alternated_json(r: &RunResult) -> serde_json::Value {
     let pool = |a: &crate::runner::PoolTimes| {
         let phases: serde_json::Map<String, serde_json::Value> =
             a.phases.iter().map(|(n, s)| (n.clone(), serde_json::json!(s))).collect();
+        let speedup = speedup(r, a);
         serde_json::json!({
-            "threads": a.threads, "steps": a.steps, "step_s": a.step_s,
+            "threads": a.threads, "steps": a.steps(), "step_s": a.step_s(),
             "particle_steps_per_s": a.particle_steps_per_s(r.fluid), "each_step_s": a.each_step_s,
-            "speedup_of_means": speedup(r, a).map(|s| s.of_means),
-            "speedup_median_of_rounds": speedup(r, a).map(|s| s.median_of_rounds),
-            "speedup_of_fastest": speedup(r, a).map(|s| s.of_fastest), "phases": phases,
+            "speedup_of_means": speedup.map(|s| s.of_means),
+            "speedup_median_of_rounds": speedup.map(|s| s.median_of_rounds),
+            "speedup_of_fastest": speedup.map(|s| s.of_fastest), "phases": phases,
         })
     };
     serde_json::Value::Array(r.alternated.iter().map(pool).collect())
@@ -191,9 +192,9 @@ fn alternated_table(r: &RunResult) -> String {
         t += &format!(
             "  {:>7} {:>7} {:>13.3} {:>11.0} {:>17.3e}   {}\n",
             a.threads,
-            a.steps,
-            a.step_s,
-            1e6 * a.step_s / a.steps.max(1) as f64,
+            a.steps(),
+            a.step_s(),
+            1e6 * a.step_s() / a.steps().max(1) as f64,
             a.particle_steps_per_s(r.fluid),
             speedup(r, a)
                 .map_or("-".into(), |s| format!("{:.3}, {:.3}, {:.3}", s.of_means, s.median_of_rounds, s.of_fastest))
@@ -209,7 +210,7 @@ fn alternated_table(r: &RunResult) -> String {
             .iter()
             .map(|a| {
                 let s = a.phases.iter().find(|(n, _)| n == name).map_or(0.0, |(_, s)| *s);
-                format!(" {:>12.0}", 1e6 * s / a.steps.max(1) as f64)
+                format!(" {:>12.0}", 1e6 * s / a.steps().max(1) as f64)
             })
             .collect();
         t += &format!("  {name:<36}{row}\n");

@@ -84,8 +84,6 @@ impl AlternatePools {
         let stepped = self.pools[at].install(|| sim.step());
         let step_s = t0.elapsed().as_secs_f64();
         let tally = &mut tallies[at];
-        tally.steps += 1;
-        tally.step_s += step_s;
         tally.each_step_s.push(step_s);
         for ((name, s), (_, s0)) in phase_seconds(sim).into_iter().zip(before) {
             match tally.phases.iter_mut().find(|(n, _)| *n == name) {
@@ -102,21 +100,27 @@ impl AlternatePools {
 pub struct PoolTimes {
     /// The pool's threads.
     pub threads: usize,
-    /// Steps it took.
-    pub steps: u64,
-    /// Their wall time, each step timed from its start to its end (s).
-    pub step_s: f64,
-    /// Each step's wall time, in order (s): the `r`-th is the pool's step of round `r`
-    /// ([`AlternatePools::pool_of`]).
+    /// Each step's wall time, from its start to its end, in order (s): the `r`-th is the
+    /// pool's step of round `r` ([`AlternatePools::pool_of`]).
     pub each_step_s: Vec<f64>,
     /// Their seconds per phase, named as [`crate::runner::RunResult::phases`].
     pub phases: Vec<(String, f64)>,
 }
 
 impl PoolTimes {
+    /// Steps it took.
+    pub fn steps(&self) -> u64 {
+        self.each_step_s.len() as u64
+    }
+
+    /// Their wall time (s).
+    pub fn step_s(&self) -> f64 {
+        self.each_step_s.iter().sum()
+    }
+
     /// Fluid particle-steps per second of wall time: `n_fluid · steps / step_s`.
     pub fn particle_steps_per_s(&self, n_fluid: usize) -> f64 {
-        n_fluid as f64 * self.steps as f64 / self.step_s.max(1e-300)
+        n_fluid as f64 * self.steps() as f64 / self.step_s().max(1e-300)
     }
 
     /// This pool's speed-up over `base`, three ways: the ratio of their mean seconds a step;
@@ -128,23 +132,22 @@ impl PoolTimes {
     ///
     /// ```
     /// use sph_app::runner::PoolTimes;
-    /// let pool = |threads, each_step_s: Vec<f64>| PoolTimes {
-    ///     threads, steps: each_step_s.len() as u64, step_s: each_step_s.iter().sum(), each_step_s, phases: vec![],
-    /// };
+    /// let pool = |threads, each_step_s| PoolTimes { threads, each_step_s, phases: vec![] };
     /// let (one, two) = (pool(1, vec![2.0, 2.0, 6.0]), pool(2, vec![1.0, 1.25, 2.0]));
     /// let s = two.speedup_over(&one).unwrap();
     /// assert!((s.of_means - 10.0 / 4.25).abs() < 1e-12); // 10 s against 4.25 s
     /// assert_eq!((s.median_of_rounds, s.of_fastest), (2.0, 2.0)); // rounds 2, 1.6, 3
     /// ```
     pub fn speedup_over(&self, base: &PoolTimes) -> Option<Speedup> {
-        if self.steps == 0 || base.steps == 0 || self.step_s <= 0.0 || base.step_s <= 0.0 {
+        let (steps, step_s, base_steps, base_s) = (self.steps(), self.step_s(), base.steps(), base.step_s());
+        if steps == 0 || base_steps == 0 || step_s <= 0.0 || base_s <= 0.0 {
             return None;
         }
         let mut rounds: Vec<f64> = base.each_step_s.iter().zip(&self.each_step_s).map(|(b, s)| b / s).collect();
         rounds.sort_by(f64::total_cmp);
         let fastest = |t: &[f64]| t.iter().copied().fold(f64::INFINITY, f64::min);
         Some(Speedup {
-            of_means: (base.step_s / base.steps as f64) / (self.step_s / self.steps as f64),
+            of_means: (base_s / base_steps as f64) / (step_s / steps as f64),
             median_of_rounds: median(&rounds),
             of_fastest: fastest(&base.each_step_s) / fastest(&self.each_step_s),
         })

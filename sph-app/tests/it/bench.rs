@@ -135,9 +135,9 @@ fn alternated_threads_split_the_steps_and_change_no_bit() {
     assert_eq!(alt.final_state.rho, plain.final_state.rho);
     let [one, two] = &alt.alternated[..] else { panic!("two pools, got {:?}", alt.alternated) };
     // rounds 0 1 | 1 0 | 0 1 | 1 0 | 0: five steps on the first pool, four on the second
-    assert_eq!((one.threads, one.steps, two.threads, two.steps), (1, 5, 2, 4));
+    assert_eq!((one.threads, one.steps(), two.threads, two.steps()), (1, 5, 2, 4));
     assert_eq!((one.each_step_s.len(), two.each_step_s.len()), (5, 4));
-    assert!((one.each_step_s.iter().sum::<f64>() - one.step_s).abs() < 1e-9);
+    assert!((one.each_step_s.iter().sum::<f64>() - one.step_s()).abs() < 1e-9);
     // each pool's phases are its steps' share of the run's
     for (name, total) in &alt.phases {
         let split: f64 = alt.alternated.iter().map(|a| a.phases.iter().find(|(n, _)| n == name).unwrap().1).sum();
