@@ -9,6 +9,7 @@
 //! a steady drift cancels), in one process on one state. The steps are the run's own: the
 //! results are the same bits whatever pool takes a step (sums in id order, no atomics).
 
+use super::witness::{GRANTED_WITHIN, witness_s};
 use crate::runner::phase_seconds;
 use sph_kernels::prelude::*;
 use std::sync::Arc;
@@ -71,7 +72,9 @@ impl AlternatePools {
     }
 
     /// Takes the run's `k`-th step on its pool ([`AlternatePools::pool_of`]) and adds the
-    /// step's wall time and phase seconds to that pool's tally.
+    /// step's wall time and phase seconds to that pool's tally, with the host's witness
+    /// ([`witness_s`]) taken on the pool just before the step and just after it (the slower
+    /// of the two; neither in the step's time).
     pub(crate) fn step<V: SphVector, K: Kernel>(
         &self,
         k: u64,
@@ -79,12 +82,16 @@ impl AlternatePools {
         tallies: &mut [PoolTimes],
     ) -> Result<(), sph_physics::SimError> {
         let at = self.pool_of(k);
+        let pool = &self.pools[at];
         let before = phase_seconds(sim);
+        let witness_before = witness_s(pool);
         let t0 = Instant::now();
-        let stepped = self.pools[at].install(|| sim.step());
+        let stepped = pool.install(|| sim.step());
         let step_s = t0.elapsed().as_secs_f64();
+        let witness = witness_before.max(witness_s(pool));
         let tally = &mut tallies[at];
         tally.each_step_s.push(step_s);
+        tally.each_witness_s.push(witness);
         for ((name, s), (_, s0)) in phase_seconds(sim).into_iter().zip(before) {
             match tally.phases.iter_mut().find(|(n, _)| *n == name) {
                 Some((_, total)) => *total += s - s0,
@@ -103,6 +110,9 @@ pub struct PoolTimes {
     /// Each step's wall time, from its start to its end, in order (s): the `r`-th is the
     /// pool's step of round `r` ([`AlternatePools::pool_of`]).
     pub each_step_s: Vec<f64>,
+    /// Each step's witness of the host (s, [`crate::runner::witness_s`]: the slower of the
+    /// burns just before and just after it), in the same order.
+    pub each_witness_s: Vec<f64>,
     /// Their seconds per phase, named as [`crate::runner::RunResult::phases`].
     pub phases: Vec<(String, f64)>,
 }
@@ -123,33 +133,54 @@ impl PoolTimes {
         n_fluid as f64 * self.steps() as f64 / self.step_s().max(1e-300)
     }
 
-    /// This pool's speed-up over `base`, three ways: the ratio of their mean seconds a step;
+    /// Whether the host gave the pool's threads full speed around its `r`-th step: its
+    /// witness within [`GRANTED_WITHIN`] of the pool's fastest (false without a witness).
+    pub fn granted(&self, r: usize) -> bool {
+        let fastest = self.each_witness_s.iter().copied().fold(f64::INFINITY, f64::min);
+        self.each_witness_s.get(r).is_some_and(|&w| w <= GRANTED_WITHIN * fastest)
+    }
+
+    /// This pool's speed-up over `base`, four ways: the ratio of their mean seconds a step;
     /// the median over rounds of `t_base / t_self`, the two steps of a round being taken one
-    /// after the other (a burst of the host's load spoils a few rounds, not the median); and
-    /// the ratio of their fastest steps (the least disturbed ones). `None` without steps (or
+    /// after the other (a burst of the host's load spoils a few rounds, not the median); the
+    /// ratio of their fastest steps (the least disturbed ones); and the median over the
+    /// rounds in which the host gave both steps' threads full speed by the witness
+    /// ([`PoolTimes::granted`]), with how many rounds those were. `None` without steps (or
     /// without time in them). The first round holds the run's first step, on the first pool
-    /// (its caches cold); the ratio of means feels that, the median hardly.
+    /// (its caches cold); the ratio of means feels that, the medians hardly.
     ///
     /// ```
     /// use sph_app::runner::PoolTimes;
-    /// let pool = |threads, each_step_s| PoolTimes { threads, each_step_s, phases: vec![] };
-    /// let (one, two) = (pool(1, vec![2.0, 2.0, 6.0]), pool(2, vec![1.0, 1.25, 2.0]));
+    /// let pool = |threads, each_step_s, each_witness_s| PoolTimes { threads, each_step_s, each_witness_s, phases: vec![] };
+    /// let one = pool(1, vec![2.0, 2.0, 6.0], vec![1e-3; 3]);
+    /// // the host slowed the 2-thread pool's threads around its third step
+    /// let two = pool(2, vec![1.0, 1.25, 2.0], vec![1e-3, 1.05e-3, 1.5e-3]);
     /// let s = two.speedup_over(&one).unwrap();
     /// assert!((s.of_means - 10.0 / 4.25).abs() < 1e-12); // 10 s against 4.25 s
     /// assert_eq!((s.median_of_rounds, s.of_fastest), (2.0, 2.0)); // rounds 2, 1.6, 3
+    /// assert_eq!(s.granted_rounds, 2); // rounds 2 and 1.6
+    /// assert!((s.median_of_granted_rounds.unwrap() - 1.8).abs() < 1e-12);
     /// ```
     pub fn speedup_over(&self, base: &PoolTimes) -> Option<Speedup> {
         let (steps, step_s, base_steps, base_s) = (self.steps(), self.step_s(), base.steps(), base.step_s());
         if steps == 0 || base_steps == 0 || step_s <= 0.0 || base_s <= 0.0 {
             return None;
         }
-        let mut rounds: Vec<f64> = base.each_step_s.iter().zip(&self.each_step_s).map(|(b, s)| b / s).collect();
-        rounds.sort_by(f64::total_cmp);
+        let ratio = |r: usize| base.each_step_s[r] / self.each_step_s[r];
+        let sorted = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v
+        };
+        let common = base.each_step_s.len().min(self.each_step_s.len());
+        let rounds = sorted((0..common).map(ratio).collect());
+        let granted = sorted((0..common).filter(|&r| base.granted(r) && self.granted(r)).map(ratio).collect());
         let fastest = |t: &[f64]| t.iter().copied().fold(f64::INFINITY, f64::min);
         Some(Speedup {
             of_means: (base_s / base_steps as f64) / (step_s / steps as f64),
             median_of_rounds: median(&rounds),
             of_fastest: fastest(&base.each_step_s) / fastest(&self.each_step_s),
+            granted_rounds: granted.len(),
+            median_of_granted_rounds: (!granted.is_empty()).then(|| median(&granted)),
         })
     }
 }
@@ -172,4 +203,9 @@ pub struct Speedup {
     pub median_of_rounds: f64,
     /// The ratio of the fastest steps.
     pub of_fastest: f64,
+    /// The rounds in which the host gave both steps' threads full speed by the witness.
+    pub granted_rounds: usize,
+    /// The median over those rounds of the ratio of the round's two steps (`None` without
+    /// such a round).
+    pub median_of_granted_rounds: Option<f64>,
 }

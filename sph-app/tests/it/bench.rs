@@ -116,7 +116,7 @@ fn auto_gives_the_stored_list_the_skin_of_the_solver_steps() {
 }
 
 /// `--alternate-threads 1,2`: the steps go A B B A … to a pool of 1 and one of 2 threads, each
-/// pool's steps are timed apart, and the run ends in exactly the state of a run on the
+/// pool's steps are timed apart (each with the host's witness), and the run ends in exactly the state of a run on the
 /// global pool (sums in id order whatever the threads); a pool of 0 threads is refused.
 #[test]
 fn alternated_threads_split_the_steps_and_change_no_bit() {
@@ -144,6 +144,16 @@ fn alternated_threads_split_the_steps_and_change_no_bit() {
         assert!((split - total).abs() <= 1e-6 * total.max(1e-3), "{name}: {split} s split, {total} s in all");
     }
     assert!(two.speedup_over(one).is_some_and(|s| s.of_means > 0.0 && s.median_of_rounds > 0.0));
+    // every step has its witness of the host; the pool's fastest witness grants its own step,
+    // so at least one round can be granted only if both pools' fastest fall in one round
+    for a in [one, two] {
+        assert_eq!(a.each_witness_s.len(), a.each_step_s.len());
+        assert!(a.each_witness_s.iter().all(|w| w.is_finite() && *w > 0.0), "{:?}", a.each_witness_s);
+        assert!((0..a.each_witness_s.len()).any(|r| a.granted(r)));
+        assert!(!a.granted(a.each_witness_s.len()), "no witness, no grant");
+    }
+    let s = two.speedup_over(one).unwrap();
+    assert!(s.granted_rounds <= 4 && s.median_of_granted_rounds.is_some() == (s.granted_rounds > 0));
     let out = Command::new(env!("CARGO_BIN_EXE_sph"))
         .args(["bench", "--particles", "2000", "--steps", "4", "--alternate-threads", "1,2", "--format", "json"])
         .output()
@@ -154,6 +164,8 @@ fn alternated_threads_split_the_steps_and_change_no_bit() {
     assert_eq!(pools.len(), 2);
     assert_eq!((pools[0]["threads"].clone(), pools[1]["steps"].clone()), (1.into(), 2.into()));
     assert!(pools[1]["speedup_median_of_rounds"].as_f64().is_some_and(|x| x > 0.0));
+    assert_eq!(pools[1]["each_witness_s"].as_array().map(Vec::len), Some(2));
+    assert!(pools[1]["granted_rounds"].as_u64().is_some_and(|g| g <= 2));
     let bad = Command::new(env!("CARGO_BIN_EXE_sph")).args(["bench", "--alternate-threads", "0,2"]).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("valid: 1 or more threads"));

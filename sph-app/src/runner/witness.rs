@@ -1,0 +1,57 @@
+//! A witness of what the host gives a thread pool's threads at a moment: a fixed amount of
+//! arithmetic that touches no memory, run on every thread of the pool at once and timed on
+//! each.
+//!
+//! On a shared machine another tenant's virtual CPU can run on the other hardware thread of
+//! the core that one of this program's threads runs on, or take its core for part of the time;
+//! either slows the thread by up to half, for seconds at a time. A 2-thread step is slowed when
+//! either of its two cores is, a 1-thread step only when its one core is, so such a spell
+//! lowers the measured speed-up whatever the code does. The burn's time does not depend on this
+//! program's code, its memory or its caches, only on how much of the cores' arithmetic the
+//! host gives it, so it tells a step that the host slowed from one the code made slow. It is
+//! the in-run form of `bench/host_probe.c`'s `fma` mode: independent chains that keep the
+//! floating-point units busy (a core's other hardware thread then takes a share of them), not
+//! one chain that waits on its own latency (which a busy sibling hardly slows).
+
+use std::hint::black_box;
+use std::time::Instant;
+
+/// Lanes of the burn: 48 independent chains (twelve 4-lane vectors in the baseline x86-64
+/// instruction set, within its 16 vector registers), enough to keep the multipliers and
+/// adders of a core busy.
+const LANES: usize = 48;
+
+/// Rounds of the burn: `x ← x·m + c` in every lane, each round's multiply and add depending
+/// on the round before (so that no compiler folds them). About 2 ms on one core of the
+/// benchmark host when nothing shares it (AMD EPYC; 1.9–2.3 ms in the runs of docs/performance.md).
+const BURN_ROUNDS: u32 = 1_000_000;
+
+/// A witness time within this factor of its pool's fastest counts as the host giving the
+/// pool's threads full speed.
+pub const GRANTED_WITHIN: f64 = 1.25;
+
+/// The seconds the slowest thread of `pool` took for the burn, all its threads burning at
+/// once ([`rayon::ThreadPool::broadcast`]).
+///
+/// ```
+/// let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+/// let s = sph_app::runner::witness_s(&pool);
+/// assert!(s > 0.0 && s < 10.0);
+/// ```
+pub fn witness_s(pool: &rayon::ThreadPool) -> f64 {
+    pool.broadcast(|_| burn_s()).into_iter().fold(0.0, f64::max)
+}
+
+/// The burn on this thread, timed (s).
+fn burn_s() -> f64 {
+    let t0 = Instant::now();
+    let (m, c) = black_box((0.999_999_f32, 1e-7_f32));
+    let mut x: [f32; LANES] = black_box(std::array::from_fn(|l| l as f32));
+    for _ in 0..BURN_ROUNDS {
+        for v in &mut x {
+            *v = *v * m + c;
+        }
+    }
+    black_box(x);
+    t0.elapsed().as_secs_f64()
+}
