@@ -136,8 +136,13 @@ impl PoolTimes {
     /// Whether the host gave the pool's threads full speed around its `r`-th step: its
     /// witness within [`GRANTED_WITHIN`] of the pool's fastest (false without a witness).
     pub fn granted(&self, r: usize) -> bool {
+        self.grants().get(r).copied().unwrap_or(false)
+    }
+
+    /// [`PoolTimes::granted`] for every step that has a witness, in order.
+    fn grants(&self) -> Vec<bool> {
         let fastest = self.each_witness_s.iter().copied().fold(f64::INFINITY, f64::min);
-        self.each_witness_s.get(r).is_some_and(|&w| w <= GRANTED_WITHIN * fastest)
+        self.each_witness_s.iter().map(|&w| w <= GRANTED_WITHIN * fastest).collect()
     }
 
     /// This pool's speed-up over `base`, four ways: the ratio of their mean seconds a step;
@@ -173,7 +178,9 @@ impl PoolTimes {
         };
         let common = base.each_step_s.len().min(self.each_step_s.len());
         let rounds = sorted((0..common).map(ratio).collect());
-        let granted = sorted((0..common).filter(|&r| base.granted(r) && self.granted(r)).map(ratio).collect());
+        let (base_grants, grants) = (base.grants(), self.grants());
+        let both = |r: usize| base_grants.get(r).is_some_and(|g| *g) && grants.get(r).is_some_and(|g| *g);
+        let granted = sorted((0..common).filter(|&r| both(r)).map(ratio).collect());
         let fastest = |t: &[f64]| t.iter().copied().fold(f64::INFINITY, f64::min);
         Some(Speedup {
             of_means: (base_s / base_steps as f64) / (step_s / steps as f64),
