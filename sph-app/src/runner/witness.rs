@@ -2,16 +2,19 @@
 //! arithmetic that touches no memory, run on every thread of the pool at once and timed on
 //! each.
 //!
-//! On a shared machine another tenant's virtual CPU can run on the other hardware thread of
-//! the core that one of this program's threads runs on, or take its core for part of the time;
-//! either slows the thread by up to half, for seconds at a time. A 2-thread step is slowed when
-//! either of its two cores is, a 1-thread step only when its one core is, so such a spell
-//! lowers the measured speed-up whatever the code does. The burn's time does not depend on this
-//! program's code, its memory or its caches, only on how much of the cores' arithmetic the
-//! host gives it, so it tells a step that the host slowed from one the code made slow. It is
-//! the in-run form of `bench/host_probe.c`'s `fma` mode: independent chains that keep the
-//! floating-point units busy (a core's other hardware thread then takes a share of them), not
-//! one chain that waits on its own latency (which a busy sibling hardly slows).
+//! On a shared machine another tenant (or another process of this machine) can share the
+//! core that one of this program's threads runs on: on the core's other hardware thread, or
+//! by turns. Either slows the thread, by up to half or more, for seconds at a time, and a
+//! 2-thread step is slowed when either of its cores is. The burn's time does not depend on
+//! this program's code, its memory or its caches, only on how much of the cores' arithmetic
+//! the host gives it, so it tells a step that the host slowed from one the code made slow.
+//! It is the in-run form of `bench/host_probe.c`'s `fma` mode: independent chains that keep
+//! the floating-point units busy (a core's other hardware thread then takes a share of them),
+//! not one chain that waits on its own latency (which a busy sibling hardly slows), and long
+//! enough (about 11 ms) to span several of the scheduler's turns, so that a process taking
+//! the core by turns stretches it too. A 2 ms burn missed that: with a compiler taking one
+//! of the two cores, 11 of 20 rounds of a 1M run passed it at a speed-up of 1.00
+//! (docs/performance.md, "A witness of the host").
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -22,9 +25,10 @@ use std::time::Instant;
 const LANES: usize = 48;
 
 /// Rounds of the burn: `x ← x·m + c` in every lane, each round's multiply and add depending
-/// on the round before (so that no compiler folds them). About 2 ms on one core of the
-/// benchmark host when nothing shares it (AMD EPYC; 1.9–2.3 ms in the runs of docs/performance.md).
-const BURN_ROUNDS: u32 = 1_000_000;
+/// on the round before (so that no compiler folds them). About 11 ms on one core of the
+/// benchmark host when nothing shares it (AMD EPYC; 10.5–11.5 ms in the runs of
+/// docs/performance.md).
+const BURN_ROUNDS: u32 = 5_000_000;
 
 /// A witness time within this factor of its pool's fastest counts as the host giving the
 /// pool's threads full speed.
