@@ -115,7 +115,7 @@ pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u6
 /// Each alternated pool's steps as JSON objects (`threads`, `steps`, `step_s`,
 /// `each_step_s`, `each_witness_s`, `particle_steps_per_s`, the speed-ups over the first pool
 /// `speedup_of_means`, `speedup_median_of_rounds`, `speedup_of_fastest`,
-/// `speedup_median_of_granted_rounds` with `granted_rounds`, `phases`); empty without them.
+/// `speedup_median_of_passed_rounds` with `passed_rounds`, `phases`); empty without them.
 fn alternated_json(r: &RunResult) -> serde_json::Value {
     let pool = |a: &crate::runner::PoolTimes| {
         let phases: serde_json::Map<String, serde_json::Value> =
@@ -128,8 +128,8 @@ fn alternated_json(r: &RunResult) -> serde_json::Value {
             "speedup_of_means": speedup.map(|s| s.of_means),
             "speedup_median_of_rounds": speedup.map(|s| s.median_of_rounds),
             "speedup_of_fastest": speedup.map(|s| s.of_fastest),
-            "granted_rounds": speedup.map(|s| s.granted_rounds),
-            "speedup_median_of_granted_rounds": speedup.and_then(|s| s.median_of_granted_rounds),
+            "passed_rounds": speedup.map(|s| s.passed_rounds),
+            "speedup_median_of_passed_rounds": speedup.and_then(|s| s.median_of_passed_rounds),
             "phases": phases,
         })
     };
@@ -204,17 +204,19 @@ fn alternated_table(r: &RunResult) -> String {
                 .map_or("-".into(), |s| format!("{:.3}, {:.3}, {:.3}", s.of_means, s.median_of_rounds, s.of_fastest))
         );
     }
-    t += &format!(
-        "  rounds whose steps' threads the host gave full speed (witness within {:.0}% of its fastest):\n",
-        100.0 * (crate::runner::GRANTED_WITHIN - 1.0)
-    );
+    if r.alternated.len() > 1 {
+        t += &format!(
+            "  rounds whose two steps pass the witness of the host (within {:.0}% of their pool's fastest in this run):\n",
+            100.0 * (crate::runner::PASS_WITHIN - 1.0)
+        );
+    }
     for a in r.alternated.iter().skip(1) {
         if let Some(s) = speedup(r, a) {
-            let median = s.median_of_granted_rounds.map_or("-".into(), |m| format!("{m:.3}"));
+            let median = s.median_of_passed_rounds.map_or("-".into(), |m| format!("{m:.3}"));
             let rounds = a.steps().min(r.alternated[0].steps());
             t += &format!(
                 "  {:>7} threads: {} of {rounds} rounds, median speed-up {median}\n",
-                a.threads, s.granted_rounds
+                a.threads, s.passed_rounds
             );
         }
     }

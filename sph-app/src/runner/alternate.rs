@@ -9,7 +9,7 @@
 //! a steady drift cancels), in one process on one state. The steps are the run's own: the
 //! results are the same bits whatever pool takes a step (sums in id order, no atomics).
 
-use super::witness::{GRANTED_WITHIN, witness_s};
+use super::witness::{PASS_WITHIN, witness_s};
 use crate::runner::phase_seconds;
 use sph_kernels::prelude::*;
 use std::sync::Arc;
@@ -133,24 +133,27 @@ impl PoolTimes {
         n_fluid as f64 * self.steps() as f64 / self.step_s().max(1e-300)
     }
 
-    /// Whether the host gave the pool's threads full speed around its `r`-th step: its
-    /// witness within [`GRANTED_WITHIN`] of the pool's fastest (false without a witness).
-    pub fn granted(&self, r: usize) -> bool {
-        self.grants().get(r).copied().unwrap_or(false)
+    /// Whether the pool's `r`-th step passes the witness: its witness within
+    /// [`PASS_WITHIN`] of the fastest witness of the pool's steps in this run (false without
+    /// a witness). A relative test: it drops the steps around which the host slowed the
+    /// pool's threads against the run's best moment, and says nothing of a host that was
+    /// slow for the whole run.
+    pub fn passes(&self, r: usize) -> bool {
+        self.passes_each().get(r).copied().unwrap_or(false)
     }
 
-    /// [`PoolTimes::granted`] for every step that has a witness, in order.
-    fn grants(&self) -> Vec<bool> {
+    /// [`PoolTimes::passes`] for every step that has a witness, in order.
+    fn passes_each(&self) -> Vec<bool> {
         let fastest = self.each_witness_s.iter().copied().fold(f64::INFINITY, f64::min);
-        self.each_witness_s.iter().map(|&w| w <= GRANTED_WITHIN * fastest).collect()
+        self.each_witness_s.iter().map(|&w| w <= PASS_WITHIN * fastest).collect()
     }
 
     /// This pool's speed-up over `base`, four ways: the ratio of their mean seconds a step;
     /// the median over rounds of `t_base / t_self`, the two steps of a round being taken one
     /// after the other (a burst of the host's load spoils a few rounds, not the median); the
     /// ratio of their fastest steps (the least disturbed ones); and the median over the
-    /// rounds in which the host gave both steps' threads full speed by the witness
-    /// ([`PoolTimes::granted`]), with how many rounds those were. `None` without steps (or
+    /// rounds both of whose steps pass the witness ([`PoolTimes::passes`]), with how many
+    /// rounds those were. `None` without steps (or
     /// without time in them). The first round holds the run's first step, on the first pool
     /// (its caches cold); the ratio of means feels that, the medians hardly.
     ///
@@ -163,8 +166,8 @@ impl PoolTimes {
     /// let s = two.speedup_over(&one).unwrap();
     /// assert!((s.of_means - 10.0 / 4.25).abs() < 1e-12); // 10 s against 4.25 s
     /// assert_eq!((s.median_of_rounds, s.of_fastest), (2.0, 2.0)); // rounds 2, 1.6, 3
-    /// assert_eq!(s.granted_rounds, 2); // rounds 2 and 1.6
-    /// assert!((s.median_of_granted_rounds.unwrap() - 1.8).abs() < 1e-12);
+    /// assert_eq!(s.passed_rounds, 2); // rounds 2 and 1.6
+    /// assert!((s.median_of_passed_rounds.unwrap() - 1.8).abs() < 1e-12);
     /// ```
     pub fn speedup_over(&self, base: &PoolTimes) -> Option<Speedup> {
         let (steps, step_s, base_steps, base_s) = (self.steps(), self.step_s(), base.steps(), base.step_s());
@@ -178,16 +181,16 @@ impl PoolTimes {
         };
         let common = base.each_step_s.len().min(self.each_step_s.len());
         let rounds = sorted((0..common).map(ratio).collect());
-        let (base_grants, grants) = (base.grants(), self.grants());
-        let both = |r: usize| base_grants.get(r).is_some_and(|g| *g) && grants.get(r).is_some_and(|g| *g);
-        let granted = sorted((0..common).filter(|&r| both(r)).map(ratio).collect());
+        let (base_passes, passes) = (base.passes_each(), self.passes_each());
+        let both = |r: usize| base_passes.get(r).is_some_and(|p| *p) && passes.get(r).is_some_and(|p| *p);
+        let passed = sorted((0..common).filter(|&r| both(r)).map(ratio).collect());
         let fastest = |t: &[f64]| t.iter().copied().fold(f64::INFINITY, f64::min);
         Some(Speedup {
             of_means: (base_s / base_steps as f64) / (step_s / steps as f64),
             median_of_rounds: median(&rounds),
             of_fastest: fastest(&base.each_step_s) / fastest(&self.each_step_s),
-            granted_rounds: granted.len(),
-            median_of_granted_rounds: (!granted.is_empty()).then(|| median(&granted)),
+            passed_rounds: passed.len(),
+            median_of_passed_rounds: (!passed.is_empty()).then(|| median(&passed)),
         })
     }
 }
@@ -210,9 +213,34 @@ pub struct Speedup {
     pub median_of_rounds: f64,
     /// The ratio of the fastest steps.
     pub of_fastest: f64,
-    /// The rounds in which the host gave both steps' threads full speed by the witness.
-    pub granted_rounds: usize,
+    /// The rounds both of whose steps pass the witness ([`PoolTimes::passes`]).
+    pub passed_rounds: usize,
     /// The median over those rounds of the ratio of the round's two steps (`None` without
     /// such a round).
-    pub median_of_granted_rounds: Option<f64>,
+    pub median_of_passed_rounds: Option<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pool(threads: usize, each_step_s: Vec<f64>, each_witness_s: Vec<f64>) -> PoolTimes {
+        PoolTimes { threads, each_step_s, each_witness_s, phases: vec![] }
+    }
+
+    /// A round counts only when both of its steps pass: the base's first step and the
+    /// other pool's third fail, so only the second round (ratio 1.9) is left.
+    #[test]
+    fn a_round_passes_only_when_both_of_its_steps_pass() {
+        let one = pool(1, vec![4.0, 3.8, 4.0], vec![2e-2, 1e-2, 1e-2]);
+        let two = pool(2, vec![2.5, 2.0, 3.0], vec![1e-2, 1.2e-2, 1.3e-2]);
+        assert_eq!((one.passes(0), one.passes(1), two.passes(1), two.passes(2)), (false, true, true, false));
+        let s = two.speedup_over(&one).unwrap();
+        assert_eq!(s.passed_rounds, 1);
+        assert!((s.median_of_passed_rounds.unwrap() - 1.9).abs() < 1e-12);
+        // no witnesses (a tally built without them): no round passes
+        let (bare_one, bare_two) = (pool(1, vec![4.0], vec![]), pool(2, vec![2.0], vec![]));
+        let s = bare_two.speedup_over(&bare_one).unwrap();
+        assert_eq!((s.passed_rounds, s.median_of_passed_rounds, s.median_of_rounds), (0, None, 2.0));
+    }
 }

@@ -8,8 +8,8 @@
 //! 2-thread step is slowed when either of its cores is. The burn's time does not depend on
 //! this program's code, its memory or its caches, only on how much of the cores' arithmetic
 //! the host gives it, so it tells a step that the host slowed from one the code made slow.
-//! It is the in-run form of `bench/host_probe.c`'s `fma` mode: independent chains that keep
-//! the floating-point units busy (a core's other hardware thread then takes a share of them),
+//! It is an in-run counterpart of `bench/host_probe.c`'s `fma` mode (which runs AVX-512
+//! fused multiply-adds): independent chains that keep the floating-point units busy (a core's other hardware thread then takes a share of them),
 //! not one chain that waits on its own latency (which a busy sibling hardly slows), and long
 //! enough (about 11 ms) to span several of the scheduler's turns, so that a process taking
 //! the core by turns stretches it too. A 2 ms burn missed that: with a compiler taking one
@@ -21,18 +21,21 @@ use std::time::Instant;
 
 /// Lanes of the burn: 48 independent chains (twelve 4-lane vectors in the baseline x86-64
 /// instruction set, within its 16 vector registers), enough to keep the multipliers and
-/// adders of a core busy.
+/// adders of a core busy: a round takes about 6 cycles both by the chains' latency and by
+/// the units' throughput. (Built for AVX, `target-cpu=native`, the lanes make six 8-lane
+/// vectors and the burn waits on latency, which a busy sibling hardware thread hardly
+/// slows; the workspace builds for the baseline.)
 const LANES: usize = 48;
 
 /// Rounds of the burn: `x ← x·m + c` in every lane, each round's multiply and add depending
 /// on the round before (so that no compiler folds them). About 11 ms on one core of the
-/// benchmark host when nothing shares it (AMD EPYC; 10.5–11.5 ms in the runs of
-/// docs/performance.md).
+/// benchmark host (AMD EPYC): the fastest witnesses of the runs in docs/performance.md took
+/// 9.8–16.2 ms.
 const BURN_ROUNDS: u32 = 5_000_000;
 
-/// A witness time within this factor of its pool's fastest counts as the host giving the
-/// pool's threads full speed.
-pub const GRANTED_WITHIN: f64 = 1.25;
+/// A step passes the witness when its witness time is within this factor of the fastest
+/// witness of its pool's steps in the run ([`crate::runner::PoolTimes::passes`]).
+pub const PASS_WITHIN: f64 = 1.25;
 
 /// The seconds the slowest thread of `pool` took for the burn, all its threads burning at
 /// once ([`rayon::ThreadPool::broadcast`]).

@@ -144,16 +144,23 @@ fn alternated_threads_split_the_steps_and_change_no_bit() {
         assert!((split - total).abs() <= 1e-6 * total.max(1e-3), "{name}: {split} s split, {total} s in all");
     }
     assert!(two.speedup_over(one).is_some_and(|s| s.of_means > 0.0 && s.median_of_rounds > 0.0));
-    // every step has its witness of the host; the pool's fastest witness grants its own step,
-    // so at least one round can be granted only if both pools' fastest fall in one round
+    // every step has its witness of the host, and the step with the pool's fastest witness
+    // passes it
     for a in [one, two] {
         assert_eq!(a.each_witness_s.len(), a.each_step_s.len());
         assert!(a.each_witness_s.iter().all(|w| w.is_finite() && *w > 0.0), "{:?}", a.each_witness_s);
-        assert!((0..a.each_witness_s.len()).any(|r| a.granted(r)));
-        assert!(!a.granted(a.each_witness_s.len()), "no witness, no grant");
+        let fastest = (0..a.each_witness_s.len()).min_by(|&i, &k| a.each_witness_s[i].total_cmp(&a.each_witness_s[k]));
+        assert!(fastest.is_some_and(|r| a.passes(r)));
+        assert!(!a.passes(a.each_witness_s.len()), "no witness, no pass");
     }
+    // the passed rounds, counted here from the witnesses
+    let passes = |a: &sph_app::runner::PoolTimes, r: usize| {
+        let fastest = a.each_witness_s.iter().copied().fold(f64::INFINITY, f64::min);
+        a.each_witness_s[r] <= sph_app::runner::PASS_WITHIN * fastest
+    };
     let s = two.speedup_over(one).unwrap();
-    assert!(s.granted_rounds <= 4 && s.median_of_granted_rounds.is_some() == (s.granted_rounds > 0));
+    assert_eq!(s.passed_rounds, (0..4).filter(|&r| passes(one, r) && passes(two, r)).count());
+    assert_eq!(s.median_of_passed_rounds.is_some(), s.passed_rounds > 0);
     let out = Command::new(env!("CARGO_BIN_EXE_sph"))
         .args(["bench", "--particles", "2000", "--steps", "4", "--alternate-threads", "1,2", "--format", "json"])
         .output()
@@ -165,7 +172,14 @@ fn alternated_threads_split_the_steps_and_change_no_bit() {
     assert_eq!((pools[0]["threads"].clone(), pools[1]["steps"].clone()), (1.into(), 2.into()));
     assert!(pools[1]["speedup_median_of_rounds"].as_f64().is_some_and(|x| x > 0.0));
     assert_eq!(pools[1]["each_witness_s"].as_array().map(Vec::len), Some(2));
-    assert!(pools[1]["granted_rounds"].as_u64().is_some_and(|g| g <= 2));
+    let witnesses = |p: usize| -> Vec<f64> {
+        pools[p]["each_witness_s"].as_array().unwrap().iter().map(|w| w.as_f64().unwrap()).collect()
+    };
+    let (w1, w2) = (witnesses(0), witnesses(1));
+    let pass =
+        |w: &[f64], r: usize| w[r] <= sph_app::runner::PASS_WITHIN * w.iter().copied().fold(f64::INFINITY, f64::min);
+    let passed = (0..2).filter(|&r| pass(&w1, r) && pass(&w2, r)).count() as u64;
+    assert_eq!(pools[1]["passed_rounds"].as_u64(), Some(passed));
     let bad = Command::new(env!("CARGO_BIN_EXE_sph")).args(["bench", "--alternate-threads", "0,2"]).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("valid: 1 or more threads"));
