@@ -22,6 +22,18 @@ use thiserror::Error;
 /// faster thread take the rest ([`sph_core`]'s sweeps do the same with pieces of 1024 targets).
 pub(crate) const PIECE: usize = 16_384;
 
+/// The split of the per-step streaming passes over the store: pieces of at least 4 096
+/// particles (so that a pass over a small store does not cost more in rayon's bookkeeping
+/// than in its work) and at most [`PIECE`].
+pub(crate) trait InPieces: IndexedParallelIterator {
+    /// `self.with_min_len(4096).with_max_len(PIECE)`.
+    fn in_pieces(self) -> rayon::iter::MaxLen<rayon::iter::MinLen<Self>> {
+        self.with_min_len(4096).with_max_len(PIECE)
+    }
+}
+
+impl<I: IndexedParallelIterator> InPieces for I {}
+
 /// Why a simulation cannot be set up or cannot go on.
 #[derive(Debug, Error)]
 pub enum SimError {
@@ -525,7 +537,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let mut perm = sph_core::morton_permutation(p.x(), p.fluid(), cell);
         let walls = sph_core::morton_permutation(p.x(), p.boundary(), cell);
         perm[n..].copy_from_slice(&walls[n..]);
-        let changed = perm.par_iter().enumerate().with_min_len(4096).with_max_len(PIECE).any(|(k, &old)| k != old);
+        let changed = perm.par_iter().enumerate().in_pieces().any(|(k, &old)| k != old);
         if changed {
             self.particles.permute(&perm).expect("a Morton permutation keeps the fluid and wall ranges");
             self.mark_solver_stale();
@@ -618,10 +630,8 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         self.times.neighbors += t0.elapsed();
         self.times.evaluations += 1;
         let f = self.particles.fields_mut();
-        f.a.par_iter_mut().with_min_len(4096).with_max_len(PIECE).for_each(|a| *a = V::ZERO);
-        let zero = |rate: &mut [V::Real]| {
-            rate.par_iter_mut().with_min_len(4096).with_max_len(PIECE).for_each(|d| *d = V::Real::zero())
-        };
+        f.a.par_iter_mut().in_pieces().for_each(|a| *a = V::ZERO);
+        let zero = |rate: &mut [V::Real]| rate.par_iter_mut().in_pieces().for_each(|d| *d = V::Real::zero());
         if let Some(h) = self.drho {
             zero(f.extra.scalar_mut(h));
         }
@@ -727,8 +737,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let bad = if any_bad {
             (0..p.len())
                 .into_par_iter()
-                .with_min_len(4096)
-                .with_max_len(PIECE)
+                .in_pieces()
                 .map(|i| violation(i).map(|v| (ids[i], v)))
                 .reduce(|| None, Scan::lowest_bad)
         } else {
@@ -859,8 +868,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let dv = self.shift.map(|h| p.vector(h));
         (0..p.len())
             .into_par_iter()
-            .with_min_len(4096)
-            .with_max_len(PIECE)
+            .in_pieces()
             .map(|i| {
                 let v = match dv {
                     Some(dv) if i < n => p.v()[i] + dv[i],
@@ -949,14 +957,14 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let drho = self.drho;
         let f = self.particles.fields_mut();
         let n = f.n_fluid;
-        f.v[..n].par_iter_mut().zip(&f.a[..n]).with_min_len(4096).with_max_len(PIECE).for_each(|(v, a)| *v += *a * s);
+        f.v[..n].par_iter_mut().zip(&f.a[..n]).in_pieces().for_each(|(v, a)| *v += *a * s);
         if let Some(h) = drho {
             let d = f.extra.scalar(h);
-            f.rho.par_iter_mut().zip(d).with_min_len(4096).with_max_len(PIECE).for_each(|(r, d)| *r += *d * s);
+            f.rho.par_iter_mut().zip(d).in_pieces().for_each(|(r, d)| *r += *d * s);
         }
         if let Some((t, dt)) = self.heat {
             let (t, [dt]) = f.extra.scalar_mut_and_scalars(t, [dt]);
-            t.par_iter_mut().zip(dt).with_min_len(4096).with_max_len(PIECE).for_each(|(t, d)| *t += *d * s);
+            t.par_iter_mut().zip(dt).in_pieces().for_each(|(t, d)| *t += *d * s);
         }
     }
 
@@ -977,27 +985,22 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let f = self.particles.fields_mut();
         let n = f.n_fluid;
         let base = &mut f.extra.vector_mut(base_v)[..n];
-        f.x[..n]
-            .par_iter_mut()
-            .zip(&mut f.v[..n])
-            .zip(&f.a[..n])
-            .zip(base)
-            .with_min_len(4096)
-            .with_max_len(PIECE)
-            .for_each(|(((x, v), a), base)| {
+        f.x[..n].par_iter_mut().zip(&mut f.v[..n]).zip(&f.a[..n]).zip(base).in_pieces().for_each(
+            |(((x, v), a), base)| {
                 let v_old = *v;
                 *x += v_old * s + *a * half_s2;
                 *v = if euler { v_old } else { *base } + *a * s;
                 *base = v_old;
-            });
+            },
+        );
         if let Some(h) = shift {
             let dv = &f.extra.vector(h)[..n];
-            f.x[..n].par_iter_mut().zip(dv).with_min_len(4096).with_max_len(PIECE).for_each(|(x, dv)| *x += *dv * s);
+            f.x[..n].par_iter_mut().zip(dv).in_pieces().for_each(|(x, dv)| *x += *dv * s);
         }
-        f.x[n..].par_iter_mut().zip(&f.v[n..]).with_min_len(4096).with_max_len(PIECE).for_each(|(x, v)| *x += *v * s);
+        f.x[n..].par_iter_mut().zip(&f.v[n..]).in_pieces().for_each(|(x, v)| *x += *v * s);
         if let (Some(d), Some(b)) = (drho, base_rho) {
             let (base, [d]) = f.extra.scalar_mut_and_scalars(b, [d]);
-            f.rho.par_iter_mut().zip(base).zip(d).with_min_len(4096).with_max_len(PIECE).for_each(|((r, base), d)| {
+            f.rho.par_iter_mut().zip(base).zip(d).in_pieces().for_each(|((r, base), d)| {
                 let r_old = *r;
                 *r = if euler { r_old } else { *base } + *d * s;
                 *base = r_old;
@@ -1005,7 +1008,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         }
         if let Some((t, dt)) = self.heat {
             let (t, [dt]) = f.extra.scalar_mut_and_scalars(t, [dt]);
-            t.par_iter_mut().zip(dt).with_min_len(4096).with_max_len(PIECE).for_each(|(t, d)| *t += *d * s);
+            t.par_iter_mut().zip(dt).in_pieces().for_each(|(t, d)| *t += *d * s);
         }
         self.wrap_periodic();
     }
@@ -1019,10 +1022,10 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         let f = self.particles.fields_mut();
         let n = f.n_fluid;
         let base = &mut f.extra.vector_mut(base_v)[..n];
-        base.par_iter_mut().zip(&f.a[..n]).with_min_len(4096).with_max_len(PIECE).for_each(|(b, a)| *b += *a * s);
+        base.par_iter_mut().zip(&f.a[..n]).in_pieces().for_each(|(b, a)| *b += *a * s);
         if let (Some(d), Some(b)) = (drho, base_rho) {
             let (base, [d]) = f.extra.scalar_mut_and_scalars(b, [d]);
-            base.par_iter_mut().zip(d).with_min_len(4096).with_max_len(PIECE).for_each(|(b, d)| *b += *d * s);
+            base.par_iter_mut().zip(d).in_pieces().for_each(|(b, d)| *b += *d * s);
         }
     }
 
@@ -1039,20 +1042,13 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
         match shift {
             Some(h) => {
                 let dv = &f.extra.vector(h)[..n];
-                x_fluid.par_iter_mut().zip(&f.v[..n]).zip(dv).with_min_len(4096).with_max_len(PIECE).for_each(
-                    |((x, v), dv)| {
-                        *x += (*v + *dv) * s;
-                    },
-                );
+                x_fluid.par_iter_mut().zip(&f.v[..n]).zip(dv).in_pieces().for_each(|((x, v), dv)| {
+                    *x += (*v + *dv) * s;
+                });
             }
-            None => x_fluid
-                .par_iter_mut()
-                .zip(&f.v[..n])
-                .with_min_len(4096)
-                .with_max_len(PIECE)
-                .for_each(|(x, v)| *x += *v * s),
+            None => x_fluid.par_iter_mut().zip(&f.v[..n]).in_pieces().for_each(|(x, v)| *x += *v * s),
         }
-        x_wall.par_iter_mut().zip(&f.v[n..]).with_min_len(4096).with_max_len(PIECE).for_each(|(x, v)| *x += *v * s);
+        x_wall.par_iter_mut().zip(&f.v[n..]).in_pieces().for_each(|(x, v)| *x += *v * s);
         self.wrap_periodic();
     }
 
@@ -1060,7 +1056,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
     fn wrap_periodic(&mut self) {
         if let Some(d) = self.periodic {
             let f = self.particles.fields_mut();
-            f.x.par_iter_mut().with_min_len(4096).with_max_len(PIECE).for_each(|x| *x = d.wrap(*x));
+            f.x.par_iter_mut().in_pieces().for_each(|x| *x = d.wrap(*x));
         }
     }
 
@@ -1159,12 +1155,7 @@ impl<V: SphVector, K: Kernel> Simulation<V, K> {
                 if let Some(h) = shift {
                     // advected with v + δv, δv from the mid-step evaluation
                     let dv = &f.extra.vector(h)[..n];
-                    f.x[..n]
-                        .par_iter_mut()
-                        .zip(dv)
-                        .with_min_len(4096)
-                        .with_max_len(PIECE)
-                        .for_each(|(x, dv)| *x += *dv * s);
+                    f.x[..n].par_iter_mut().zip(dv).in_pieces().for_each(|(x, dv)| *x += *dv * s);
                 }
                 if let Some(h) = drho {
                     let d = f.extra.scalar(h);

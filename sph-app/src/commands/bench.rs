@@ -213,10 +213,9 @@ fn alternated_table(r: &RunResult) -> String {
     for a in r.alternated.iter().skip(1) {
         if let Some(s) = speedup(r, a) {
             let median = s.median_of_passed_rounds.map_or("-".into(), |m| format!("{m:.3}"));
-            let rounds = a.steps().min(r.alternated[0].steps());
             t += &format!(
-                "  {:>7} threads: {} of {rounds} rounds, median speed-up {median}\n",
-                a.threads, s.passed_rounds
+                "  {:>7} threads: {} of {} rounds, median speed-up {median}\n",
+                a.threads, s.passed_rounds, s.rounds
             );
         }
     }

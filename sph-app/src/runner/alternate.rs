@@ -189,6 +189,7 @@ impl PoolTimes {
             of_means: (base_s / base_steps as f64) / (step_s / steps as f64),
             median_of_rounds: median(&rounds),
             of_fastest: fastest(&base.each_step_s) / fastest(&self.each_step_s),
+            rounds: common,
             passed_rounds: passed.len(),
             median_of_passed_rounds: (!passed.is_empty()).then(|| median(&passed)),
         })
@@ -213,6 +214,8 @@ pub struct Speedup {
     pub median_of_rounds: f64,
     /// The ratio of the fastest steps.
     pub of_fastest: f64,
+    /// The rounds compared: the fewer of the two pools' steps.
+    pub rounds: usize,
     /// The rounds both of whose steps pass the witness ([`PoolTimes::passes`]).
     pub passed_rounds: usize,
     /// The median over those rounds of the ratio of the round's two steps (`None` without

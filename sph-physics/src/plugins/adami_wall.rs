@@ -1,4 +1,5 @@
 use crate::plugins::simd_gather::Avx512Gather;
+use crate::simulation::InPieces;
 use crate::{Access, FieldUse, Plugin, Stage, StepContext};
 use rayon::prelude::*;
 use sph_core::{FieldError, Particles, Sources, VectorField};
@@ -95,16 +96,14 @@ impl<V: SphVector, K: Kernel> Plugin<V, K> for AdamiWall<V> {
         let wall_v = f.extra.vector_mut(self.wall_v.expect("init registers the wall velocity"));
         let end = n + self.sums.len();
         let walls = f.p[n..end].par_iter_mut().zip(&mut f.rho[n..end]).zip(&mut wall_v[n..end]).zip(&v[n..end]);
-        walls.zip(&self.sums).with_min_len(4096).with_max_len(crate::simulation::PIECE).for_each(
-            |((((p_w, rho_w), v_visc_w), &v_w), &(sw, spw, srw, svw))| {
-                if sw > V::Real::zero() {
-                    // walls push, never pull
-                    let pw = ((spw + g.dot(srw)) / sw).max(pb);
-                    (*p_w, *rho_w, *v_visc_w) = (pw, mat.density(pw), v_w * two - svw / sw);
-                } else {
-                    (*p_w, *rho_w, *v_visc_w) = (pb, rho_pb, v_w);
-                }
-            },
-        );
+        walls.zip(&self.sums).in_pieces().for_each(|((((p_w, rho_w), v_visc_w), &v_w), &(sw, spw, srw, svw))| {
+            if sw > V::Real::zero() {
+                // walls push, never pull
+                let pw = ((spw + g.dot(srw)) / sw).max(pb);
+                (*p_w, *rho_w, *v_visc_w) = (pw, mat.density(pw), v_w * two - svw / sw);
+            } else {
+                (*p_w, *rho_w, *v_visc_w) = (pb, rho_pb, v_w);
+            }
+        });
     }
 }

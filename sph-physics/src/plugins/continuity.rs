@@ -1,5 +1,6 @@
 use crate::fused::{AccelerationTerm, SweepFields, fill_p_over_rho2};
 use crate::plugins::WALL_VELOCITY;
+use crate::simulation::InPieces;
 use crate::{Access, FieldUse, Plugin, Stage, StepContext};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -181,15 +182,9 @@ impl<V: SphVector> ContinuityDensity<V> {
         // V_b = m_b/ρ_b once per particle, not once per pair; only the diffusion reads it
         if self.diffusion != DensityDiffusion::None {
             self.volume.resize(n, V::Real::zero());
-            self.volume
-                .par_iter_mut()
-                .zip(&m[..n])
-                .zip(&rho[..n])
-                .with_min_len(4096)
-                .with_max_len(crate::simulation::PIECE)
-                .for_each(|((vol, m), rho)| {
-                    *vol = *m / *rho;
-                });
+            self.volume.par_iter_mut().zip(&m[..n]).zip(&rho[..n]).in_pieces().for_each(|((vol, m), rho)| {
+                *vol = *m / *rho;
+            });
         }
         let volume = &self.volume;
         let c = ContinuitySweep { n, targets, m, v, rho, volume, coef };

@@ -6,6 +6,7 @@
 //! by pair, so the same bits.
 
 use crate::plugins::simd_gather::{Avx512Gather, KeptLanes};
+use crate::simulation::InPieces;
 use multiversion::multiversion;
 use rayon::prelude::*;
 use sph_core::NeighborList;
@@ -37,16 +38,14 @@ pub(super) fn fill_fluid_records<V: SphVector>(
 ) {
     let zero = V::Real::zero();
     records.resize(x.len(), FluidRecord([zero; 8]));
-    records.par_iter_mut().enumerate().with_min_len(4096).with_max_len(crate::simulation::PIECE).for_each(
-        |(i, rec)| {
-            let mut r = [zero; 8];
-            for k in 0..V::DIM {
-                (r[AT_X + k], r[AT_V + k]) = (x[i].component(k), v[i].component(k));
-            }
-            (r[AT_P], r[AT_RHO]) = (p[i], rho[i]);
-            *rec = FluidRecord(r);
-        },
-    );
+    records.par_iter_mut().enumerate().in_pieces().for_each(|(i, rec)| {
+        let mut r = [zero; 8];
+        for k in 0..V::DIM {
+            (r[AT_X + k], r[AT_V + k]) = (x[i].component(k), v[i].component(k));
+        }
+        (r[AT_P], r[AT_RHO]) = (p[i], rho[i]);
+        *rec = FluidRecord(r);
+    });
 }
 
 /// The candidates a batch tests at a time.
