@@ -16,7 +16,7 @@ use std::time::Instant;
 mod alternate;
 mod witness;
 pub use alternate::{AlternatePools, PoolTimes, Speedup};
-pub use witness::{PASS_WITHIN, witness_s};
+pub use witness::{PASS_WITHIN, Witness};
 
 /// One sample of the gauges recorded after every step.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -113,9 +113,11 @@ pub fn to_json(scene: &Scene, r: &RunResult, threads: usize, peak_rss: Option<u6
 }
 
 /// Each alternated pool's steps as JSON objects (`threads`, `steps`, `step_s`,
-/// `each_step_s`, `each_witness_s`, `particle_steps_per_s`, the speed-ups over the first pool
-/// `speedup_of_means`, `speedup_median_of_rounds`, `speedup_of_fastest`,
-/// `speedup_median_of_passed_rounds` with `passed_rounds`, `phases`); empty without them.
+/// `each_step_s`, `each_witness_s`, `each_burns_per_s`, `particle_steps_per_s`, the
+/// speed-ups over the first pool `speedup_of_means`, `speedup_median_of_rounds`,
+/// `speedup_of_fastest`, `speedup_median_of_passed_rounds` with `passed_rounds`, the host's
+/// ceiling `host_ceiling_median_of_rounds` and `share_of_host_ceiling_median_of_rounds`,
+/// `phases`); empty without them.
 fn alternated_json(r: &RunResult) -> serde_json::Value {
     let pool = |a: &crate::runner::PoolTimes| {
         let phases: serde_json::Map<String, serde_json::Value> =
@@ -124,12 +126,14 @@ fn alternated_json(r: &RunResult) -> serde_json::Value {
         serde_json::json!({
             "threads": a.threads, "steps": a.steps(), "step_s": a.step_s(),
             "particle_steps_per_s": a.particle_steps_per_s(r.fluid), "each_step_s": a.each_step_s,
-            "each_witness_s": a.each_witness_s,
+            "each_witness_s": a.each_witness_s, "each_burns_per_s": a.each_burns_per_s,
             "speedup_of_means": speedup.map(|s| s.of_means),
             "speedup_median_of_rounds": speedup.map(|s| s.median_of_rounds),
             "speedup_of_fastest": speedup.map(|s| s.of_fastest),
             "passed_rounds": speedup.map(|s| s.passed_rounds),
             "speedup_median_of_passed_rounds": speedup.and_then(|s| s.median_of_passed_rounds),
+            "host_ceiling_median_of_rounds": speedup.and_then(|s| s.median_host_ceiling),
+            "share_of_host_ceiling_median_of_rounds": speedup.and_then(|s| s.median_share_of_host_ceiling),
             "phases": phases,
         })
     };
@@ -210,12 +214,27 @@ fn alternated_table(r: &RunResult) -> String {
             100.0 * (crate::runner::PASS_WITHIN - 1.0)
         );
     }
+    let three = |x: Option<f64>| x.map_or("-".into(), |m| format!("{m:.3}"));
     for a in r.alternated.iter().skip(1) {
         if let Some(s) = speedup(r, a) {
-            let median = s.median_of_passed_rounds.map_or("-".into(), |m| format!("{m:.3}"));
+            let median = three(s.median_of_passed_rounds);
             t += &format!(
                 "  {:>7} threads: {} of {} rounds, median speed-up {median}\n",
                 a.threads, s.passed_rounds, s.rounds
+            );
+        }
+    }
+    if r.alternated.len() > 1 {
+        t += "  the host's ceiling (what the same rounds' burns of pure arithmetic scaled by), median over rounds,\n";
+        t += "  and the speed-up's share of it, round by round:\n";
+    }
+    for a in r.alternated.iter().skip(1) {
+        if let Some(s) = speedup(r, a) {
+            t += &format!(
+                "  {:>7} threads: ceiling {}, share {}\n",
+                a.threads,
+                three(s.median_host_ceiling),
+                three(s.median_share_of_host_ceiling)
             );
         }
     }

@@ -9,7 +9,7 @@
 //! a steady drift cancels), in one process on one state. The steps are the run's own: the
 //! results are the same bits whatever pool takes a step (sums in id order, no atomics).
 
-use super::witness::{PASS_WITHIN, witness_s};
+use super::witness::{PASS_WITHIN, Witness};
 use crate::runner::phase_seconds;
 use sph_kernels::prelude::*;
 use std::sync::Arc;
@@ -73,8 +73,9 @@ impl AlternatePools {
 
     /// Takes the run's `k`-th step on its pool ([`AlternatePools::pool_of`]) and adds the
     /// step's wall time and phase seconds to that pool's tally, with the host's witness
-    /// ([`witness_s`]) taken on the pool just before the step and just after it (the slower
-    /// of the two; neither in the step's time).
+    /// ([`Witness`]) taken on the pool just before the step and just after it: the slower of
+    /// the two slowest burns, and the mean of the two rates ([`Witness::burns_per_s`]);
+    /// neither burn is in the step's time.
     pub(crate) fn step<V: SphVector, K: Kernel>(
         &self,
         k: u64,
@@ -84,14 +85,15 @@ impl AlternatePools {
         let at = self.pool_of(k);
         let pool = &self.pools[at];
         let before = phase_seconds(sim);
-        let witness_before = witness_s(pool);
+        let witness_before = Witness::take(pool);
         let t0 = Instant::now();
         let stepped = pool.install(|| sim.step());
         let step_s = t0.elapsed().as_secs_f64();
-        let witness = witness_before.max(witness_s(pool));
+        let witness_after = Witness::take(pool);
         let tally = &mut tallies[at];
         tally.each_step_s.push(step_s);
-        tally.each_witness_s.push(witness);
+        tally.each_witness_s.push(witness_before.slowest_s().max(witness_after.slowest_s()));
+        tally.each_burns_per_s.push(0.5 * (witness_before.burns_per_s() + witness_after.burns_per_s()));
         for ((name, s), (_, s0)) in phase_seconds(sim).into_iter().zip(before) {
             match tally.phases.iter_mut().find(|(n, _)| *n == name) {
                 Some((_, total)) => *total += s - s0,
@@ -110,9 +112,13 @@ pub struct PoolTimes {
     /// Each step's wall time, from its start to its end, in order (s): the `r`-th is the
     /// pool's step of round `r` ([`AlternatePools::pool_of`]).
     pub each_step_s: Vec<f64>,
-    /// Each step's witness of the host (s, [`crate::runner::witness_s`]: the slower of the
-    /// burns just before and just after it), in the same order.
+    /// Each step's witness of the host (s, [`Witness::slowest_s`]: the slower of the
+    /// slowest burns just before and just after it), in the same order.
     pub each_witness_s: Vec<f64>,
+    /// The arithmetic the host gave the pool around each step, in burns a second
+    /// ([`Witness::burns_per_s`], the mean of the rates just before and just after it), in
+    /// the same order.
+    pub each_burns_per_s: Vec<f64>,
     /// Their seconds per phase, named as [`crate::runner::RunResult::phases`].
     pub phases: Vec<(String, f64)>,
 }
@@ -153,21 +159,30 @@ impl PoolTimes {
     /// after the other (a burst of the host's load spoils a few rounds, not the median); the
     /// ratio of their fastest steps (the least disturbed ones); and the median over the
     /// rounds both of whose steps pass the witness ([`PoolTimes::passes`]), with how many
-    /// rounds those were. `None` without steps (or
-    /// without time in them). The first round holds the run's first step, on the first pool
-    /// (its caches cold); the ratio of means feels that, the medians hardly.
+    /// rounds those were. Beside them, the host's ceiling: the median over rounds of the
+    /// ratio of the two steps' burn rates, `R_self / R_base` ([`Witness::burns_per_s`]), the
+    /// speed-up a loop of pure arithmetic would have got in the same rounds; and the median
+    /// over rounds of the speed-up's share of it, `(t_base / t_self) / (R_self / R_base)`
+    /// (1 for code that scales as well as the host lets arithmetic scale). `None` without
+    /// steps (or without time in them). The first round holds the run's first step, on the
+    /// first pool (its caches cold); the ratio of means feels that, the medians hardly.
     ///
     /// ```
     /// use sph_app::runner::PoolTimes;
-    /// let pool = |threads, each_step_s, each_witness_s| PoolTimes { threads, each_step_s, each_witness_s, phases: vec![] };
-    /// let one = pool(1, vec![2.0, 2.0, 6.0], vec![1e-3; 3]);
+    /// let pool = |threads, each_step_s, each_witness_s, each_burns_per_s| PoolTimes {
+    ///     threads, each_step_s, each_witness_s, each_burns_per_s, phases: vec![],
+    /// };
+    /// let one = pool(1, vec![2.0, 2.0, 6.0], vec![1e-3; 3], vec![1e3; 3]);
     /// // the host slowed the 2-thread pool's threads around its third step
-    /// let two = pool(2, vec![1.0, 1.25, 2.0], vec![1e-3, 1.05e-3, 1.5e-3]);
+    /// let two = pool(2, vec![1.0, 1.25, 2.0], vec![1e-3, 1.05e-3, 1.5e-3], vec![2e3, 1.9e3, 1.5e3]);
     /// let s = two.speedup_over(&one).unwrap();
     /// assert!((s.of_means - 10.0 / 4.25).abs() < 1e-12); // 10 s against 4.25 s
     /// assert_eq!((s.median_of_rounds, s.of_fastest), (2.0, 2.0)); // rounds 2, 1.6, 3
     /// assert_eq!(s.passed_rounds, 2); // rounds 2 and 1.6
     /// assert!((s.median_of_passed_rounds.unwrap() - 1.8).abs() < 1e-12);
+    /// // ceilings 2, 1.9, 1.5; shares 2/2 = 1, 1.6/1.9 = 0.842, 3/1.5 = 2
+    /// assert!((s.median_host_ceiling.unwrap() - 1.9).abs() < 1e-12);
+    /// assert!((s.median_share_of_host_ceiling.unwrap() - 1.0).abs() < 1e-12);
     /// ```
     pub fn speedup_over(&self, base: &PoolTimes) -> Option<Speedup> {
         let (steps, step_s, base_steps, base_s) = (self.steps(), self.step_s(), base.steps(), base.step_s());
@@ -185,6 +200,10 @@ impl PoolTimes {
         let both = |r: usize| base_passes.get(r).is_some_and(|p| *p) && passes.get(r).is_some_and(|p| *p);
         let passed = sorted((0..common).filter(|&r| both(r)).map(ratio).collect());
         let fastest = |t: &[f64]| t.iter().copied().fold(f64::INFINITY, f64::min);
+        let rated = common.min(base.each_burns_per_s.len()).min(self.each_burns_per_s.len());
+        let ceiling = |r: usize| self.each_burns_per_s[r] / base.each_burns_per_s[r];
+        let ceilings = sorted((0..rated).map(ceiling).collect());
+        let shares = sorted((0..rated).map(|r| ratio(r) / ceiling(r)).collect());
         Some(Speedup {
             of_means: (base_s / base_steps as f64) / (step_s / steps as f64),
             median_of_rounds: median(&rounds),
@@ -192,6 +211,8 @@ impl PoolTimes {
             rounds: common,
             passed_rounds: passed.len(),
             median_of_passed_rounds: (!passed.is_empty()).then(|| median(&passed)),
+            median_host_ceiling: (rated > 0).then(|| median(&ceilings)),
+            median_share_of_host_ceiling: (rated > 0).then(|| median(&shares)),
         })
     }
 }
@@ -221,6 +242,13 @@ pub struct Speedup {
     /// The median over those rounds of the ratio of the round's two steps (`None` without
     /// such a round).
     pub median_of_passed_rounds: Option<f64>,
+    /// The host's ceiling: the median over rounds of the ratio of the two steps' burn rates
+    /// ([`PoolTimes::each_burns_per_s`]), the speed-up pure arithmetic got in the same rounds
+    /// (`None` without burn rates).
+    pub median_host_ceiling: Option<f64>,
+    /// The median over rounds of the round's speed-up divided by its ceiling (`None` without
+    /// burn rates).
+    pub median_share_of_host_ceiling: Option<f64>,
 }
 
 #[cfg(test)]
@@ -228,7 +256,8 @@ mod tests {
     use super::*;
 
     fn pool(threads: usize, each_step_s: Vec<f64>, each_witness_s: Vec<f64>) -> PoolTimes {
-        PoolTimes { threads, each_step_s, each_witness_s, phases: vec![] }
+        let each_burns_per_s = each_witness_s.iter().map(|w| threads as f64 / w).collect();
+        PoolTimes { threads, each_step_s, each_witness_s, each_burns_per_s, phases: vec![] }
     }
 
     /// A round counts only when both of its steps pass: the base's first step and the
@@ -245,5 +274,28 @@ mod tests {
         let (bare_one, bare_two) = (pool(1, vec![4.0], vec![]), pool(2, vec![2.0], vec![]));
         let s = bare_two.speedup_over(&bare_one).unwrap();
         assert_eq!((s.passed_rounds, s.median_of_passed_rounds, s.median_of_rounds), (0, None, 2.0));
+    }
+
+    /// The ceiling is the ratio of the burn rates round by round, and the share divides each
+    /// round's speed-up by its own ceiling (not the median speed-up by the median ceiling):
+    /// a round that the host slowed counts against its own ceiling.
+    #[test]
+    fn the_host_ceiling_is_the_ratio_of_the_burn_rates_round_by_round() {
+        let mut one = pool(1, vec![4.0, 4.0, 4.0, 4.0], vec![1e-2; 4]);
+        let mut two = pool(2, vec![2.0, 4.0, 2.5, 2.0], vec![1e-2; 4]);
+        one.each_burns_per_s = vec![100.0, 100.0, 50.0, 100.0];
+        // round 1: the host gave the 2-thread step as much arithmetic as the 1-thread one
+        two.each_burns_per_s = vec![200.0, 100.0, 100.0, 160.0];
+        let s = two.speedup_over(&one).unwrap();
+        // speed-ups 2, 1, 1.6, 2; ceilings 2, 1, 2, 1.6; shares 1, 1, 0.8, 1.25
+        let near = |x: Option<f64>, want: f64| x.is_some_and(|x| (x - want).abs() < 1e-12);
+        assert!(near(Some(s.median_of_rounds), 1.8) && near(s.median_host_ceiling, 1.8), "{s:?}");
+        assert!(near(s.median_share_of_host_ceiling, 1.0), "{s:?}");
+        // fewer rates than steps: only the rounds with both rates count
+        two.each_burns_per_s.truncate(1);
+        let s = two.speedup_over(&one).unwrap();
+        assert_eq!((s.rounds, s.median_host_ceiling, s.median_share_of_host_ceiling), (4, Some(2.0), Some(1.0)));
+        two.each_burns_per_s.clear();
+        assert_eq!(two.speedup_over(&one).unwrap().median_host_ceiling, None);
     }
 }

@@ -15,6 +15,12 @@
 //! the core by turns stretches it too. A 2 ms burn missed that: with a compiler taking one
 //! of the two cores, 11 of 20 rounds of a 1M run passed it at a speed-up of 1.00
 //! (docs/performance.md, "A witness of the host").
+//!
+//! The burn also measures the host's ceiling for thread scaling: the rate at which a pool's
+//! threads get through it together ([`Witness::burns_per_s`]), against another pool's at the
+//! same minute, is the speed-up pure arithmetic gets then. Code that reaches that ratio
+//! scales as well as the host lets anything scale (docs/performance.md, "The host's
+//! ceiling").
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -37,16 +43,46 @@ const BURN_ROUNDS: u32 = 5_000_000;
 /// witness of its pool's steps in the run ([`crate::runner::PoolTimes::passes`]).
 pub const PASS_WITHIN: f64 = 1.25;
 
-/// The seconds the slowest thread of `pool` took for the burn, all its threads burning at
-/// once ([`rayon::ThreadPool::broadcast`]).
+/// What the host gave a pool's threads at one moment: each thread's seconds for the burn,
+/// all of them burning at once ([`rayon::ThreadPool::broadcast`]), in the pool's thread order.
 ///
 /// ```
 /// let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-/// let s = sph_app::runner::witness_s(&pool);
-/// assert!(s > 0.0 && s < 10.0);
+/// let w = sph_app::runner::Witness::take(&pool);
+/// assert_eq!(w.each_burn_s.len(), 2);
+/// assert!(w.slowest_s() > 0.0 && w.slowest_s() < 10.0);
 /// ```
-pub fn witness_s(pool: &rayon::ThreadPool) -> f64 {
-    pool.broadcast(|_| burn_s()).into_iter().fold(0.0, f64::max)
+#[derive(Clone, Debug, PartialEq)]
+pub struct Witness {
+    /// Each thread's seconds for the burn.
+    pub each_burn_s: Vec<f64>,
+}
+
+impl Witness {
+    /// Every thread of `pool` burns at once, each timed.
+    pub fn take(pool: &rayon::ThreadPool) -> Self {
+        Self { each_burn_s: pool.broadcast(|_| burn_s()) }
+    }
+
+    /// The slowest thread's seconds: what a loop split evenly between the threads waits for.
+    pub fn slowest_s(&self) -> f64 {
+        self.each_burn_s.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// The arithmetic the pool got, in burns a second: `Σ_i 1 / b_i` over its threads' burn
+    /// times `b_i`. A loop of pure arithmetic whose work the threads share out as they go
+    /// (rayon's work stealing) runs at this rate, so the ratio of two pools' rates is the
+    /// speed-up such a loop would get, the host's ceiling for it at that moment (2 for two
+    /// threads on two cores the host leaves alone).
+    ///
+    /// ```
+    /// let w = sph_app::runner::Witness { each_burn_s: vec![0.01, 0.02] };
+    /// assert!((w.burns_per_s() - 150.0).abs() < 1e-9);
+    /// assert_eq!(w.slowest_s(), 0.02);
+    /// ```
+    pub fn burns_per_s(&self) -> f64 {
+        self.each_burn_s.iter().map(|b| 1.0 / b.max(1e-300)).sum()
+    }
 }
 
 /// The burn on this thread, timed (s).

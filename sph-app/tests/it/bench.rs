@@ -152,6 +152,12 @@ fn alternated_threads_split_the_steps_and_change_no_bit() {
         let fastest = (0..a.each_witness_s.len()).min_by(|&i, &k| a.each_witness_s[i].total_cmp(&a.each_witness_s[k]));
         assert!(fastest.is_some_and(|r| a.passes(r)));
         assert!(!a.passes(a.each_witness_s.len()), "no witness, no pass");
+        assert_eq!(a.each_burns_per_s.len(), a.each_step_s.len());
+        // a pool of t threads gets through at most t burns in the slowest one's time
+        for (rate, w) in a.each_burns_per_s.iter().zip(&a.each_witness_s) {
+            assert!(rate.is_finite() && *rate > 0.0, "{:?}", a.each_burns_per_s);
+            assert!(*rate * w >= 0.999, "{rate} burns/s against a slowest burn of {w} s");
+        }
     }
     // the passed rounds, counted here from the witnesses
     let passes = |a: &sph_app::runner::PoolTimes, r: usize| {
@@ -180,6 +186,24 @@ fn alternated_threads_split_the_steps_and_change_no_bit() {
         |w: &[f64], r: usize| w[r] <= sph_app::runner::PASS_WITHIN * w.iter().copied().fold(f64::INFINITY, f64::min);
     let passed = (0..2).filter(|&r| pass(&w1, r) && pass(&w2, r)).count() as u64;
     assert_eq!(pools[1]["passed_rounds"].as_u64(), Some(passed));
+    // the host's ceiling and the share of it, from the JSON's own rates and steps
+    let floats = |p: usize, key: &str| -> Vec<f64> {
+        pools[p][key].as_array().unwrap().iter().map(|w| w.as_f64().unwrap()).collect()
+    };
+    let (r1, r2, t1, t2) = (
+        floats(0, "each_burns_per_s"),
+        floats(1, "each_burns_per_s"),
+        floats(0, "each_step_s"),
+        floats(1, "each_step_s"),
+    );
+    assert_eq!((r1.len(), r2.len()), (2, 2));
+    let median2 = |f: &dyn Fn(usize) -> f64| 0.5 * (f(0) + f(1));
+    let ceiling = median2(&|r| r2[r] / r1[r]);
+    let share = median2(&|r| (t1[r] / t2[r]) / (r2[r] / r1[r]));
+    let near = |key: &str, want: f64| pools[1][key].as_f64().is_some_and(|x| (x - want).abs() <= 1e-12 * want);
+    assert!(near("host_ceiling_median_of_rounds", ceiling), "{}", pools[1]);
+    assert!(near("share_of_host_ceiling_median_of_rounds", share), "{}", pools[1]);
+    assert!(pools[0]["host_ceiling_median_of_rounds"].as_f64().is_some_and(|c| (c - 1.0).abs() < 1e-12));
     let bad = Command::new(env!("CARGO_BIN_EXE_sph")).args(["bench", "--alternate-threads", "0,2"]).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("valid: 1 or more threads"));
