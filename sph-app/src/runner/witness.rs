@@ -9,8 +9,9 @@
 //! this program's code, its memory or its caches, only on how much of the cores' arithmetic
 //! the host gives it, so it tells a step that the host slowed from one the code made slow.
 //! It is an in-run counterpart of `bench/host_probe.c`'s `fma` mode (which runs AVX-512
-//! fused multiply-adds): independent chains that keep the floating-point units busy (a core's other hardware thread then takes a share of them),
-//! not one chain that waits on its own latency (which a busy sibling hardly slows), and long
+//! fused multiply-adds): independent chains that keep the floating-point units busy (a
+//! core's other hardware thread then takes a share of them), not one chain that waits on
+//! its own latency (which a busy sibling hardly slows), and long
 //! enough (about 11 ms) to span several of the scheduler's turns, so that a process taking
 //! the core by turns stretches it too. A 2 ms burn missed that: with a compiler taking one
 //! of the two cores, 11 of 20 rounds of a 1M run passed it at a speed-up of 1.00
