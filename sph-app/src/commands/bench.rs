@@ -194,9 +194,10 @@ fn speedup(r: &RunResult, a: &crate::runner::PoolTimes) -> Option<crate::runner:
 /// the first, then every phase's µs a step on each pool.
 fn alternated_table(r: &RunResult) -> String {
     let first = r.alternated.first().map_or(1, |a| a.threads);
+    let speedups: Vec<Option<crate::runner::Speedup>> = r.alternated.iter().map(|a| speedup(r, a)).collect();
     let mut t = format!("threads alternated step by step (A B B A …), speed-up over {first} thread(s):\n");
     t += "  threads   steps   step wall s     µs/step  particle-steps/s   speed-up: of means, median of rounds, of fastest steps\n";
-    for a in &r.alternated {
+    for (a, s) in r.alternated.iter().zip(&speedups) {
         t += &format!(
             "  {:>7} {:>7} {:>13.3} {:>11.0} {:>17.3e}   {}\n",
             a.threads,
@@ -204,38 +205,30 @@ fn alternated_table(r: &RunResult) -> String {
             a.step_s(),
             1e6 * a.step_s() / a.steps().max(1) as f64,
             a.particle_steps_per_s(r.fluid),
-            speedup(r, a)
-                .map_or("-".into(), |s| format!("{:.3}, {:.3}, {:.3}", s.of_means, s.median_of_rounds, s.of_fastest))
+            s.map_or("-".into(), |s| format!("{:.3}, {:.3}, {:.3}", s.of_means, s.median_of_rounds, s.of_fastest))
         );
     }
+    // the pools after the first, with their speed-ups over it
+    let others: Vec<_> =
+        r.alternated.iter().zip(&speedups).skip(1).filter_map(|(a, s)| s.map(|s| (a.threads, s))).collect();
+    let three = |x: Option<f64>| x.map_or("-".into(), |m| format!("{m:.3}"));
     if r.alternated.len() > 1 {
         t += &format!(
             "  rounds whose two steps pass the witness of the host (within {:.0}% of their pool's fastest in this run):\n",
             100.0 * (crate::runner::PASS_WITHIN - 1.0)
         );
-    }
-    let three = |x: Option<f64>| x.map_or("-".into(), |m| format!("{m:.3}"));
-    for a in r.alternated.iter().skip(1) {
-        if let Some(s) = speedup(r, a) {
+        for (threads, s) in &others {
             let median = three(s.median_of_passed_rounds);
             t += &format!(
-                "  {:>7} threads: {} of {} rounds, median speed-up {median}\n",
-                a.threads, s.passed_rounds, s.rounds
+                "  {threads:>7} threads: {} of {} rounds, median speed-up {median}\n",
+                s.passed_rounds, s.rounds
             );
         }
-    }
-    if r.alternated.len() > 1 {
         t += "  the host's ceiling (what the same rounds' burns of pure arithmetic scaled by), median over rounds,\n";
         t += "  and the speed-up's share of it, round by round:\n";
-    }
-    for a in r.alternated.iter().skip(1) {
-        if let Some(s) = speedup(r, a) {
-            t += &format!(
-                "  {:>7} threads: ceiling {}, share {}\n",
-                a.threads,
-                three(s.median_host_ceiling),
-                three(s.median_share_of_host_ceiling)
-            );
+        for (threads, s) in &others {
+            let (ceiling, share) = (three(s.median_host_ceiling), three(s.median_share_of_host_ceiling));
+            t += &format!("  {threads:>7} threads: ceiling {ceiling}, share {share}\n");
         }
     }
     let names: Vec<&String> =

@@ -159,13 +159,13 @@ fn alternated_threads_split_the_steps_and_change_no_bit() {
             assert!(*rate * w >= 0.999, "{rate} burns/s against a slowest burn of {w} s");
         }
     }
-    // the passed rounds, counted here from the witnesses
-    let passes = |a: &sph_app::runner::PoolTimes, r: usize| {
-        let fastest = a.each_witness_s.iter().copied().fold(f64::INFINITY, f64::min);
-        a.each_witness_s[r] <= sph_app::runner::PASS_WITHIN * fastest
-    };
+    // the passed rounds, counted here from the witnesses: a step passes when its witness is
+    // within PASS_WITHIN of the fastest of its pool's
+    let pass =
+        |w: &[f64], r: usize| w[r] <= sph_app::runner::PASS_WITHIN * w.iter().copied().fold(f64::INFINITY, f64::min);
     let s = two.speedup_over(one).unwrap();
-    assert_eq!(s.passed_rounds, (0..4).filter(|&r| passes(one, r) && passes(two, r)).count());
+    let passed = (0..4).filter(|&r| pass(&one.each_witness_s, r) && pass(&two.each_witness_s, r)).count();
+    assert_eq!(s.passed_rounds, passed);
     assert_eq!(s.median_of_passed_rounds.is_some(), s.passed_rounds > 0);
     let out = Command::new(env!("CARGO_BIN_EXE_sph"))
         .args(["bench", "--particles", "2000", "--steps", "4", "--alternate-threads", "1,2", "--format", "json"])
@@ -178,18 +178,13 @@ fn alternated_threads_split_the_steps_and_change_no_bit() {
     assert_eq!((pools[0]["threads"].clone(), pools[1]["steps"].clone()), (1.into(), 2.into()));
     assert!(pools[1]["speedup_median_of_rounds"].as_f64().is_some_and(|x| x > 0.0));
     assert_eq!(pools[1]["each_witness_s"].as_array().map(Vec::len), Some(2));
-    let witnesses = |p: usize| -> Vec<f64> {
-        pools[p]["each_witness_s"].as_array().unwrap().iter().map(|w| w.as_f64().unwrap()).collect()
-    };
-    let (w1, w2) = (witnesses(0), witnesses(1));
-    let pass =
-        |w: &[f64], r: usize| w[r] <= sph_app::runner::PASS_WITHIN * w.iter().copied().fold(f64::INFINITY, f64::min);
-    let passed = (0..2).filter(|&r| pass(&w1, r) && pass(&w2, r)).count() as u64;
-    assert_eq!(pools[1]["passed_rounds"].as_u64(), Some(passed));
-    // the host's ceiling and the share of it, from the JSON's own rates and steps
     let floats = |p: usize, key: &str| -> Vec<f64> {
         pools[p][key].as_array().unwrap().iter().map(|w| w.as_f64().unwrap()).collect()
     };
+    let (w1, w2) = (floats(0, "each_witness_s"), floats(1, "each_witness_s"));
+    let passed = (0..2).filter(|&r| pass(&w1, r) && pass(&w2, r)).count() as u64;
+    assert_eq!(pools[1]["passed_rounds"].as_u64(), Some(passed));
+    // the host's ceiling and the share of it, from the JSON's own rates and steps
     let (r1, r2, t1, t2) = (
         floats(0, "each_burns_per_s"),
         floats(1, "each_burns_per_s"),
